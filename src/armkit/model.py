@@ -42,8 +42,10 @@ JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
-# Bit flags packed for the kernels (see armkit._kernels.chain).
-PRISMATIC, HAS_PRE, HAS_POST = 1, 2, 4
+# Bit flags packed for the kernels (see armkit._kernels.chain): the joint type, which
+# factors are not the identity, and whether they are a standard or a modified DH row's
+# (then the kernels take a fused step that reads the DH numbers off the factors).
+PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
 
 
 def _readonly(a: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -244,8 +246,11 @@ class Robot:
         """Pack the chain into plain arrays for the kernels.
 
         ``_geom`` has shape ``(2n + 2, 4, 4)``: ``[base, pre_1, post_1, ..., pre_n, post_n,
-        tool]``; ``_flags[i]`` holds PRISMATIC | HAS_PRE | HAS_POST bits for joint i+1;
-        ``_tool`` and ``_gravity`` are private (writable) copies for the kernels.
+        tool]``; ``_flags[i]`` holds PRISMATIC | HAS_PRE | HAS_POST bits for joint i+1, and
+        DH_STANDARD (``post = Rz(theta) Tz(d) Tx(a) Rx(alpha)``, ``pre = I``) or DH_MODIFIED
+        (``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)``, ``post = I``); a chain described otherwise
+        (pre and post any rigid transforms) leaves both DH bits unset. ``_tool`` and
+        ``_gravity`` are private (writable) copies for the kernels.
         """
         n = len(self.links)
         geom = np.empty((2 * n + 2, 4, 4))
@@ -258,7 +263,8 @@ class Robot:
             pre, post = (eye, fixed) if self.convention == "standard" else (fixed, eye)
             geom[1 + 2 * i], geom[2 + 2 * i] = pre, post
             flags[i] = (
-                (PRISMATIC if link.joint == "prismatic" else 0)
+                (DH_STANDARD if self.convention == "standard" else DH_MODIFIED)
+                | (PRISMATIC if link.joint == "prismatic" else 0)
                 | (HAS_PRE if not np.array_equal(pre, eye) else 0)
                 | (HAS_POST if not np.array_equal(post, eye) else 0)
             )

@@ -3,7 +3,9 @@
 Each joint of the packed chain is ``T_{i-1,i} = pre_i @ M_i(q_i) @ post_i`` (see
 :mod:`armkit.model`). ``geom`` has shape ``(2n + 2, 4, 4)``: ``[base, pre_1, post_1, ...,
 pre_n, post_n, tool]``; ``flags[i]`` holds the PRISMATIC, HAS_PRE and HAS_POST bits of
-joint i+1.
+joint i+1, and DH_STANDARD or DH_MODIFIED when its factors are a DH row's. A DH joint takes
+a fused step that reads its numbers off those factors (``leave_joint``): about half the
+arithmetic of two general 4x4 products. Any other joint takes the general step.
 
 Inside the kernels a rigid transform is a tuple of its top three rows,
 ``(r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)``: LLVM keeps it in registers,
@@ -22,7 +24,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-PRISMATIC, HAS_PRE, HAS_POST = 1, 2, 4
+PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
 # A smaller batch runs on one thread: waking the thread pool costs about as much as 30-60
 # configurations, and on a busy machine a parallel launch can wait for a thread that the
 # system has descheduled. (A batch's status array is np.empty, not np.zeros: in a
@@ -82,16 +84,40 @@ def tf_mul(T, B):
     return r0 + r1 + r2
 
 
+# ------------------------------------------------------------------------ cos, sin
+# cos_sin(x) is the C library's cos and sin to within 1.5 units of 2^-52 |value| (tested),
+# without a function call: an inline polynomial keeps the chain walk in registers (a call
+# makes LLVM spill the transform around it) and costs half as much. x = k pi/2 + r with
+# |r| <= pi/4; pi/2 is split in three parts (33 + 33 + 53 bits), so k * PIO2_1 and
+# k * PIO2_2 are exact for |k| < 2^20; |x| >= REDUCE_BELOW goes to the C library.
+PIO2_1, PIO2_2, PIO2_3 = 1.5707963267341256, 6.077100506303966e-11, 2.0222662487959506e-21
+TWO_OVER_PI = 0.6366197723675814
+REDUCE_BELOW = 1e5
+# Taylor coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)!: on |r| <= pi/4 the first term
+# left out is below 1e-19.
+S1, S2, S3, S4, S5, S6, S7, S8 = ((-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9))
+C2, C3, C4, C5, C6, C7, C8 = ((-1) ** k / math.factorial(2 * k) for k in range(2, 9))
+
+
 @njit(cache=True, inline="always")
-def tf_move(T, prismatic, qi):
-    """``T @ M(q_i)``: rotate about, or translate along, T's own z axis."""
-    if prismatic:
-        return (
-            T[0], T[1], T[2], T[3] + qi * T[2],
-            T[4], T[5], T[6], T[7] + qi * T[6],
-            T[8], T[9], T[10], T[11] + qi * T[10],
-        )  # fmt: skip
-    c, s = math.cos(qi), math.sin(qi)
+def cos_sin(x):
+    """``(cos x, sin x)``."""
+    if not abs(x) < REDUCE_BELOW:
+        return math.cos(x), math.sin(x)
+    k = math.floor(x * TWO_OVER_PI + 0.5)
+    r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
+    z = r * r
+    s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * (S6 + z * (S7 + z * S8)))))))
+    c = 1.0 - 0.5 * z + z * z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * (C6 + z * (C7 + z * C8))))))
+    j = int(k) & 3  # the quadrant: (cos, sin) of x = (c, s), (-s, c), (-c, -s), (s, -c)
+    ce, se = (s, c) if j & 1 else (c, s)
+    return ce * (1 - ((j + 1) & 2)), se * (1 - (j & 2))
+
+
+# ------------------------------------------------------------------ steps along the chain
+@njit(cache=True, inline="always")
+def tf_rotz(T, c, s):
+    """``T @ Rz``: rotate T about its own z axis by the angle with cosine c and sine s."""
     return (
         c * T[0] + s * T[1], c * T[1] - s * T[0], T[2], T[3],
         c * T[4] + s * T[5], c * T[5] - s * T[4], T[6], T[7],
@@ -100,19 +126,107 @@ def tf_move(T, prismatic, qi):
 
 
 @njit(cache=True, inline="always")
+def tf_slidez(T, d):
+    """``T @ Tz(d)``: translate T along its own z axis."""
+    return (
+        T[0], T[1], T[2], T[3] + d * T[2],
+        T[4], T[5], T[6], T[7] + d * T[6],
+        T[8], T[9], T[10], T[11] + d * T[10],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def tf_move(T, prismatic, qi):
+    """``T @ M(q_i)``: rotate about, or translate along, T's own z axis."""
+    if prismatic:
+        return tf_slidez(T, qi)
+    c, s = cos_sin(qi)
+    return tf_rotz(T, c, s)
+
+
+@njit(cache=True, inline="always")
+def dh_step(T, c, s, d, a, ca, sa):
+    """``T @ Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (``c, s`` of theta; ``ca, sa`` of alpha), row
+    by row: the new x axis is ``x' = c x + s y``; with ``u = c y - s x``, the new y and z axes
+    are ``ca u + sa z`` and ``ca z - sa u``; the origin moves by ``d z + a x'``."""
+    x0, u0 = c * T[0] + s * T[1], c * T[1] - s * T[0]
+    x1, u1 = c * T[4] + s * T[5], c * T[5] - s * T[4]
+    x2, u2 = c * T[8] + s * T[9], c * T[9] - s * T[8]
+    return (
+        x0, ca * u0 + sa * T[2], ca * T[2] - sa * u0, T[3] + d * T[2] + a * x0,
+        x1, ca * u1 + sa * T[6], ca * T[6] - sa * u1, T[7] + d * T[6] + a * x1,
+        x2, ca * u2 + sa * T[10], ca * T[10] - sa * u2, T[11] + d * T[10] + a * x2,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def mdh_step(T, a, ca, sa, py, pz):
+    """``T @ Rx(alpha) Tx(a) Tz(d)`` (``ca, sa`` of alpha; ``(a, py, pz) = (a, -d sa, d ca)``
+    its translation), row by row: x stays, y and z turn about it, the origin moves."""
+    return (
+        T[0], ca * T[1] + sa * T[2], ca * T[2] - sa * T[1],
+        T[3] + a * T[0] + py * T[1] + pz * T[2],
+        T[4], ca * T[5] + sa * T[6], ca * T[6] - sa * T[5],
+        T[7] + a * T[4] + py * T[5] + pz * T[6],
+        T[8], ca * T[9] + sa * T[10], ca * T[10] - sa * T[9],
+        T[11] + a * T[8] + py * T[9] + pz * T[10],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def offset_turn(prismatic, qi, ct, st):
+    """``(cos, sin)`` of a DH row's rotation about z: of ``q_i + theta`` for a revolute joint
+    (by the angle-sum formulas from ``ct, st`` of theta), of ``theta`` for a prismatic one."""
+    if prismatic:
+        return ct, st
+    cq, sq = cos_sin(qi)
+    return cq * ct - sq * st, sq * ct + cq * st
+
+
+@njit(cache=True, inline="always")
 def enter_joint(T, geom, flags, i):
     """From frame {i} to joint i+1's frame, before it moves: ``T @ pre_{i+1}``. Its z axis
-    and origin are the notes' ``z_i`` and ``o_i`` (standard DH, where pre = I)."""
-    if flags[i] & HAS_PRE:
+    and origin are the notes' ``z_i`` and ``o_i`` (standard DH, where pre = I).
+
+    For a modified-DH joint, ``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)``, this is ``T @
+    Rx(alpha) Tx(a) Tz(d)``: the same z axis and origin, and ``leave_joint`` turns it by
+    ``theta`` together with the joint's own rotation (``Rz(theta)`` commutes with ``Tz`` and
+    with ``M(q)``)."""
+    f = flags[i]
+    if f & DH_MODIFIED:
+        A = geom[1 + 2 * i]
+        return mdh_step(T, A[0, 3], A[2, 2], -A[1, 2], A[1, 3], A[2, 3])
+    if f & HAS_PRE:
         return tf_mul(T, geom[1 + 2 * i])
     return T
 
 
 @njit(cache=True, inline="always")
 def leave_joint(T, geom, flags, i, qi):
-    """Move joint i+1 and carry T on to frame {i+1}: ``T @ M(q_{i+1}) @ post_{i+1}``."""
-    T = tf_move(T, flags[i] & PRISMATIC, qi)
-    if flags[i] & HAS_POST:
+    """Move joint i+1 and carry T (from ``enter_joint``) on to frame {i+1}: ``T @ M(q_{i+1})
+    @ post_{i+1}``.
+
+    A DH joint's numbers are read off its factors: standard, ``post = Rz(theta) Tz(d) Tx(a)
+    Rx(alpha)`` (so ``cos theta, sin theta = post[0, 0], post[1, 0]``, ``a = post[0, 3] cos
+    theta + post[1, 3] sin theta``, ``d = post[2, 3]``, ``cos alpha, sin alpha = post[2, 2],
+    post[2, 1]``), and the step is ``dh_step`` with the angle ``q + theta`` (revolute) or the
+    offset ``q + d`` (prismatic); modified, ``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)`` (``cos
+    theta, sin theta = pre[0, 0], -pre[0, 1]``), the step left after ``enter_joint`` is a
+    turn by ``q + theta`` or a slide by ``q`` and a turn by ``theta``."""
+    f = flags[i]
+    prismatic = f & PRISMATIC
+    if f & DH_STANDARD:
+        A = geom[2 + 2 * i]
+        ct, st = A[0, 0], A[1, 0]
+        c, s = offset_turn(prismatic, qi, ct, st)
+        d = A[2, 3] + qi if prismatic else A[2, 3]
+        return dh_step(T, c, s, d, A[0, 3] * ct + A[1, 3] * st, A[2, 2], A[2, 1])
+    if f & DH_MODIFIED:
+        A = geom[1 + 2 * i]
+        c, s = offset_turn(prismatic, qi, A[0, 0], -A[0, 1])
+        return tf_rotz(tf_slidez(T, qi) if prismatic else T, c, s)
+    T = tf_move(T, prismatic, qi)
+    if f & HAS_POST:
         return tf_mul(T, geom[2 + 2 * i])
     return T
 
