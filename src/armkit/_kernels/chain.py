@@ -136,15 +136,6 @@ def tf_slidez(T, d):
 
 
 @njit(cache=True, inline="always")
-def tf_move(T, prismatic, qi):
-    """``T @ M(q_i)``: rotate about, or translate along, T's own z axis."""
-    if prismatic:
-        return tf_slidez(T, qi)
-    c, s = cos_sin(qi)
-    return tf_rotz(T, c, s)
-
-
-@njit(cache=True, inline="always")
 def dh_step(T, c, s, d, a, ca, sa):
     """``T @ Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (``c, s`` of theta; ``ca, sa`` of alpha), row
     by row: the new x axis is ``x' = c x + s y``; with ``u = c y - s x``, the new y and z axes
@@ -173,14 +164,11 @@ def mdh_step(T, a, ca, sa, py, pz):
     )  # fmt: skip
 
 
-@njit(cache=True, inline="always")
-def offset_turn(prismatic, qi, ct, st):
-    """``(cos, sin)`` of a DH row's rotation about z: of ``q_i + theta`` for a revolute joint
-    (by the angle-sum formulas from ``ct, st`` of theta), of ``theta`` for a prismatic one."""
-    if prismatic:
-        return ct, st
-    cq, sq = cos_sin(qi)
-    return cq * ct - sq * st, sq * ct + cq * st
+@njit(cache=True)
+def general_factor(T, A):
+    """``T @ A`` for a joint's general factor A, compiled once rather than inlined into every
+    walk along the chain (DH robots never call it; it would only add compile time)."""
+    return tf_mul(T, A)
 
 
 @njit(cache=True, inline="always")
@@ -197,7 +185,7 @@ def enter_joint(T, geom, flags, i):
         A = geom[1 + 2 * i]
         return mdh_step(T, A[0, 3], A[2, 2], -A[1, 2], A[1, 3], A[2, 3])
     if f & HAS_PRE:
-        return tf_mul(T, geom[1 + 2 * i])
+        return general_factor(T, geom[1 + 2 * i])
     return T
 
 
@@ -215,19 +203,22 @@ def leave_joint(T, geom, flags, i, qi):
     turn by ``q + theta`` or a slide by ``q`` and a turn by ``theta``."""
     f = flags[i]
     prismatic = f & PRISMATIC
+    c, s = (1.0, 0.0) if prismatic else cos_sin(qi)  # the joint's own turn
     if f & DH_STANDARD:
         A = geom[2 + 2 * i]
         ct, st = A[0, 0], A[1, 0]
-        c, s = offset_turn(prismatic, qi, ct, st)
         d = A[2, 3] + qi if prismatic else A[2, 3]
-        return dh_step(T, c, s, d, A[0, 3] * ct + A[1, 3] * st, A[2, 2], A[2, 1])
+        a = A[0, 3] * ct + A[1, 3] * st
+        # the angle-sum formulas: the turn by q + theta (theta alone for a prismatic joint)
+        return dh_step(T, c * ct - s * st, s * ct + c * st, d, a, A[2, 2], A[2, 1])
     if f & DH_MODIFIED:
         A = geom[1 + 2 * i]
-        c, s = offset_turn(prismatic, qi, A[0, 0], -A[0, 1])
-        return tf_rotz(tf_slidez(T, qi) if prismatic else T, c, s)
-    T = tf_move(T, prismatic, qi)
+        ct, st = A[0, 0], -A[0, 1]
+        T = tf_slidez(T, qi) if prismatic else T
+        return tf_rotz(T, c * ct - s * st, s * ct + c * st)
+    T = tf_slidez(T, qi) if prismatic else tf_rotz(T, c, s)  # T @ M(q)
     if f & HAS_POST:
-        return tf_mul(T, geom[2 + 2 * i])
+        return general_factor(T, geom[2 + 2 * i])
     return T
 
 

@@ -230,9 +230,10 @@ def get10(A, i):
 
 @njit(cache=True, inline="always")
 def friction(inertial, i, qdi):
-    """``viscous qd + coulomb sign(qd)`` of joint i+1 (``sign(0) = 0``)."""
-    s = 1.0 if qdi > 0.0 else (-1.0 if qdi < 0.0 else 0.0)
-    return inertial[i, 11] * qdi + inertial[i, 12] * s
+    """``viscous qd + coulomb sign(qd)`` of joint i+1 (``sign(0) = 0``; without branches,
+    which the random signs of a batch's rates would mispredict)."""
+    sign = (qdi > 0.0) * 1.0 - (qdi < 0.0) * 1.0
+    return inertial[i, 11] * qdi + inertial[i, 12] * sign
 
 
 @njit(cache=True, inline="always")
@@ -275,11 +276,11 @@ def link_at(w, i, flags, inertial, P):
 
 
 @njit(cache=True, inline="always")
-def outward(q, qd, qdd, geom, flags, inertial, g, w, moving):
-    """The pass from the base out: ``w[i, :6] = S_i`` and ``w[i, 12:22]`` = link i's spatial
-    inertia. When ``moving``, also Newton-Euler's ``w[i, 6:12] = F_i = I_i A_i + V_i x*
-    (I_i V_i)``, the wrench link i needs for its motion and against gravity, with
-    ``V_i = V_{i-1} + S_i qd_i`` and ``A_i = A_{i-1} + S_i qdd_i + (V_i x S_i) qd_i``.
+def outward(q, qd, qdd, geom, flags, inertial, g, w, moving, inertias):
+    """The pass from the base out: ``w[i, :6] = S_i`` and (if ``inertias``) ``w[i, 12:22]``
+    = link i's spatial inertia. When ``moving``, also Newton-Euler's ``w[i, 6:12] = F_i =
+    I_i A_i + V_i x* (I_i V_i)``, the wrench link i needs for its motion and against gravity,
+    with ``V_i = V_{i-1} + S_i qd_i`` and ``A_i = A_{i-1} + S_i qdd_i + (V_i x S_i) qd_i``.
     Everything is taken at the reference point P, the origin of frame {n}.
     Returns (frame {n}, P)."""
     T = walk(q, geom, flags, w)
@@ -289,7 +290,8 @@ def outward(q, qd, qdd, geom, flags, inertial, g, w, moving):
     for i in range(q.shape[0]):
         S, B = link_at(w, i, flags, inertial, P)  # reads w[i, :18] before it is overwritten
         put6(w, i, S)
-        put10(w, i, B, 12)
+        if inertias:
+            put10(w, i, B, 12)
         if moving:
             V = axpy6(qd[i], S, V)
             A = axpy6(qdd[i], S, axpy6(qd[i], motion_cross(V, S), A))
@@ -345,7 +347,7 @@ def rnea_into(q, qd, qdd, geom, flags, inertial, g, fext, out, w):
     if not (finite(q) and finite(qd) and finite(qdd)):
         return NOT_FINITE
     n = q.shape[0]
-    T, P = outward(q, qd, qdd, geom, flags, inertial, g, w, True)
+    T, P = outward(q, qd, qdd, geom, flags, inertial, g, w, True, False)
     Fc = ee_wrench_at(T, geom, n, fext, P)  # what the last link pushes on
     for i in range(n - 1, -1, -1):
         Fc = add6(Fc, (w[i, 6], w[i, 7], w[i, 8], w[i, 9], w[i, 10], w[i, 11]))
@@ -368,7 +370,7 @@ def rnea_one(q, qd, qdd, model, out):
 def crba_core(q, geom, flags, inertial, w, D):
     """``D(q)`` (with armature on the diagonal) into ``D (n, n)``; ``w (n, 22)`` is scratch
     that ends up holding ``S_i`` and the composite inertias ``Ic_i``."""
-    outward(q, q, q, geom, flags, inertial, q, w, False)
+    outward(q, q, q, geom, flags, inertial, q, w, False, True)
     composite(w, inertial, D)
 
 
@@ -424,7 +426,7 @@ def fd_into(q, qd, tau, geom, flags, inertial, g, fext, out, w):
         return NOT_FINITE
     n = q.shape[0]
     out[:] = 0.0
-    T, P = outward(q, qd, out, geom, flags, inertial, g, w, True)  # qdd = 0
+    T, P = outward(q, qd, out, geom, flags, inertial, g, w, True, True)  # qdd = 0
     Fc = ee_wrench_at(T, geom, n, fext, P)
     for j in range(n - 1, -1, -1):
         Fc = add6(Fc, (w[j, 6], w[j, 7], w[j, 8], w[j, 9], w[j, 10], w[j, 11]))
