@@ -58,6 +58,7 @@ from .chain import (
 )
 
 NOT_FINITE, SINGULAR, BAD_SHAPE = 1, 2, 3
+SCRATCH = 37  # columns of scratch per joint the kernels need at most (coriolis_into), + n
 SERIAL_BELOW = 64  # batches smaller than this run on the calling thread
 
 # The ``*_one`` kernels are the fast path for one configuration from Python. They take the
@@ -70,23 +71,37 @@ ONE_SIG = f"int64({V1}, {V1}, {V1}, {V1}, {V1})"  # (q, qd, qdd or tau, model, o
 
 
 def pack(geom, flags, inertial, g):
-    """The robot in one float array: ``[geom, inertial, g, flags (int64 bits), n]``."""
+    """The robot in one float array: ``[geom, inertial, g, flags (int64 bits), no wrench (6
+    zeros), scratch (n rows of SCRATCH + n), n]``. The ``*_one`` kernels use the scratch
+    instead of allocating their own (two allocations cost ~0.1 us a call); the calls of one
+    robot can share it because a kernel holds the GIL while it runs (none is ``nogil``)."""
     n = flags.shape[0]
     return np.concatenate(
-        [geom.ravel(), inertial.ravel(), g, flags.astype(np.int64).view(np.float64), [n]]
+        [
+            geom.ravel(),
+            inertial.ravel(),
+            g,
+            flags.astype(np.int64).view(np.float64),
+            np.zeros(6 + n * (SCRATCH + n)),
+            [n],
+        ]
     )
 
 
 @njit(cache=True, inline="always")
 def unpack(model):
-    """``(geom, flags, inertial, g)``: views of a packed robot."""
+    """``(geom, flags, inertial, g, no_wrench, scratch)``: views of a packed robot."""
     n = int(model[model.shape[0] - 1])
     m = 32 * (n + 1)
     geom = model[:m].reshape((2 * n + 2, 4, 4))
     inertial = model[m : m + 13 * n].reshape((n, 13))
-    g = model[m + 13 * n : m + 13 * n + 3]
-    flags = model[m + 13 * n + 3 : m + 14 * n + 3].view(np.int64)
-    return geom, flags, inertial, g
+    m += 13 * n
+    g = model[m : m + 3]
+    flags = model[m + 3 : m + 3 + n].view(np.int64)
+    m += 3 + n
+    no_wrench = model[m : m + 6]
+    scratch = model[m + 6 : m + 6 + n * (SCRATCH + n)].reshape((n, SCRATCH + n))
+    return geom, flags, inertial, g, no_wrench, scratch
 
 
 # ------------------------------------------------------------ 3-vectors and spatial algebra
@@ -358,11 +373,10 @@ def rnea_into(q, qd, qdd, geom, flags, inertial, g, fext, out, w):
 @njit(ONE_SIG, cache=True)
 def rnea_one(q, qd, qdd, model, out):
     """``rnea_into`` for the packed robot, without an external wrench."""
-    geom, flags, inertial, g = unpack(model)
+    geom, flags, inertial, g, no_wrench, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, qd, qdd, out):
         return BAD_SHAPE
-    w = np.empty((q.shape[0], 22 + q.shape[0]))
-    return rnea_into(q, qd, qdd, geom, flags, inertial, g, np.zeros(6), out, w)
+    return rnea_into(q, qd, qdd, geom, flags, inertial, g, no_wrench, out, w)
 
 
 # ---------------------------------------------------------------------- mass matrix (CRBA)
@@ -385,10 +399,10 @@ def crba_into(q, geom, flags, inertial, out, w):
 
 @njit(f"int64({V1}, {V1}, float64[:, ::1])", cache=True)
 def crba_one(q, model, out):
-    geom, flags, inertial, _ = unpack(model)
+    geom, flags, inertial, _, _, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, q, out[0], out):
         return BAD_SHAPE
-    return crba_into(q, geom, flags, inertial, out, np.empty((q.shape[0], 22)))
+    return crba_into(q, geom, flags, inertial, out, w)
 
 
 @njit(cache=True)
@@ -466,11 +480,10 @@ def fd_into(q, qd, tau, geom, flags, inertial, g, fext, out, w):
 @njit(ONE_SIG, cache=True)
 def fd_one(q, qd, tau, model, out):
     """``fd_into`` for the packed robot, without an external wrench."""
-    geom, flags, inertial, g = unpack(model)
+    geom, flags, inertial, g, no_wrench, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, qd, tau, out):
         return BAD_SHAPE
-    w = np.empty((q.shape[0], 22 + q.shape[0]))
-    return fd_into(q, qd, tau, geom, flags, inertial, g, np.zeros(6), out, w)
+    return fd_into(q, qd, tau, geom, flags, inertial, g, no_wrench, out, w)
 
 
 @njit(cache=True)
@@ -554,7 +567,7 @@ def christoffel_into(q, geom, flags, inertial, out):
 
 @njit(f"int64({V1}, {V1}, float64[:, :, ::1])", cache=True)
 def christoffel_one(q, model, out):
-    geom, flags, inertial, _ = unpack(model)
+    geom, flags, inertial, _, _, _ = unpack(model)
     if not shapes_ok(flags.shape[0], q, out[0], out[0, 0], out):
         return BAD_SHAPE
     return christoffel_into(q, geom, flags, inertial, out)
@@ -671,10 +684,10 @@ def coriolis_into(q, qd, geom, flags, inertial, out, w):
 
 @njit(f"int64({V1}, {V1}, {V1}, float64[:, ::1])", cache=True)
 def coriolis_one(q, qd, model, out):
-    geom, flags, inertial, _ = unpack(model)
+    geom, flags, inertial, _, _, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, qd, out[0], out):
         return BAD_SHAPE
-    return coriolis_into(q, qd, geom, flags, inertial, out, np.empty((q.shape[0], 37)))
+    return coriolis_into(q, qd, geom, flags, inertial, out, w)
 
 
 @njit(cache=True)
