@@ -53,7 +53,6 @@ from .chain import (
     leave_joint,
     origin,
     tf,
-    tf_mul,
     z_axis,
 )
 
@@ -255,7 +254,11 @@ def friction(inertial, i, qdi):
 def ee_wrench_at(T, geom, n, fext, P):
     """The end-effector wrench ``[f; n_ee]`` (about the end-effector point) moved to the
     reference point P: ``[f; n_ee + (p_ee - P) x f]``. ``T`` is frame {n}."""
-    px, py, pz = origin(tf_mul(T, geom[2 * n + 1]))
+    X = geom[2 * n + 1]  # the tool: p_ee = origin of T @ X = R_T p_X + p_T
+    tx, ty, tz = X[0, 3], X[1, 3], X[2, 3]
+    px = T[0] * tx + T[1] * ty + T[2] * tz + T[3]
+    py = T[4] * tx + T[5] * ty + T[6] * tz + T[7]
+    pz = T[8] * tx + T[9] * ty + T[10] * tz + T[11]
     m = cross(px - P[0], py - P[1], pz - P[2], fext[0], fext[1], fext[2])
     return fext[0], fext[1], fext[2], fext[3] + m[0], fext[4] + m[1], fext[5] + m[2]
 
@@ -278,8 +281,9 @@ def walk(q, geom, flags, w):
 
 
 @njit(cache=True, inline="always")
-def link_at(w, i, flags, inertial, P):
-    """``(S_i, I_i)`` taken at the reference point P, from ``walk``'s record ``w[i, :18]``."""
+def link_at(w, i, flags, P):
+    """``(S_i, T)``: joint i+1's twist and the pose of frame {i+1}, both taken at the
+    reference point P (positions from P), from ``walk``'s record ``w[i, :18]``."""
     z = (w[i, 0], w[i, 1], w[i, 2])
     o = (w[i, 3] - P[0], w[i, 4] - P[1], w[i, 5] - P[2])
     T = (
@@ -287,7 +291,54 @@ def link_at(w, i, flags, inertial, P):
         w[i, 10], w[i, 11], w[i, 12], w[i, 13] - P[1],
         w[i, 14], w[i, 15], w[i, 16], w[i, 17] - P[2],
     )  # fmt: skip
-    return twist(z, o, flags[i] & PRISMATIC), link_inertia(T, inertial, i)
+    return twist(z, o, flags[i] & PRISMATIC), T
+
+
+@njit(cache=True, inline="always")
+def link_wrench(T, inertial, i, V, A):
+    """``F = I A + V x* (I V)`` for link i+1 (frame T, positions from the reference point),
+    its twist ``V = [v; w]`` and spatial acceleration ``A = [a; al]``, both at the reference
+    point: Newton and Euler at the centre of mass c, moved to the reference point,
+
+        f = m a_c,   n = c x f + R (I al_b + w_b x I w_b),
+
+    with the centre of mass's velocity ``v_c = v + w x c`` and acceleration ``a_c = a +
+    al x c + w x v_c``, and ``w_b = R^T w``, ``al_b = R^T al`` in frame {i+1}'s axes, where
+    the inertia tensor I is given (so the world tensor ``R I R^T`` is never formed)."""
+    m = inertial[i, 0]
+    lx, ly, lz = inertial[i, 1], inertial[i, 2], inertial[i, 3]
+    cx = T[0] * lx + T[1] * ly + T[2] * lz + T[3]  # c = R c_local + p
+    cy = T[4] * lx + T[5] * ly + T[6] * lz + T[7]
+    cz = T[8] * lx + T[9] * ly + T[10] * lz + T[11]
+    wx, wy, wz = V[3], V[4], V[5]
+    u = cross(wx, wy, wz, cx, cy, cz)
+    vcx, vcy, vcz = V[0] + u[0], V[1] + u[1], V[2] + u[2]
+    e = cross(A[3], A[4], A[5], cx, cy, cz)
+    k = cross(wx, wy, wz, vcx, vcy, vcz)
+    fx, fy, fz = m * (A[0] + e[0] + k[0]), m * (A[1] + e[1] + k[1]), m * (A[2] + e[2] + k[2])
+    # Euler's equation in frame {i+1}'s axes: R^T w, R^T al, then I of each
+    bx = T[0] * wx + T[4] * wy + T[8] * wz
+    by = T[1] * wx + T[5] * wy + T[9] * wz
+    bz = T[2] * wx + T[6] * wy + T[10] * wz
+    gx = T[0] * A[3] + T[4] * A[4] + T[8] * A[5]
+    gy = T[1] * A[3] + T[5] * A[4] + T[9] * A[5]
+    gz = T[2] * A[3] + T[6] * A[4] + T[10] * A[5]
+    xx, yy, zz = inertial[i, 4], inertial[i, 5], inertial[i, 6]
+    xy, xz, yz = inertial[i, 7], inertial[i, 8], inertial[i, 9]
+    hx = xx * bx + xy * by + xz * bz  # I w_b
+    hy = xy * bx + yy * by + yz * bz
+    hz = xz * bx + yz * by + zz * bz
+    wh = cross(bx, by, bz, hx, hy, hz)
+    nx = xx * gx + xy * gy + xz * gz + wh[0]
+    ny = xy * gx + yy * gy + yz * gz + wh[1]
+    nz = xz * gx + yz * gy + zz * gz + wh[2]
+    cf = cross(cx, cy, cz, fx, fy, fz)
+    return (
+        fx, fy, fz,
+        T[0] * nx + T[1] * ny + T[2] * nz + cf[0],
+        T[4] * nx + T[5] * ny + T[6] * nz + cf[1],
+        T[8] * nx + T[9] * ny + T[10] * nz + cf[2],
+    )  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -303,15 +354,14 @@ def outward(q, qd, qdd, geom, flags, inertial, g, w, moving, inertias):
     V = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     A = (-g[0], -g[1], -g[2], 0.0, 0.0, 0.0)  # gravity as an upward base acceleration
     for i in range(q.shape[0]):
-        S, B = link_at(w, i, flags, inertial, P)  # reads w[i, :18] before it is overwritten
+        S, Ti = link_at(w, i, flags, P)  # reads w[i, :18] before it is overwritten
         put6(w, i, S)
         if inertias:
-            put10(w, i, B, 12)
+            put10(w, i, link_inertia(Ti, inertial, i), 12)
         if moving:
             V = axpy6(qd[i], S, V)
             A = axpy6(qdd[i], S, axpy6(qd[i], motion_cross(V, S), A))
-            F = add6(inertia_apply(B, A), force_cross(V, inertia_apply(B, V)))
-            put6(w, i, F, 6)
+            put6(w, i, link_wrench(Ti, inertial, i, V, A), 6)
     return T, P
 
 
@@ -626,7 +676,8 @@ def coriolis_into(q, qd, geom, flags, inertial, out, w):
     P = origin(walk(q, geom, flags, w))  # the reference point, as in ``outward``
     V = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(n):
-        S, B = link_at(w, i, flags, inertial, P)
+        S, Ti = link_at(w, i, flags, P)
+        B = link_inertia(Ti, inertial, i)
         V = axpy6(qd[i], S, V)
         put6(w, i, S)
         Sd = motion_cross(V, S)
