@@ -67,7 +67,17 @@ def broadcast_joint_arrays(robot: Robot, **arrays: Any) -> tuple[list[np.ndarray
     except ValueError:
         shapes = ", ".join(f"{name}: {a.shape}" for name, a in checked)
         raise InputError(f"batch shapes do not broadcast ({shapes})") from None
-    out = [writable(np.broadcast_to(a, (*batch, robot.n)).reshape(-1, robot.n)) for _, a in checked]
+    # An array that already has the batch shape is passed on as it is: np.broadcast_to
+    # would return a read-only view, which ``writable`` would then copy.
+    n = robot.n
+    out = [
+        writable(
+            a.reshape(-1, n)
+            if a.shape[:-1] == batch
+            else np.broadcast_to(a, (*batch, n)).reshape(-1, n)
+        )
+        for _, a in checked
+    ]
     return out, batch
 
 

@@ -58,30 +58,33 @@ def tf_store(T, out):
 
 
 @njit(cache=True, inline="always")
-def tf_mul(T, B):
-    """``T @ B`` for a tuple T and a 4x4 array B."""
-    b00, b01, b02, b03 = B[0, 0], B[0, 1], B[0, 2], B[0, 3]
-    b10, b11, b12, b13 = B[1, 0], B[1, 1], B[1, 2], B[1, 3]
-    b20, b21, b22, b23 = B[2, 0], B[2, 1], B[2, 2], B[2, 3]
+def tf_mul_t(T, B):
+    """``T @ B`` for two transform tuples."""
     r0 = (
-        T[0] * b00 + T[1] * b10 + T[2] * b20,
-        T[0] * b01 + T[1] * b11 + T[2] * b21,
-        T[0] * b02 + T[1] * b12 + T[2] * b22,
-        T[0] * b03 + T[1] * b13 + T[2] * b23 + T[3],
+        T[0] * B[0] + T[1] * B[4] + T[2] * B[8],
+        T[0] * B[1] + T[1] * B[5] + T[2] * B[9],
+        T[0] * B[2] + T[1] * B[6] + T[2] * B[10],
+        T[0] * B[3] + T[1] * B[7] + T[2] * B[11] + T[3],
     )
     r1 = (
-        T[4] * b00 + T[5] * b10 + T[6] * b20,
-        T[4] * b01 + T[5] * b11 + T[6] * b21,
-        T[4] * b02 + T[5] * b12 + T[6] * b22,
-        T[4] * b03 + T[5] * b13 + T[6] * b23 + T[7],
+        T[4] * B[0] + T[5] * B[4] + T[6] * B[8],
+        T[4] * B[1] + T[5] * B[5] + T[6] * B[9],
+        T[4] * B[2] + T[5] * B[6] + T[6] * B[10],
+        T[4] * B[3] + T[5] * B[7] + T[6] * B[11] + T[7],
     )
     r2 = (
-        T[8] * b00 + T[9] * b10 + T[10] * b20,
-        T[8] * b01 + T[9] * b11 + T[10] * b21,
-        T[8] * b02 + T[9] * b12 + T[10] * b22,
-        T[8] * b03 + T[9] * b13 + T[10] * b23 + T[11],
+        T[8] * B[0] + T[9] * B[4] + T[10] * B[8],
+        T[8] * B[1] + T[9] * B[5] + T[10] * B[9],
+        T[8] * B[2] + T[9] * B[6] + T[10] * B[10],
+        T[8] * B[3] + T[9] * B[7] + T[10] * B[11] + T[11],
     )
     return r0 + r1 + r2
+
+
+@njit(cache=True, inline="always")
+def tf_mul(T, B):
+    """``T @ B`` for a tuple T and a 4x4 array B."""
+    return tf_mul_t(T, tf(B))
 
 
 # ------------------------------------------------------------------------ cos, sin
@@ -104,6 +107,13 @@ def cos_sin(x):
     """``(cos x, sin x)``."""
     if not abs(x) < REDUCE_BELOW:
         return math.cos(x), math.sin(x)
+    return cos_sin_near(x)
+
+
+@njit(cache=True, inline="always")
+def cos_sin_near(x):
+    """``(cos x, sin x)`` for ``|x| < REDUCE_BELOW``: no branch and no call, so a loop of
+    them over a block of configurations runs in SIMD lanes."""
     k = math.floor(x * TWO_OVER_PI + 0.5)
     r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
     z = r * r
@@ -172,6 +182,54 @@ def general_factor(T, A):
 
 
 @njit(cache=True, inline="always")
+def mdh_enter(A):
+    """A modified-DH joint's numbers for ``enter_joint``, read off ``pre = Rx(alpha) Tx(a)
+    Rz(theta) Tz(d)``: ``(a, cos alpha, sin alpha, -d sin alpha, d cos alpha)``."""
+    return A[0, 3], A[2, 2], -A[1, 2], A[1, 3], A[2, 3]
+
+
+@njit(cache=True, inline="always")
+def mdh_turn(A):
+    """``(cos theta, sin theta) = pre[0, 0], -pre[0, 1]`` of a modified-DH joint."""
+    return A[0, 0], -A[0, 1]
+
+
+@njit(cache=True, inline="always")
+def dh_numbers(A):
+    """A standard-DH joint's numbers, read off ``post = Rz(theta) Tz(d) Tx(a) Rx(alpha)``:
+    ``(cos theta, sin theta, d, a, cos alpha, sin alpha)`` with ``cos theta, sin theta =
+    post[0, 0], post[1, 0]``, ``a = post[0, 3] cos theta + post[1, 3] sin theta``, ``d =
+    post[2, 3]``, ``cos alpha, sin alpha = post[2, 2], post[2, 1]``."""
+    ct, st = A[0, 0], A[1, 0]
+    return ct, st, A[2, 3], A[0, 3] * ct + A[1, 3] * st, A[2, 2], A[2, 1]
+
+
+@njit(cache=True, inline="always")
+def dh_leave(T, p, prismatic, qi, c, s):
+    """The standard-DH step ``dh_step`` for the numbers ``p = dh_numbers(post)``, with the
+    angle ``q + theta`` (revolute; ``c, s`` of q) or the offset ``q + d`` (prismatic; ``c, s
+    = 1, 0``): the angle-sum formulas give the turn by q + theta."""
+    ct, st, d, a, ca, sa = p
+    d = d + qi if prismatic else d
+    return dh_step(T, c * ct - s * st, s * ct + c * st, d, a, ca, sa)
+
+
+@njit(cache=True, inline="always")
+def mdh_leave(T, p, prismatic, qi, c, s):
+    """The step left of a modified-DH joint after ``enter_joint``: a turn by ``q + theta``
+    (``p = (cos theta, sin theta)``), or a slide by q and a turn by theta."""
+    ct, st = p
+    T = tf_slidez(T, qi) if prismatic else T
+    return tf_rotz(T, c * ct - s * st, s * ct + c * st)
+
+
+@njit(cache=True, inline="always")
+def joint_move(T, prismatic, qi, c, s):
+    """``T @ M(q)``: a slide along z by q or a turn about z (``c, s`` of q)."""
+    return tf_slidez(T, qi) if prismatic else tf_rotz(T, c, s)
+
+
+@njit(cache=True, inline="always")
 def enter_joint(T, geom, flags, i):
     """From frame {i} to joint i+1's frame, before it moves: ``T @ pre_{i+1}``. Its z axis
     and origin are the notes' ``z_i`` and ``o_i`` (standard DH, where pre = I).
@@ -182,8 +240,8 @@ def enter_joint(T, geom, flags, i):
     with ``M(q)``)."""
     f = flags[i]
     if f & DH_MODIFIED:
-        A = geom[1 + 2 * i]
-        return mdh_step(T, A[0, 3], A[2, 2], -A[1, 2], A[1, 3], A[2, 3])
+        a, ca, sa, py, pz = mdh_enter(geom[1 + 2 * i])
+        return mdh_step(T, a, ca, sa, py, pz)
     if f & HAS_PRE:
         return general_factor(T, geom[1 + 2 * i])
     return T
@@ -192,31 +250,16 @@ def enter_joint(T, geom, flags, i):
 @njit(cache=True, inline="always")
 def leave_joint(T, geom, flags, i, qi):
     """Move joint i+1 and carry T (from ``enter_joint``) on to frame {i+1}: ``T @ M(q_{i+1})
-    @ post_{i+1}``.
-
-    A DH joint's numbers are read off its factors: standard, ``post = Rz(theta) Tz(d) Tx(a)
-    Rx(alpha)`` (so ``cos theta, sin theta = post[0, 0], post[1, 0]``, ``a = post[0, 3] cos
-    theta + post[1, 3] sin theta``, ``d = post[2, 3]``, ``cos alpha, sin alpha = post[2, 2],
-    post[2, 1]``), and the step is ``dh_step`` with the angle ``q + theta`` (revolute) or the
-    offset ``q + d`` (prismatic); modified, ``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)`` (``cos
-    theta, sin theta = pre[0, 0], -pre[0, 1]``), the step left after ``enter_joint`` is a
-    turn by ``q + theta`` or a slide by ``q`` and a turn by ``theta``."""
+    @ post_{i+1}``. A DH joint's numbers are read off its factors (``dh_numbers``,
+    ``mdh_turn``) and it takes the fused step (``dh_leave``, ``mdh_leave``)."""
     f = flags[i]
     prismatic = f & PRISMATIC
     c, s = (1.0, 0.0) if prismatic else cos_sin(qi)  # the joint's own turn
     if f & DH_STANDARD:
-        A = geom[2 + 2 * i]
-        ct, st = A[0, 0], A[1, 0]
-        d = A[2, 3] + qi if prismatic else A[2, 3]
-        a = A[0, 3] * ct + A[1, 3] * st
-        # the angle-sum formulas: the turn by q + theta (theta alone for a prismatic joint)
-        return dh_step(T, c * ct - s * st, s * ct + c * st, d, a, A[2, 2], A[2, 1])
+        return dh_leave(T, dh_numbers(geom[2 + 2 * i]), prismatic, qi, c, s)
     if f & DH_MODIFIED:
-        A = geom[1 + 2 * i]
-        ct, st = A[0, 0], -A[0, 1]
-        T = tf_slidez(T, qi) if prismatic else T
-        return tf_rotz(T, c * ct - s * st, s * ct + c * st)
-    T = tf_slidez(T, qi) if prismatic else tf_rotz(T, c, s)  # T @ M(q)
+        return mdh_leave(T, mdh_turn(geom[1 + 2 * i]), prismatic, qi, c, s)
+    T = joint_move(T, prismatic, qi, c, s)
     if f & HAS_POST:
         return general_factor(T, geom[2 + 2 * i])
     return T

@@ -46,13 +46,28 @@ import numpy as np
 from numba import njit, prange
 
 from .chain import (
+    DH_MODIFIED,
+    DH_STANDARD,
+    HAS_POST,
+    HAS_PRE,
     PRISMATIC,
+    REDUCE_BELOW,
+    cos_sin,
+    cos_sin_near,
+    dh_leave,
+    dh_numbers,
     enter_joint,
     finite,
     first_bad,
+    joint_move,
     leave_joint,
+    mdh_enter,
+    mdh_leave,
+    mdh_step,
+    mdh_turn,
     origin,
     tf,
+    tf_mul_t,
     z_axis,
 )
 
@@ -243,19 +258,38 @@ def get10(A, i):
 
 
 @njit(cache=True, inline="always")
-def friction(inertial, i, qdi):
-    """``viscous qd + coulomb sign(qd)`` of joint i+1 (``sign(0) = 0``; without branches,
-    which the random signs of a batch's rates would mispredict)."""
+def friction(I, qdi):
+    """``viscous qd + coulomb sign(qd)`` of a joint with the row ``I = inertial[i]``
+    (``sign(0) = 0``; without branches, which the random signs of a batch's rates would
+    mispredict)."""
     sign = (qdi > 0.0) * 1.0 - (qdi < 0.0) * 1.0
-    return inertial[i, 11] * qdi + inertial[i, 12] * sign
+    return I[11] * qdi + I[12] * sign
 
 
 @njit(cache=True, inline="always")
-def ee_wrench_at(T, geom, n, fext, P):
+def inertial_row(inertial, i):
+    """``inertial[i]`` as a tuple of its 13 numbers (read once, before a loop over a block of
+    configurations, they stay in registers)."""
+    return (
+        inertial[i, 0], inertial[i, 1], inertial[i, 2], inertial[i, 3], inertial[i, 4],
+        inertial[i, 5], inertial[i, 6], inertial[i, 7], inertial[i, 8], inertial[i, 9],
+        inertial[i, 10], inertial[i, 11], inertial[i, 12],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def tool_offset(geom, n):
+    """The tool's translation ``p_X``: the end-effector point in frame {n}."""
+    X = geom[2 * n + 1]
+    return X[0, 3], X[1, 3], X[2, 3]
+
+
+@njit(cache=True, inline="always")
+def ee_wrench_at(T, t, fext, P):
     """The end-effector wrench ``[f; n_ee]`` (about the end-effector point) moved to the
-    reference point P: ``[f; n_ee + (p_ee - P) x f]``. ``T`` is frame {n}."""
-    X = geom[2 * n + 1]  # the tool: p_ee = origin of T @ X = R_T p_X + p_T
-    tx, ty, tz = X[0, 3], X[1, 3], X[2, 3]
+    reference point P: ``[f; n_ee + (p_ee - P) x f]``. ``T`` is frame {n} and ``t`` the
+    tool's translation (``tool_offset``): ``p_ee`` = origin of ``T @ X = R_T p_X + p_T``."""
+    tx, ty, tz = t
     px = T[0] * tx + T[1] * ty + T[2] * tz + T[3]
     py = T[4] * tx + T[5] * ty + T[6] * tz + T[7]
     pz = T[8] * tx + T[9] * ty + T[10] * tz + T[11]
@@ -282,21 +316,32 @@ def walk(q, geom, flags, w):
 
 @njit(cache=True, inline="always")
 def link_at(w, i, flags, P):
-    """``(S_i, T)``: joint i+1's twist and the pose of frame {i+1}, both taken at the
-    reference point P (positions from P), from ``walk``'s record ``w[i, :18]``."""
-    z = (w[i, 0], w[i, 1], w[i, 2])
-    o = (w[i, 3] - P[0], w[i, 4] - P[1], w[i, 5] - P[2])
+    """``at_point`` for ``walk``'s record ``w[i, :18]``."""
+    z, o = (w[i, 0], w[i, 1], w[i, 2]), (w[i, 3], w[i, 4], w[i, 5])
     T = (
-        w[i, 6], w[i, 7], w[i, 8], w[i, 9] - P[0],
-        w[i, 10], w[i, 11], w[i, 12], w[i, 13] - P[1],
-        w[i, 14], w[i, 15], w[i, 16], w[i, 17] - P[2],
+        w[i, 6], w[i, 7], w[i, 8], w[i, 9], w[i, 10], w[i, 11],
+        w[i, 12], w[i, 13], w[i, 14], w[i, 15], w[i, 16], w[i, 17],
     )  # fmt: skip
-    return twist(z, o, flags[i] & PRISMATIC), T
+    return at_point(z, o, T, P, flags[i] & PRISMATIC)
 
 
 @njit(cache=True, inline="always")
-def link_wrench(T, inertial, i, V, A):
-    """``F = I A + V x* (I V)`` for link i+1 (frame T, positions from the reference point),
+def at_point(z, o, T, P, prismatic):
+    """``(S_i, T)``: joint i+1's twist (axis z through o) and the pose T of frame {i+1},
+    both taken at the reference point P (positions from P)."""
+    o = (o[0] - P[0], o[1] - P[1], o[2] - P[2])
+    T = (
+        T[0], T[1], T[2], T[3] - P[0],
+        T[4], T[5], T[6], T[7] - P[1],
+        T[8], T[9], T[10], T[11] - P[2],
+    )  # fmt: skip
+    return twist(z, o, prismatic), T
+
+
+@njit(cache=True, inline="always")
+def link_wrench(T, I, V, A):
+    """``F = I A + V x* (I V)`` for link i+1 (frame T, positions from the reference point;
+    ``I = inertial[i]``),
     its twist ``V = [v; w]`` and spatial acceleration ``A = [a; al]``, both at the reference
     point: Newton and Euler at the centre of mass c, moved to the reference point,
 
@@ -305,8 +350,8 @@ def link_wrench(T, inertial, i, V, A):
     with the centre of mass's velocity ``v_c = v + w x c`` and acceleration ``a_c = a +
     al x c + w x v_c``, and ``w_b = R^T w``, ``al_b = R^T al`` in frame {i+1}'s axes, where
     the inertia tensor I is given (so the world tensor ``R I R^T`` is never formed)."""
-    m = inertial[i, 0]
-    lx, ly, lz = inertial[i, 1], inertial[i, 2], inertial[i, 3]
+    m = I[0]
+    lx, ly, lz = I[1], I[2], I[3]
     cx = T[0] * lx + T[1] * ly + T[2] * lz + T[3]  # c = R c_local + p
     cy = T[4] * lx + T[5] * ly + T[6] * lz + T[7]
     cz = T[8] * lx + T[9] * ly + T[10] * lz + T[11]
@@ -323,8 +368,7 @@ def link_wrench(T, inertial, i, V, A):
     gx = T[0] * A[3] + T[4] * A[4] + T[8] * A[5]
     gy = T[1] * A[3] + T[5] * A[4] + T[9] * A[5]
     gz = T[2] * A[3] + T[6] * A[4] + T[10] * A[5]
-    xx, yy, zz = inertial[i, 4], inertial[i, 5], inertial[i, 6]
-    xy, xz, yz = inertial[i, 7], inertial[i, 8], inertial[i, 9]
+    xx, yy, zz, xy, xz, yz = I[4], I[5], I[6], I[7], I[8], I[9]
     hx = xx * bx + xy * by + xz * bz  # I w_b
     hy = xy * bx + yy * by + yz * bz
     hz = xz * bx + yz * by + zz * bz
@@ -359,10 +403,29 @@ def outward(q, qd, qdd, geom, flags, inertial, g, w, moving, inertias):
         if inertias:
             put10(w, i, link_inertia(Ti, inertial, i), 12)
         if moving:
-            V = axpy6(qd[i], S, V)
-            A = axpy6(qdd[i], S, axpy6(qd[i], motion_cross(V, S), A))
-            put6(w, i, link_wrench(Ti, inertial, i, V, A), 6)
+            V, A, F = outward_step(V, A, S, Ti, inertial_row(inertial, i), qd[i], qdd[i])
+            put6(w, i, F, 6)
     return T, P
+
+
+@njit(cache=True, inline="always")
+def outward_step(V, A, S, T, I, qdi, qddi):
+    """Newton-Euler outward at joint i+1 (twist S, link frame T, ``I = inertial[i]``, all at
+    the reference point): ``V_i = V_{i-1} + S_i qd_i``, ``A_i = A_{i-1} + S_i qdd_i + (V_i x
+    S_i) qd_i`` and the wrench ``F_i = I_i A_i + V_i x* (I_i V_i)`` link i needs. Returns
+    ``(V_i, A_i, F_i)``."""
+    V = axpy6(qdi, S, V)
+    A = axpy6(qddi, S, axpy6(qdi, motion_cross(V, S), A))
+    return V, A, link_wrench(T, I, V, A)
+
+
+@njit(cache=True, inline="always")
+def joint_torque(Fc, F, S, I, qdi, qddi):
+    """Newton-Euler inward at joint i+1: it carries ``Fc + F_i`` (the wrenches of links i..n
+    and the end effector's) and gives ``tau_i = S_i^T (Fc + F_i) + armature qdd_i +
+    friction``. Returns ``(Fc + F_i, tau_i)``."""
+    Fc = add6(Fc, F)
+    return Fc, dot6(S, Fc) + I[10] * qddi + friction(I, qdi)
 
 
 @njit(cache=True, inline="always")
@@ -413,10 +476,10 @@ def rnea_into(q, qd, qdd, geom, flags, inertial, g, fext, out, w):
         return NOT_FINITE
     n = q.shape[0]
     T, P = outward(q, qd, qdd, geom, flags, inertial, g, w, True, False)
-    Fc = ee_wrench_at(T, geom, n, fext, P)  # what the last link pushes on
+    Fc = ee_wrench_at(T, tool_offset(geom, n), fext, P)  # what the last link pushes on
     for i in range(n - 1, -1, -1):
-        Fc = add6(Fc, (w[i, 6], w[i, 7], w[i, 8], w[i, 9], w[i, 10], w[i, 11]))
-        out[i] = dot6(row6(w, i), Fc) + inertial[i, 10] * qdd[i] + friction(inertial, i, qd[i])
+        F = (w[i, 6], w[i, 7], w[i, 8], w[i, 9], w[i, 10], w[i, 11])
+        Fc, out[i] = joint_torque(Fc, F, row6(w, i), inertial_row(inertial, i), qd[i], qdd[i])
     return 0
 
 
@@ -427,6 +490,239 @@ def rnea_one(q, qd, qdd, model, out):
     if not shapes_ok(flags.shape[0], q, qd, qdd, out):
         return BAD_SHAPE
     return rnea_into(q, qd, qdd, geom, flags, inertial, g, no_wrench, out, w)
+
+
+# ------------------------------------------------ inverse dynamics, a block of configurations
+# The batch runs the same RNEA on BLOCK configurations at a time, in SIMD lanes: every step
+# of it (a joint's move, its link's wrench, its torque) is a loop over the block's lanes
+# with no branch and no call inside, so LLVM computes 8 lanes per AVX-512 instruction (4
+# with AVX2). What
+# differs from joint to joint (revolute or prismatic, the kind of its factors) is the same
+# for every lane and is decided once, outside the loop. The steps are the scalar kernel's
+# own functions (``dh_leave``, ``outward_step``, ``joint_torque``, ...).
+#
+# The lanes' numbers live in scratch ``buf`` as rows of BLOCK (structure of arrays: row r,
+# lane b at ``r * BLOCK + b``), ROWS rows per joint ("its block of rows"), with one block
+# before the first joint (the base: its frame, V = 0 and A = gravity) and one after the last
+# (the end-effector wrench). A step at joint i+1 reads and writes its own rows and the
+# carried V, A (outward) or wrench (inward) of its neighbour: all at fixed distances, which
+# is what lets LLVM vectorise a loop without checking at run time that its rows do not
+# overlap. The indices are unsigned: a signed index makes numba test it for "from the end"
+# (Python's negative indices), which hides those distances from LLVM.
+#
+# BLOCK = 32 lanes (measured on AVX-512: 16 is 1.4x and 8 2x slower, 64 no faster): a step
+# of a few lanes' vectors is too short to hide the latency of its chain of operations, and
+# the scratch, (n + 2) ROWS rows of BLOCK (94 kB for n = 7), must stay in the L2 cache.
+BLOCK = 32
+UB = np.uint64(BLOCK)
+ROWS = 41  # a joint's rows, at these offsets:
+R_T, R_ZO, R_F, R_VA, R_Q, R_QD, R_QDD, R_CS = 0, 12, 18, 24, 36, 37, 38, 39
+# R_T: frame {i+1} (12 rows); R_ZO: joint i+1's axis z and origin o, then its twist S (6);
+# R_F: link i+1's wrench F (6); R_VA: V_i and A_i (12), inward the carried wrench (6); R_Q,
+# R_QD, R_QDD: q_i (inward: tau_i), qd_i, qdd_i; R_CS: cos q_i, sin q_i.
+KU = np.uint64(ROWS) * UB  # from one joint's rows to the next joint's
+
+
+@njit(cache=True, inline="always")
+def at(row):
+    """The index of lane 0 of scratch row ``row``."""
+    return np.uint64(row) * UB
+
+
+@njit(cache=True, inline="always")
+def ld(buf, r, k, b):
+    """Lane b of row k of the rows from ``r = at(row)``."""
+    return buf[r + np.uint64(k) * UB + b]
+
+
+@njit(cache=True, inline="always")
+def ld3(buf, r, k, b):
+    return ld(buf, r, k, b), ld(buf, r, k + 1, b), ld(buf, r, k + 2, b)
+
+
+@njit(cache=True, inline="always")
+def ld6(buf, r, k, b):
+    return ld3(buf, r, k, b) + ld3(buf, r, k + 3, b)
+
+
+@njit(cache=True, inline="always")
+def ld12(buf, r, k, b):
+    return ld6(buf, r, k, b) + ld6(buf, r, k + 6, b)
+
+
+@njit(cache=True, inline="always")
+def st(buf, r, k, b, x):
+    buf[r + np.uint64(k) * UB + b] = x
+
+
+@njit(cache=True, inline="always")
+def st3(buf, r, k, b, x):
+    st(buf, r, k, b, x[0])
+    st(buf, r, k + 1, b, x[1])
+    st(buf, r, k + 2, b, x[2])
+
+
+@njit(cache=True, inline="always")
+def st6(buf, r, k, b, x):
+    st3(buf, r, k, b, (x[0], x[1], x[2]))
+    st3(buf, r, k + 3, b, (x[3], x[4], x[5]))
+
+
+@njit(cache=True, inline="always")
+def st12(buf, r, k, b, x):
+    st6(buf, r, k, b, (x[0], x[1], x[2], x[3], x[4], x[5]))
+    st6(buf, r, k + 6, b, (x[6], x[7], x[8], x[9], x[10], x[11]))
+
+
+@njit(cache=True, inline="always")
+def walk_lane(buf, b, r, kind, prismatic, p, pre, post):
+    """One lane of ``enter_joint`` and ``leave_joint`` at the joint whose rows start at r:
+    frame {i} from the rows before, (z, o) and frame {i+1} to its own. ``kind`` is 1
+    (standard DH: ``p = dh_numbers``), 2 (modified DH: ``p = mdh_enter + mdh_turn``) or 0
+    (general: the factors ``pre`` and ``post`` as tuples, identity when absent)."""
+    T = ld12(buf, r - KU, R_T, b)
+    if kind == 2:
+        T = mdh_step(T, p[0], p[1], p[2], p[3], p[4])
+    elif kind == 0:
+        T = tf_mul_t(T, pre)
+    st6(buf, r, R_ZO, b, (T[2], T[6], T[10], T[3], T[7], T[11]))
+    qi = ld(buf, r, R_Q, b)
+    c, s = (1.0, 0.0) if prismatic else (ld(buf, r, R_CS, b), ld(buf, r, R_CS + 1, b))
+    if kind == 1:
+        T = dh_leave(T, (p[0], p[1], p[2], p[3], p[4], p[5]), prismatic, qi, c, s)
+    elif kind == 2:
+        T = mdh_leave(T, (p[5], p[6]), prismatic, qi, c, s)
+    else:
+        T = tf_mul_t(joint_move(T, prismatic, qi, c, s), post)
+    st12(buf, r, R_T, b, T)
+
+
+@njit(cache=True, inline="always")
+def outward_lane(buf, b, r, Pb, I, prismatic):
+    """One lane of ``outward_step`` at the joint whose rows start at r: its twist S (over z
+    and o), its link's wrench F and V, A (from the rows before); the reference point, the
+    origin of frame {n}, is in rows 0..2 of ``Pb``."""
+    P = (Pb[b], Pb[UB + b], Pb[np.uint64(2) * UB + b])
+    S, T = at_point(
+        ld3(buf, r, R_ZO, b), ld3(buf, r, R_ZO + 3, b), ld12(buf, r, R_T, b), P, prismatic
+    )
+    V, A, F = outward_step(ld6(buf, r - KU, R_VA, b), ld6(buf, r - KU, R_VA + 6, b), S, T, I,
+                           ld(buf, r, R_QD, b), ld(buf, r, R_QDD, b))  # fmt: skip
+    st6(buf, r, R_ZO, b, S)
+    st6(buf, r, R_F, b, F)
+    st6(buf, r, R_VA, b, V)
+    st6(buf, r, R_VA + 6, b, A)
+
+
+@njit(cache=True)
+def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
+    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
+    n = Q.shape[1]
+    m = hi - lo
+    step = 1 if FEXT.shape[0] > 1 else 0
+    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
+            nan += x * 0.0 + y * 0.0 + z * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
+        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
+                status[lo + b] = NOT_FINITE
+    # the walk: each joint's (z, o) and frame, as ``walk``
+    one = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    for i in range(n):
+        f = flags[i]
+        r = at((i + 1) * ROWS)
+        if not f & PRISMATIC:  # cos and sin of the block's q_i
+            big = 0
+            for b in range(UB):
+                x = ld(buf, r, R_Q, b)
+                c, s = cos_sin_near(x)
+                st(buf, r, R_CS, b, c)
+                st(buf, r, R_CS + 1, b, s)
+                big += not abs(x) < REDUCE_BELOW
+            if big:  # rare: a joint value of 1e5 rad or more, or not finite
+                for b in range(UB):
+                    c, s = cos_sin(ld(buf, r, R_Q, b))
+                    st(buf, r, R_CS, b, c)
+                    st(buf, r, R_CS + 1, b, s)
+        if f & DH_STANDARD:
+            p = dh_numbers(geom[2 + 2 * i]) + (0.0,)
+            if f & PRISMATIC:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 1, True, p, one, one)
+            else:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 1, False, p, one, one)
+        elif f & DH_MODIFIED:
+            p = mdh_enter(geom[1 + 2 * i]) + mdh_turn(geom[1 + 2 * i])
+            if f & PRISMATIC:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 2, True, p, one, one)
+            else:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 2, False, p, one, one)
+        else:
+            p = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            pre = tf(geom[1 + 2 * i]) if f & HAS_PRE else one
+            post = tf(geom[2 + 2 * i]) if f & HAS_POST else one
+            if f & PRISMATIC:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 0, True, p, pre, post)
+            else:
+                for b in range(UB):
+                    walk_lane(buf, b, r, 0, False, p, pre, post)
+    # outward: S, V, A and each link's wrench F, at the origin of frame {n}
+    rn = at(n * ROWS)
+    for b in range(UB):
+        st3(Pb, np.uint64(0), 0, b, (ld(buf, rn, 3, b), ld(buf, rn, 7, b), ld(buf, rn, 11, b)))
+    for i in range(n):
+        I = inertial_row(inertial, i)
+        r = at((i + 1) * ROWS)
+        if flags[i] & PRISMATIC:
+            for b in range(UB):
+                outward_lane(buf, b, r, Pb, I, True)
+        else:
+            for b in range(UB):
+                outward_lane(buf, b, r, Pb, I, False)
+    # inward: the carried wrench and the torques (into the rows of q)
+    t, r = tool_offset(geom, n), at((n + 1) * ROWS)
+    for b in range(UB):
+        T = ld12(buf, r - KU, R_T, b)
+        st6(buf, r, R_VA, b, ee_wrench_at(T, t, ld6(buf, r, 0, b), (T[3], T[7], T[11])))
+    for i in range(n - 1, -1, -1):
+        I = inertial_row(inertial, i)
+        r = at((i + 1) * ROWS)
+        for b in range(UB):
+            Fc, tau = joint_torque(ld6(buf, r + KU, R_VA, b), ld6(buf, r, R_F, b),
+                                   ld6(buf, r, R_ZO, b), I, ld(buf, r, R_QD, b),
+                                   ld(buf, r, R_QDD, b))  # fmt: skip
+            st6(buf, r, R_VA, b, Fc)
+            st(buf, r, R_Q, b, tau)
+    for b in range(m):
+        for i in range(n):
+            out[lo + b, i] = buf[((i + 1) * ROWS + R_Q) * BLOCK + b]
+
+
+@njit(cache=True)
+def rnea_rows(Q, QD, QDD, geom, flags, inertial, g, FEXT, out, status, lo, hi):
+    """Rows lo..hi-1 of inverse dynamics, BLOCK at a time (``rnea_block``)."""
+    buf = np.empty((Q.shape[1] + 2) * ROWS * BLOCK)
+    Pb = np.empty(3 * BLOCK)
+    T0, z = tf(geom[0]), np.uint64(0)
+    for b in range(UB):  # the base's rows: its frame, V = 0 and gravity as an upward A_0
+        st12(buf, z, R_T, b, T0)
+        st6(buf, z, R_VA, b, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+        st6(buf, z, R_VA + 6, b, (-g[0], -g[1], -g[2], 0.0, 0.0, 0.0))
+    for b in range(lo, hi, BLOCK):
+        rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, b, min(hi, b + BLOCK),
+                   buf, Pb)  # fmt: skip
 
 
 # ---------------------------------------------------------------------- mass matrix (CRBA)
@@ -491,10 +787,11 @@ def fd_into(q, qd, tau, geom, flags, inertial, g, fext, out, w):
     n = q.shape[0]
     out[:] = 0.0
     T, P = outward(q, qd, out, geom, flags, inertial, g, w, True, True)  # qdd = 0
-    Fc = ee_wrench_at(T, geom, n, fext, P)
+    Fc = ee_wrench_at(T, tool_offset(geom, n), fext, P)
     for j in range(n - 1, -1, -1):
-        Fc = add6(Fc, (w[j, 6], w[j, 7], w[j, 8], w[j, 9], w[j, 10], w[j, 11]))
-        out[j] = tau[j] - dot6(row6(w, j), Fc) - friction(inertial, j, qd[j])  # right side
+        F = (w[j, 6], w[j, 7], w[j, 8], w[j, 9], w[j, 10], w[j, 11])
+        Fc, bias = joint_torque(Fc, F, row6(w, j), inertial_row(inertial, j), qd[j], 0.0)
+        out[j] = tau[j] - bias  # the right side
     L = w[:, 22:]
     composite(w, inertial, L)
     # Cholesky D = L L^T in place (lower triangle), then two triangular solves.
@@ -538,18 +835,17 @@ def fd_one(q, qd, tau, model, out):
 
 @njit(cache=True)
 def newton_euler_rows(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi):
-    """Rows lo..hi-1 of inverse (``X = qdd``) or forward (``forward``, ``X = tau``) dynamics;
-    ``FEXT`` is ``(N, 6)`` or ``(1, 6)`` (one wrench for all rows)."""
+    """Rows lo..hi-1 of inverse (``X = qdd``: ``rnea_rows``) or forward (``forward``, ``X =
+    tau``) dynamics; ``FEXT`` is ``(N, 6)`` or ``(1, 6)`` (one wrench for all rows)."""
+    if not forward:
+        rnea_rows(Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi)
+        return
     n = Q.shape[1]
     w = np.empty((n, 22 + n))
     step = 1 if FEXT.shape[0] > 1 else 0
     for b in range(lo, hi):
-        if forward:
-            status[b] = fd_into(Q[b], QD[b], X[b], geom, flags, inertial, g, FEXT[b * step],
-                                out[b], w)  # fmt: skip
-        else:
-            status[b] = rnea_into(Q[b], QD[b], X[b], geom, flags, inertial, g, FEXT[b * step],
-                                  out[b], w)  # fmt: skip
+        status[b] = fd_into(Q[b], QD[b], X[b], geom, flags, inertial, g, FEXT[b * step],
+                            out[b], w)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)

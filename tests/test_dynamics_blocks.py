@@ -1,0 +1,117 @@
+"""The batch of inverse dynamics runs the RNEA on blocks of configurations in SIMD lanes
+(``rnea_block``): it must give the single-configuration kernel's numbers for every kind of
+joint and chain, for every batch size (a partial last block, a batch smaller than a block,
+one configuration), and with the extras (armature, friction, an external wrench)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armkit
+from armkit._kernels import dynamics as kd
+from armkit.model import HAS_POST, HAS_PRE, PRISMATIC
+from conftest import make_robot, random_chain
+from test_chain_steps import general_chain
+from test_dynamics import with_armature
+
+B = kd.BLOCK
+SIZES = [1, 2, B - 1, B, B + 1, 3 * B + 5, 200]  # 200: the parallel chunks of the batch
+
+
+def friction(robot, seed=6):
+    rng = np.random.default_rng(seed)
+    links = tuple(
+        lk.replace(viscous=rng.uniform(0.1, 2.0), coulomb=rng.uniform(0.1, 1.0))
+        for lk in robot.links
+    )
+    return robot.replace(links=links)
+
+
+def chain_kinds(seed, flags):
+    """``general_chain`` with the factors ``flags`` says (only pre, only post, neither)."""
+    robot = general_chain(seed)
+    for i in range(robot.n):
+        robot._flags[i] = flags | (PRISMATIC if i % 3 == 1 else 0)
+    return robot
+
+
+ROBOTS = {
+    "puma560": lambda: make_robot("puma560"),
+    "panda": lambda: make_robot("panda"),
+    "stanford (prismatic)": lambda: make_robot("stanford"),
+    "random standard DH": lambda: make_robot("random-standard"),
+    "random modified DH": lambda: make_robot("random-modified"),
+    "general pre and post": lambda: general_chain(31),
+    "general pre only": lambda: chain_kinds(32, HAS_PRE),
+    "general post only": lambda: chain_kinds(33, HAS_POST),
+    "general neither": lambda: chain_kinds(34, 0),
+    "one joint": lambda: random_chain(35, n=1),
+    "two joints, modified": lambda: random_chain(36, n=2, convention="modified"),
+    "armature and friction": lambda: friction(with_armature(make_robot("random-modified"))),
+}
+
+
+def looped(robot, Q, QD, QDD, **kw):
+    """The single-configuration call, row by row."""
+    rows = zip(Q, QD, QDD, strict=True)
+    return np.array([armkit.inverse_dynamics(robot, q, qd, qdd, **kw) for q, qd, qdd in rows])
+
+
+def assert_close(batch, ref):
+    scale = np.maximum(1.0, np.abs(ref))
+    assert np.all(np.abs(batch - ref) <= 1e-12 * scale)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_blocks_equal_the_single_configuration_kernel(name):
+    robot = ROBOTS[name]()
+    rng = np.random.default_rng(1)
+    for N in SIZES:
+        Q = robot.random_q(N, seed=N)
+        QD, QDD = rng.normal(size=(2, N, robot.n)) * 2
+        assert_close(armkit.inverse_dynamics(robot, Q, QD, QDD), looped(robot, Q, QD, QDD))
+
+
+@pytest.mark.parametrize("name", ["puma560", "general pre and post", "armature and friction"])
+def test_blocks_with_a_wrench_per_row_and_options(name):
+    robot = ROBOTS[name]()
+    rng = np.random.default_rng(2)
+    N = 2 * B + 3
+    Q = robot.random_q(N, seed=3)
+    QD, QDD = rng.normal(size=(2, N, robot.n))
+    F = rng.normal(size=(N, 6))
+    for kw in ({"friction": False}, {"armature": False}, {"payload": 1.5}, {"applied": True}):
+        batch = armkit.inverse_dynamics(robot, Q, QD, QDD, wrench=F, **kw)
+        ref = np.array([armkit.inverse_dynamics(robot, Q[b], QD[b], QDD[b], wrench=F[b], **kw)
+                        for b in range(N)])  # fmt: skip
+        assert_close(batch, ref)
+    one = armkit.inverse_dynamics(robot, Q, QD, QDD, wrench=F[0])  # one wrench for all rows
+    assert_close(one, looped(robot, Q, QD, QDD, wrench=F[0]))
+
+
+def test_large_joint_values_take_the_c_librarys_cos_sin():
+    """A block with a joint value past the inline cos/sin's reduction (|q| >= 1e5) computes
+    that joint's cos and sin with the C library for every lane, as the single kernel does."""
+    robot = make_robot("puma560")
+    rng = np.random.default_rng(4)
+    N = B + 7
+    Q = robot.random_q(N, seed=4)
+    Q[3, 1], Q[B + 2, 4] = 3e7, -1e12
+    QD, QDD = rng.normal(size=(2, N, robot.n))
+    assert_close(armkit.inverse_dynamics(robot, Q, QD, QDD), looped(robot, Q, QD, QDD))
+
+
+def test_a_bad_row_is_reported_by_the_kernel():
+    """The kernel marks a row with a non-finite input (the API has rejected it before)."""
+    robot = make_robot("panda")
+    N = B + 3
+    Q = robot.random_q(N, seed=5)
+    QD = np.zeros((N, robot.n))
+    Q[B + 1, 2] = np.inf
+    out = np.empty((N, robot.n))
+    bad = kd.newton_euler_batch(False, Q, QD, QD, robot._geom, robot._flags, robot._inertial,
+                                robot._gravity, np.zeros((1, 6)), out)  # fmt: skip
+    assert bad == B + 2
+    ref = looped(robot, Q[:B], QD[:B], QD[:B])
+    assert_close(out[:B], ref)
