@@ -495,11 +495,13 @@ def rnea_one(q, qd, qdd, model, out):
 # ------------------------------------------------ inverse dynamics, a block of configurations
 # The batch runs the same RNEA on BLOCK configurations at a time, in SIMD lanes: every step
 # of it (a joint's move, its link's wrench, its torque) is a loop over the block's lanes
-# with no branch and no call inside, so LLVM computes 8 lanes per AVX-512 instruction (4
-# with AVX2). What
-# differs from joint to joint (revolute or prismatic, the kind of its factors) is the same
-# for every lane and is decided once, outside the loop. The steps are the scalar kernel's
-# own functions (``dh_leave``, ``outward_step``, ``joint_torque``, ...).
+# with no call inside, so LLVM computes 8 lanes per AVX-512 instruction (4 with AVX2). What
+# differs from joint to joint is the same for every lane: the kind of its factors picks the
+# loop (standard DH, modified DH, general), and revolute or prismatic is a choice on a
+# value that does not change in the loop, which LLVM takes once, outside it. (One loop for
+# all kinds was 25% slower; a loop for every kind and joint type compiled 4 s longer.) The
+# steps are the scalar kernel's own functions (``dh_leave``, ``outward_step``,
+# ``joint_torque``, ...), so the two cannot drift apart; the tests hold them equal.
 #
 # The lanes' numbers live in scratch ``buf`` as rows of BLOCK (structure of arrays: row r,
 # lane b at ``r * BLOCK + b``), ROWS rows per joint ("its block of rows"), with one block
@@ -531,23 +533,48 @@ def at(row):
 
 @njit(cache=True, inline="always")
 def ld(buf, r, k, b):
-    """Lane b of row k of the rows from ``r = at(row)``."""
+    """Lane b of row k of the rows from ``r = at(row)`` (``ld3`` and so on: rows k.. k+2).
+    Written out, not one through the other: each inlined call costs numba compile time."""
     return buf[r + np.uint64(k) * UB + b]
 
 
 @njit(cache=True, inline="always")
 def ld3(buf, r, k, b):
-    return ld(buf, r, k, b), ld(buf, r, k + 1, b), ld(buf, r, k + 2, b)
+    return (
+        buf[r + np.uint64(k + 0) * UB + b],
+        buf[r + np.uint64(k + 1) * UB + b],
+        buf[r + np.uint64(k + 2) * UB + b],
+    )
 
 
 @njit(cache=True, inline="always")
 def ld6(buf, r, k, b):
-    return ld3(buf, r, k, b) + ld3(buf, r, k + 3, b)
+    return (
+        buf[r + np.uint64(k + 0) * UB + b],
+        buf[r + np.uint64(k + 1) * UB + b],
+        buf[r + np.uint64(k + 2) * UB + b],
+        buf[r + np.uint64(k + 3) * UB + b],
+        buf[r + np.uint64(k + 4) * UB + b],
+        buf[r + np.uint64(k + 5) * UB + b],
+    )
 
 
 @njit(cache=True, inline="always")
 def ld12(buf, r, k, b):
-    return ld6(buf, r, k, b) + ld6(buf, r, k + 6, b)
+    return (
+        buf[r + np.uint64(k + 0) * UB + b],
+        buf[r + np.uint64(k + 1) * UB + b],
+        buf[r + np.uint64(k + 2) * UB + b],
+        buf[r + np.uint64(k + 3) * UB + b],
+        buf[r + np.uint64(k + 4) * UB + b],
+        buf[r + np.uint64(k + 5) * UB + b],
+        buf[r + np.uint64(k + 6) * UB + b],
+        buf[r + np.uint64(k + 7) * UB + b],
+        buf[r + np.uint64(k + 8) * UB + b],
+        buf[r + np.uint64(k + 9) * UB + b],
+        buf[r + np.uint64(k + 10) * UB + b],
+        buf[r + np.uint64(k + 11) * UB + b],
+    )
 
 
 @njit(cache=True, inline="always")
@@ -557,44 +584,72 @@ def st(buf, r, k, b, x):
 
 @njit(cache=True, inline="always")
 def st3(buf, r, k, b, x):
-    st(buf, r, k, b, x[0])
-    st(buf, r, k + 1, b, x[1])
-    st(buf, r, k + 2, b, x[2])
+    buf[r + np.uint64(k + 0) * UB + b] = x[0]
+    buf[r + np.uint64(k + 1) * UB + b] = x[1]
+    buf[r + np.uint64(k + 2) * UB + b] = x[2]
 
 
 @njit(cache=True, inline="always")
 def st6(buf, r, k, b, x):
-    st3(buf, r, k, b, (x[0], x[1], x[2]))
-    st3(buf, r, k + 3, b, (x[3], x[4], x[5]))
+    buf[r + np.uint64(k + 0) * UB + b] = x[0]
+    buf[r + np.uint64(k + 1) * UB + b] = x[1]
+    buf[r + np.uint64(k + 2) * UB + b] = x[2]
+    buf[r + np.uint64(k + 3) * UB + b] = x[3]
+    buf[r + np.uint64(k + 4) * UB + b] = x[4]
+    buf[r + np.uint64(k + 5) * UB + b] = x[5]
 
 
 @njit(cache=True, inline="always")
 def st12(buf, r, k, b, x):
-    st6(buf, r, k, b, (x[0], x[1], x[2], x[3], x[4], x[5]))
-    st6(buf, r, k + 6, b, (x[6], x[7], x[8], x[9], x[10], x[11]))
+    buf[r + np.uint64(k + 0) * UB + b] = x[0]
+    buf[r + np.uint64(k + 1) * UB + b] = x[1]
+    buf[r + np.uint64(k + 2) * UB + b] = x[2]
+    buf[r + np.uint64(k + 3) * UB + b] = x[3]
+    buf[r + np.uint64(k + 4) * UB + b] = x[4]
+    buf[r + np.uint64(k + 5) * UB + b] = x[5]
+    buf[r + np.uint64(k + 6) * UB + b] = x[6]
+    buf[r + np.uint64(k + 7) * UB + b] = x[7]
+    buf[r + np.uint64(k + 8) * UB + b] = x[8]
+    buf[r + np.uint64(k + 9) * UB + b] = x[9]
+    buf[r + np.uint64(k + 10) * UB + b] = x[10]
+    buf[r + np.uint64(k + 11) * UB + b] = x[11]
 
 
 @njit(cache=True, inline="always")
-def walk_lane(buf, b, r, kind, prismatic, p, pre, post):
-    """One lane of ``enter_joint`` and ``leave_joint`` at the joint whose rows start at r:
-    frame {i} from the rows before, (z, o) and frame {i+1} to its own. ``kind`` is 1
-    (standard DH: ``p = dh_numbers``), 2 (modified DH: ``p = mdh_enter + mdh_turn``) or 0
-    (general: the factors ``pre`` and ``post`` as tuples, identity when absent)."""
-    T = ld12(buf, r - KU, R_T, b)
-    if kind == 2:
-        T = mdh_step(T, p[0], p[1], p[2], p[3], p[4])
-    elif kind == 0:
-        T = tf_mul_t(T, pre)
+def entered(buf, b, r, T, prismatic):
+    """A lane at the joint whose rows start at r, T its frame before it moves (after
+    ``enter_joint``): stores its z axis and origin, returns ``(q, cos q, sin q)``."""
     st6(buf, r, R_ZO, b, (T[2], T[6], T[10], T[3], T[7], T[11]))
     qi = ld(buf, r, R_Q, b)
-    c, s = (1.0, 0.0) if prismatic else (ld(buf, r, R_CS, b), ld(buf, r, R_CS + 1, b))
-    if kind == 1:
-        T = dh_leave(T, (p[0], p[1], p[2], p[3], p[4], p[5]), prismatic, qi, c, s)
-    elif kind == 2:
-        T = mdh_leave(T, (p[5], p[6]), prismatic, qi, c, s)
-    else:
-        T = tf_mul_t(joint_move(T, prismatic, qi, c, s), post)
-    st12(buf, r, R_T, b, T)
+    if prismatic:
+        return qi, 1.0, 0.0
+    return qi, ld(buf, r, R_CS, b), ld(buf, r, R_CS + 1, b)
+
+
+# One lane of ``enter_joint`` and ``leave_joint``: frame {i} from the rows before the joint's,
+# (z, o) and frame {i+1} to its own; one function for each kind of joint.
+@njit(cache=True, inline="always")
+def dh_lane(buf, b, r, prismatic, p):
+    """A standard-DH joint, ``p = dh_numbers(post)``."""
+    T = ld12(buf, r - KU, R_T, b)
+    qi, c, s = entered(buf, b, r, T, prismatic)
+    st12(buf, r, R_T, b, dh_leave(T, p, prismatic, qi, c, s))
+
+
+@njit(cache=True, inline="always")
+def mdh_lane(buf, b, r, prismatic, p):
+    """A modified-DH joint, ``p = mdh_enter(pre) + mdh_turn(pre)``."""
+    T = mdh_step(ld12(buf, r - KU, R_T, b), p[0], p[1], p[2], p[3], p[4])
+    qi, c, s = entered(buf, b, r, T, prismatic)
+    st12(buf, r, R_T, b, mdh_leave(T, (p[5], p[6]), prismatic, qi, c, s))
+
+
+@njit(cache=True, inline="always")
+def general_lane(buf, b, r, prismatic, pre, post):
+    """Any other joint, its factors as tuples (the identity where it has none)."""
+    T = tf_mul_t(ld12(buf, r - KU, R_T, b), pre)
+    qi, c, s = entered(buf, b, r, T, prismatic)
+    st12(buf, r, R_T, b, tf_mul_t(joint_move(T, prismatic, qi, c, s), post))
 
 
 @njit(cache=True, inline="always")
@@ -639,7 +694,8 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
     for i in range(n):
         f = flags[i]
         r = at((i + 1) * ROWS)
-        if not f & PRISMATIC:  # cos and sin of the block's q_i
+        prismatic = f & PRISMATIC != 0  # the same for every lane: LLVM moves the choice out
+        if not prismatic:  # cos and sin of the block's q_i
             big = 0
             for b in range(UB):
                 x = ld(buf, r, R_Q, b)
@@ -653,31 +709,18 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
                     st(buf, r, R_CS, b, c)
                     st(buf, r, R_CS + 1, b, s)
         if f & DH_STANDARD:
-            p = dh_numbers(geom[2 + 2 * i]) + (0.0,)
-            if f & PRISMATIC:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 1, True, p, one, one)
-            else:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 1, False, p, one, one)
+            p = dh_numbers(geom[2 + 2 * i])
+            for b in range(UB):
+                dh_lane(buf, b, r, prismatic, p)
         elif f & DH_MODIFIED:
             p = mdh_enter(geom[1 + 2 * i]) + mdh_turn(geom[1 + 2 * i])
-            if f & PRISMATIC:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 2, True, p, one, one)
-            else:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 2, False, p, one, one)
+            for b in range(UB):
+                mdh_lane(buf, b, r, prismatic, p)
         else:
-            p = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             pre = tf(geom[1 + 2 * i]) if f & HAS_PRE else one
             post = tf(geom[2 + 2 * i]) if f & HAS_POST else one
-            if f & PRISMATIC:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 0, True, p, pre, post)
-            else:
-                for b in range(UB):
-                    walk_lane(buf, b, r, 0, False, p, pre, post)
+            for b in range(UB):
+                general_lane(buf, b, r, prismatic, pre, post)
     # outward: S, V, A and each link's wrench F, at the origin of frame {n}
     rn = at(n * ROWS)
     for b in range(UB):
@@ -685,12 +728,9 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
     for i in range(n):
         I = inertial_row(inertial, i)
         r = at((i + 1) * ROWS)
-        if flags[i] & PRISMATIC:
-            for b in range(UB):
-                outward_lane(buf, b, r, Pb, I, True)
-        else:
-            for b in range(UB):
-                outward_lane(buf, b, r, Pb, I, False)
+        prismatic = flags[i] & PRISMATIC != 0
+        for b in range(UB):
+            outward_lane(buf, b, r, Pb, I, prismatic)
     # inward: the carried wrench and the torques (into the rows of q)
     t, r = tool_offset(geom, n), at((n + 1) * ROWS)
     for b in range(UB):
