@@ -33,6 +33,9 @@ armature ``I_a`` adds ``I_a qdd_i`` (it is on the diagonal of D); friction adds
 An external wrench ``[f; n]`` about the end-effector point, world axes, is the one the
 robot **exerts on** its environment (as in statics): it adds ``J^T [f; n]`` to tau.
 
+A batch of inverse dynamics runs the same steps on blocks of BLOCK configurations at once,
+in SIMD lanes (``rnea_block``, below); everything else runs a ``*_into`` kernel row by row.
+
 Kernels return a status: 0 ok; 1 a joint input was not finite (the ``*_batch`` kernels:
 1 + the index of the first bad configuration); forward dynamics also returns 2 (batch:
 1 + index) when ``D`` is not positive definite.
