@@ -115,3 +115,51 @@ def test_a_bad_row_is_reported_by_the_kernel():
     assert bad == B + 2
     ref = looped(robot, Q[:B], QD[:B], QD[:B])
     assert_close(out[:B], ref)
+
+
+# ---------------------------------------------------------------- the mass matrix in blocks
+def crba_looped(robot, Q, **kw):
+    """The single-configuration mass matrix, row by row."""
+    return np.array([armkit.mass_matrix(robot, q, **kw) for q in Q])
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_crba_blocks_equal_the_single_configuration_kernel(name):
+    """``crba_block`` gives ``crba_one``'s matrices (the same operations in the same order:
+    bit for bit), for every kind of joint and chain and every batch size."""
+    robot = ROBOTS[name]()
+    for N in SIZES:
+        Q = robot.random_q(N, seed=N)
+        D = armkit.mass_matrix(robot, Q)
+        ref = crba_looped(robot, Q)
+        assert_close(D, ref)
+        assert np.array_equal(D, ref)
+        assert np.array_equal(D, np.swapaxes(D, 1, 2))
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford (prismatic)", "armature and friction"])
+def test_crba_blocks_with_options(name):
+    robot = ROBOTS[name]()
+    N = 2 * B + 3
+    Q = robot.random_q(N, seed=7)
+    for kw in ({"armature": False}, {"payload": 1.5}):
+        assert_close(armkit.mass_matrix(robot, Q, **kw), crba_looped(robot, Q, **kw))
+
+
+def test_crba_blocks_take_the_c_librarys_cos_sin_for_large_joint_values():
+    robot = make_robot("panda")
+    N = B + 7
+    Q = robot.random_q(N, seed=8)
+    Q[3, 1], Q[B + 2, 4] = 3e7, -1e12
+    assert_close(armkit.mass_matrix(robot, Q), crba_looped(robot, Q))
+
+
+def test_crba_block_reports_a_bad_row():
+    robot = make_robot("puma560")
+    N = 2 * B + 3
+    Q = robot.random_q(N, seed=9)
+    Q[B + 4, 0] = np.nan
+    out = np.empty((N, robot.n, robot.n))
+    bad = kd.crba_batch(Q, robot._geom, robot._flags, robot._inertial, out)
+    assert bad == B + 5
+    assert np.array_equal(out[: B + 4], crba_looped(robot, Q[: B + 4]))

@@ -203,14 +203,21 @@ def joint_twist(T, prismatic):
 def link_inertia(T, inertial, i):
     """Link i+1's spatial inertia about the origin of T's coordinates, ``(m, h, I_O)`` (10
     numbers), from its frame T (pose of frame {i+1}) and ``inertial[i]`` (com and tensor in
-    {i+1})."""
-    m = inertial[i, 0]
-    lx, ly, lz = inertial[i, 1], inertial[i, 2], inertial[i, 3]
+    {i+1}): ``spatial_inertia`` of its row."""
+    return spatial_inertia(T, inertial_row(inertial, i))
+
+
+@njit(cache=True, inline="always")
+def spatial_inertia(T, I):
+    """``(m, h, I_O)`` of a link with frame T and the row ``I = inertial[i]``: its centre of
+    mass ``c = R c_local + p`` and ``I_O = R I R^T + m (|c|^2 1 - c c^T)``."""
+    m = I[0]
+    lx, ly, lz = I[1], I[2], I[3]
     cx = T[0] * lx + T[1] * ly + T[2] * lz + T[3]  # c = R c_local + p
     cy = T[4] * lx + T[5] * ly + T[6] * lz + T[7]
     cz = T[8] * lx + T[9] * ly + T[10] * lz + T[11]
-    xx, yy, zz = inertial[i, 4], inertial[i, 5], inertial[i, 6]
-    xy, xz, yz = inertial[i, 7], inertial[i, 8], inertial[i, 9]
+    xx, yy, zz = I[4], I[5], I[6]
+    xy, xz, yz = I[7], I[8], I[9]
     # M = R I (rows of R times the symmetric I), then I_c = M R^T (upper triangle).
     m00 = T[0] * xx + T[1] * xy + T[2] * xz
     m01 = T[0] * xy + T[1] * yy + T[2] * yz
@@ -431,17 +438,38 @@ def joint_torque(Fc, F, S, I, qdi, qddi):
 @njit(cache=True, inline="always")
 def composite(w, inertial, D):
     """The CRBA, inward: ``w[j, 12:22]`` becomes the composite inertia ``Ic_j = I_j + ... +
-    I_n`` and ``D_kj = D_jk = S_k^T Ic_j S_j`` (k <= j), armature on the diagonal."""
+    I_n`` and ``D_kj = D_jk = S_k^T Ic_j S_j`` (k <= j), armature on the diagonal
+    (``composite_step``)."""
     n = D.shape[0]
     for j in range(n - 1, -1, -1):
-        if j < n - 1:
-            for r in range(12, 22):
-                w[j, r] += w[j + 1, r]
-        F = inertia_apply(get10(w[:, 12:22], j), row6(w, j))
-        for k in range(j + 1):
+        last = j == n - 1
+        Ic, F = composite_step(get10(w[:, 12:22], j), get10(w[:, 12:22], min(j + 1, n - 1)),
+                               row6(w, j), last)  # fmt: skip
+        put10(w, j, Ic, 12)
+        for k in range(j):
             D[k, j] = dot6(row6(w, k), F)
             D[j, k] = D[k, j]
-        D[j, j] += inertial[j, 10]
+        D[j, j] = diagonal(F, row6(w, j), inertial[j, 10])
+
+
+@njit(cache=True, inline="always")
+def composite_step(B, Ic, S, last):
+    """The CRBA at joint j+1, inward: the composite inertia of links j+1..n, ``Ic_j = I_j +
+    Ic_{j+1}`` (``I_j`` alone for the last link), and the wrench ``F_j = Ic_j S_j`` it needs
+    to accelerate along joint j+1 at unit rate; then ``D_kj = S_k^T F_j`` (k <= j). Returns
+    ``(Ic_j, F_j)``."""
+    if not last:
+        B = (
+            B[0] + Ic[0], B[1] + Ic[1], B[2] + Ic[2], B[3] + Ic[3], B[4] + Ic[4],
+            B[5] + Ic[5], B[6] + Ic[6], B[7] + Ic[7], B[8] + Ic[8], B[9] + Ic[9],
+        )  # fmt: skip
+    return B, inertia_apply(B, S)
+
+
+@njit(cache=True, inline="always")
+def diagonal(F, S, armature):
+    """``D_jj = S_j^T F_j + armature_j``."""
+    return dot6(S, F) + armature
 
 
 @njit(cache=True, inline="always")
@@ -614,27 +642,11 @@ def outward_lane(buf, b, r, Pb, I, prismatic):
     st6(buf, r, R_VA + 6, b, A)
 
 
-@njit(cache=True)
-def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
-    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
-    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
-    n = Q.shape[1]
-    m = hi - lo
-    step = 1 if FEXT.shape[0] > 1 else 0
-    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
-    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
-            nan += x * 0.0 + y * 0.0 + z * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
-        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
-            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
-                status[lo + b] = NOT_FINITE
-    # the walk: each joint's (z, o) and frame, as ``walk``
+@njit(cache=True, inline="always")
+def walk_block(buf, geom, flags, n):
+    """``walk`` for a block's lanes (q_i in the rows R_Q): each joint's (z, o) into its rows
+    R_ZO and frame {i+1} into R_T, from the base's frame in the rows before the first joint.
+    The joint's cos and sin go to R_CS first."""
     one = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
     for i in range(n):
         f = flags[i]
@@ -678,10 +690,39 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
             else:
                 for b in range(UB):
                     walk_lane(buf, b, r, 0, False, p, pre, post)
-    # outward: S, V, A and each link's wrench F, at the origin of frame {n}
+
+
+@njit(cache=True, inline="always")
+def ref_point(buf, Pb, n):
+    """The reference point P, the origin of frame {n}, into rows 0..2 of ``Pb``."""
     rn = at(n * ROWS)
     for b in range(UB):
         st3(Pb, np.uint64(0), 0, b, (ld(buf, rn, 3, b), ld(buf, rn, 7, b), ld(buf, rn, 11, b)))
+
+
+@njit(cache=True)
+def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
+    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
+    n = Q.shape[1]
+    m = hi - lo
+    step = 1 if FEXT.shape[0] > 1 else 0
+    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
+            nan += x * 0.0 + y * 0.0 + z * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
+        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
+                status[lo + b] = NOT_FINITE
+    walk_block(buf, geom, flags, n)
+    # outward: S, V, A and each link's wrench F, at the origin of frame {n}
+    ref_point(buf, Pb, n)
     for i in range(n):
         I = inertial_row(inertial, i)
         r = at((i + 1) * ROWS)
@@ -751,11 +792,125 @@ def crba_one(q, model, out):
     return crba_into(q, geom, flags, inertial, out, w)
 
 
+# ----------------------------------------------------- mass matrix, a block of configurations
+# The batch runs the CRBA on BLOCK configurations at a time, in the lanes and rows of the
+# inverse dynamics' blocks (``walk_block``). Outward, each joint's rows R_ZO take its twist
+# S_j and the rows R_IC (where the RNEA keeps V and A) its link's spatial inertia, both at
+# the reference point. Inward, R_IC becomes the composite ``Ic_j = I_j + Ic_{j+1}`` and R_F
+# takes ``F_j = Ic_j S_j``; then row j of D from the diagonal on, ``D_jj = S_j^T F_j +
+# armature`` and ``D_jl = S_j^T F_l`` (l > j, from the F_l of the joints already passed),
+# into the rows ``j n + l`` and ``l n + j`` of BLOCK in ``Db``, whence the configurations'
+# matrices are copied at the end. The loops that write ``Db`` are apart from those that
+# write ``buf``: LLVM vectorised the loop that wrote both to a quarter of the speed.
+R_IC = R_VA  # 10 rows: the composite inertia Ic_j (m, h, I_O)
+
+
+@njit(cache=True, inline="always")
+def inertia_lane(buf, b, r, Pb, I, prismatic):
+    """One lane of ``outward`` without motion (``inertias``) at joint j+1 (its rows from r):
+    ``S_j`` (over its (z, o)) into R_ZO and link j+1's spatial inertia into R_IC, both at the
+    reference point in ``Pb``."""
+    P = (Pb[b], Pb[UB + b], Pb[np.uint64(2) * UB + b])
+    S, T = at_point(
+        ld3(buf, r, R_ZO, b), ld3(buf, r, R_ZO + 3, b), ld12(buf, r, R_T, b), P, prismatic
+    )
+    st6(buf, r, R_ZO, b, S)
+    st10(buf, r, R_IC, b, spatial_inertia(T, I))
+
+
+@njit(cache=True, inline="always")
+def composite_lane(buf, b, r, last):
+    """One lane of ``composite`` at joint j+1: ``Ic_j`` (from its link's inertia and
+    ``Ic_{j+1}`` in the rows after) into R_IC and ``F_j = Ic_j S_j`` into R_F."""
+    Ic, F = composite_step(ld10(buf, r, R_IC, b), ld10(buf, r + KU, R_IC, b),
+                           ld6(buf, r, R_ZO, b), last)  # fmt: skip
+    st10(buf, r, R_IC, b, Ic)
+    st6(buf, r, R_F, b, F)
+
+
+@njit(cache=True, inline="always")
+def ld10(buf, r, k, b):
+    return ld6(buf, r, k, b) + ld3(buf, r, k + 6, b) + (ld(buf, r, k + 9, b),)
+
+
+@njit(cache=True, inline="always")
+def st10(buf, r, k, b, x):
+    st6(buf, r, k, b, (x[0], x[1], x[2], x[3], x[4], x[5]))
+    st3(buf, r, k + 6, b, (x[6], x[7], x[8]))
+    st(buf, r, k + 9, b, x[9])
+
+
+@njit(cache=True, inline="always")
+def crba_lanes(buf, Pb, Db, flags, inertial, n):
+    """The CRBA for a block's lanes after ``walk_block``: ``D`` into the rows of ``Db``, row
+    ``k n + j`` for ``D_kj``."""
+    ref_point(buf, Pb, n)
+    for i in range(n):  # outward: S_i and the link inertias, at the origin of frame {n}
+        I = inertial_row(inertial, i)
+        r = at((i + 1) * ROWS)
+        if flags[i] & PRISMATIC:
+            for b in range(UB):
+                inertia_lane(buf, b, r, Pb, I, True)
+        else:
+            for b in range(UB):
+                inertia_lane(buf, b, r, Pb, I, False)
+    for j in range(n - 1, -1, -1):  # inward: Ic_j, F_j, then row j of D from the diagonal
+        r, d, armature = at((j + 1) * ROWS), at(j * n + j), inertial[j, 10]
+        if j == n - 1:
+            for b in range(UB):
+                composite_lane(buf, b, r, True)
+        else:
+            for b in range(UB):
+                composite_lane(buf, b, r, False)
+        for b in range(UB):  # D_jj = S_j^T F_j + armature (a loop of its own: the lanes
+            # of ``composite_lane`` write to one array only, which LLVM vectorises)
+            st(Db, d, 0, b, diagonal(ld6(buf, r, R_F, b), ld6(buf, r, R_ZO, b), armature))
+        for l in range(j + 1, n):  # D_jl = S_j^T F_l
+            rl, d, e = at((l + 1) * ROWS), at(j * n + l), at(l * n + j)
+            for b in range(UB):
+                x = dot6(ld6(buf, r, R_ZO, b), ld6(buf, rl, R_F, b))
+                st(Db, d, 0, b, x)
+                st(Db, e, 0, b, x)
+
+
+@njit(cache=True)
+def crba_block(Q, geom, flags, inertial, out, status, lo, hi, buf, Pb, Db):
+    """``crba_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK, the base's frame set by ``crba_rows``; ``Pb`` 3
+    rows and ``Db`` n^2."""
+    n = Q.shape[1]
+    m = hi - lo
+    nan = 0.0  # becomes NaN if some q is not finite
+    for b in range(BLOCK):  # the block's q into rows (lanes past hi: zeros)
+        for i in range(n):
+            x = Q[lo + b, i] if b < m else 0.0
+            nan += x * 0.0
+            buf[((i + 1) * ROWS + R_Q) * BLOCK + b] = x
+    if nan != 0.0:
+        for b in range(m):
+            if not finite(Q[lo + b]):
+                status[lo + b] = NOT_FINITE
+    walk_block(buf, geom, flags, n)
+    crba_lanes(buf, Pb, Db, flags, inertial, n)
+    nn = n * n
+    D = out.reshape((out.shape[0], nn))
+    for b in range(m):
+        for k in range(nn):
+            D[lo + b, k] = Db[k * BLOCK + b]
+
+
 @njit(cache=True)
 def crba_rows(Q, geom, flags, inertial, out, bad, lo, hi):
-    w = np.empty((Q.shape[1], 22))
-    for b in range(lo, hi):
-        bad[b] = crba_into(Q[b], geom, flags, inertial, out[b], w)
+    """Rows lo..hi-1 of the mass matrix, BLOCK at a time (``crba_block``)."""
+    n = Q.shape[1]
+    buf = np.empty((n + 2) * ROWS * BLOCK)
+    Pb = np.empty(3 * BLOCK)
+    Db = np.empty(n * n * BLOCK)
+    T0, z = tf(geom[0]), np.uint64(0)
+    for b in range(UB):  # the base's rows: its frame
+        st12(buf, z, R_T, b, T0)
+    for b in range(lo, hi, BLOCK):
+        crba_block(Q, geom, flags, inertial, out, bad, b, min(hi, b + BLOCK), buf, Pb, Db)
 
 
 @njit(cache=True, parallel=True)
