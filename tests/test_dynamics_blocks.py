@@ -163,3 +163,64 @@ def test_crba_block_reports_a_bad_row():
     bad = kd.crba_batch(Q, robot._geom, robot._flags, robot._inertial, out)
     assert bad == B + 5
     assert np.array_equal(out[: B + 4], crba_looped(robot, Q[: B + 4]))
+
+
+# --------------------------------------------------------------- forward dynamics in blocks
+def fd_looped(robot, Q, QD, TAU, **kw):
+    rows = zip(Q, QD, TAU, strict=True)
+    return np.array([armkit.forward_dynamics(robot, q, qd, tau, **kw) for q, qd, tau in rows])
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_fd_blocks_equal_the_single_configuration_kernel(name):
+    """``fd_block`` (the RNEA block for the bias, the CRBA block for D, Cholesky in the lanes)
+    gives ``fd_one``'s accelerations, bit for bit."""
+    robot = ROBOTS[name]()
+    if name == "one joint" or name.startswith("general"):
+        robot = with_armature(robot)  # a random chain may have a joint that moves no inertia
+    rng = np.random.default_rng(10)
+    for N in SIZES:
+        Q = robot.random_q(N, seed=N)
+        QD, TAU = rng.normal(size=(2, N, robot.n)) * 2
+        qdd = armkit.forward_dynamics(robot, Q, QD, TAU)
+        ref = fd_looped(robot, Q, QD, TAU)
+        assert_close(qdd, ref)
+        assert np.array_equal(qdd, ref)
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford (prismatic)", "armature and friction"])
+def test_fd_blocks_with_a_wrench_per_row_and_options(name):
+    robot = ROBOTS[name]()
+    rng = np.random.default_rng(11)
+    N = 2 * B + 3
+    Q = robot.random_q(N, seed=12)
+    QD, TAU = rng.normal(size=(2, N, robot.n))
+    F = rng.normal(size=(N, 6))
+    for kw in ({"friction": False}, {"armature": False}, {"payload": 1.5}, {"applied": True}):
+        batch = armkit.forward_dynamics(robot, Q, QD, TAU, wrench=F, **kw)
+        ref = np.array([armkit.forward_dynamics(robot, Q[b], QD[b], TAU[b], wrench=F[b], **kw)
+                        for b in range(N)])  # fmt: skip
+        assert_close(batch, ref)
+    one = armkit.forward_dynamics(robot, Q, QD, TAU, wrench=F[0])
+    assert_close(one, fd_looped(robot, Q, QD, TAU, wrench=F[0]))
+
+
+def test_fd_block_reports_the_first_singular_row():
+    """A configuration where D is not positive definite gets status 2 in its lane; the batch
+    returns 1 + the index of the first bad row, and the other rows are right."""
+    tip = dict(joint="revolute", a=1.0, mass=1.0, inertia=np.zeros((3, 3)))
+    robot = armkit.Robot.from_dh([{**tip, "mass": 0.0}, tip], convention="standard")
+    N = 2 * B + 3
+    Q = np.full((N, 2), 0.3)
+    Q[:, 1] = 0.5
+    Q[B + 4, 1] = Q[B + 9, 1] = np.pi  # the tip on joint 1's axis: D_11 = 0
+    QD, TAU = np.zeros((N, 2)), np.ones((N, 2))
+    out = np.empty((N, 2))
+    bad = kd.newton_euler_batch(True, Q, QD, TAU, robot._geom, robot._flags, robot._inertial,
+                                robot._gravity, np.zeros((1, 6)), out)  # fmt: skip
+    assert bad == B + 5
+    good = np.ones(N, dtype=bool)
+    good[[B + 4, B + 9]] = False
+    assert np.array_equal(out[good], fd_looped(robot, Q[good], QD[good], TAU[good]))
+    with pytest.raises(armkit.SingularityError, match=rf"at configuration \({B + 4},\)"):
+        armkit.forward_dynamics(robot, Q, QD, TAU)

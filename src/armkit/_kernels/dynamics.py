@@ -700,27 +700,10 @@ def ref_point(buf, Pb, n):
         st3(Pb, np.uint64(0), 0, b, (ld(buf, rn, 3, b), ld(buf, rn, 7, b), ld(buf, rn, 11, b)))
 
 
-@njit(cache=True)
-def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
-    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
-    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
-    n = Q.shape[1]
-    m = hi - lo
-    step = 1 if FEXT.shape[0] > 1 else 0
-    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
-    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
-            nan += x * 0.0 + y * 0.0 + z * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
-        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
-            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
-                status[lo + b] = NOT_FINITE
-    walk_block(buf, geom, flags, n)
+@njit(cache=True, inline="always")
+def rnea_lanes(buf, Pb, geom, flags, inertial, n):
+    """The RNEA for a block's lanes after ``walk_block``: ``outward_lane`` and
+    ``joint_torque`` at each joint; the torques go to the rows R_Q."""
     # outward: S, V, A and each link's wrench F, at the origin of frame {n}
     ref_point(buf, Pb, n)
     for i in range(n):
@@ -746,9 +729,43 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
                                    ld(buf, r, R_QDD, b))  # fmt: skip
             st6(buf, r, R_VA, b, Fc)
             st(buf, r, R_Q, b, tau)
+
+
+@njit(cache=True)
+def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
+    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
+    n = Q.shape[1]
+    m = hi - lo
+    step = 1 if FEXT.shape[0] > 1 else 0
+    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
+            nan += x * 0.0 + y * 0.0 + z * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
+        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
+                status[lo + b] = NOT_FINITE
+    walk_block(buf, geom, flags, n)
+    rnea_lanes(buf, Pb, geom, flags, inertial, n)
     for b in range(m):
         for i in range(n):
             out[lo + b, i] = buf[((i + 1) * ROWS + R_Q) * BLOCK + b]
+
+
+@njit(cache=True, inline="always")
+def base_rows(buf, geom, g):
+    """The base's rows: its frame, V = 0 and gravity as an upward A_0."""
+    T0, z = tf(geom[0]), np.uint64(0)
+    for b in range(UB):
+        st12(buf, z, R_T, b, T0)
+        st6(buf, z, R_VA, b, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+        st6(buf, z, R_VA + 6, b, (-g[0], -g[1], -g[2], 0.0, 0.0, 0.0))
 
 
 @njit(cache=True)
@@ -756,11 +773,7 @@ def rnea_rows(Q, QD, QDD, geom, flags, inertial, g, FEXT, out, status, lo, hi):
     """Rows lo..hi-1 of inverse dynamics, BLOCK at a time (``rnea_block``)."""
     buf = np.empty((Q.shape[1] + 2) * ROWS * BLOCK)
     Pb = np.empty(3 * BLOCK)
-    T0, z = tf(geom[0]), np.uint64(0)
-    for b in range(UB):  # the base's rows: its frame, V = 0 and gravity as an upward A_0
-        st12(buf, z, R_T, b, T0)
-        st6(buf, z, R_VA, b, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-        st6(buf, z, R_VA + 6, b, (-g[0], -g[1], -g[2], 0.0, 0.0, 0.0))
+    base_rows(buf, geom, g)
     for b in range(lo, hi, BLOCK):
         rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, b, min(hi, b + BLOCK),
                    buf, Pb)  # fmt: skip
@@ -806,15 +819,16 @@ R_IC = R_VA  # 10 rows: the composite inertia Ic_j (m, h, I_O)
 
 
 @njit(cache=True, inline="always")
-def inertia_lane(buf, b, r, Pb, I, prismatic):
+def inertia_lane(buf, b, r, Pb, I, prismatic, moved):
     """One lane of ``outward`` without motion (``inertias``) at joint j+1 (its rows from r):
     ``S_j`` (over its (z, o)) into R_ZO and link j+1's spatial inertia into R_IC, both at the
-    reference point in ``Pb``."""
+    reference point in ``Pb``. ``moved``: R_ZO already holds S_j (``rnea_lanes``)."""
     P = (Pb[b], Pb[UB + b], Pb[np.uint64(2) * UB + b])
     S, T = at_point(
         ld3(buf, r, R_ZO, b), ld3(buf, r, R_ZO + 3, b), ld12(buf, r, R_T, b), P, prismatic
     )
-    st6(buf, r, R_ZO, b, S)
+    if not moved:
+        st6(buf, r, R_ZO, b, S)
     st10(buf, r, R_IC, b, spatial_inertia(T, I))
 
 
@@ -841,19 +855,20 @@ def st10(buf, r, k, b, x):
 
 
 @njit(cache=True, inline="always")
-def crba_lanes(buf, Pb, Db, flags, inertial, n):
-    """The CRBA for a block's lanes after ``walk_block``: ``D`` into the rows of ``Db``, row
-    ``k n + j`` for ``D_kj``."""
+def crba_lanes(buf, Pb, Db, flags, inertial, n, moved):
+    """The CRBA for a block's lanes after ``walk_block`` (``moved``: and ``rnea_lanes``, which
+    left S_i in the rows R_ZO): ``D`` into the rows of ``Db``, row ``k n + j`` for
+    ``D_kj``."""
     ref_point(buf, Pb, n)
     for i in range(n):  # outward: S_i and the link inertias, at the origin of frame {n}
         I = inertial_row(inertial, i)
         r = at((i + 1) * ROWS)
         if flags[i] & PRISMATIC:
             for b in range(UB):
-                inertia_lane(buf, b, r, Pb, I, True)
+                inertia_lane(buf, b, r, Pb, I, True, moved)
         else:
             for b in range(UB):
-                inertia_lane(buf, b, r, Pb, I, False)
+                inertia_lane(buf, b, r, Pb, I, False, moved)
     for j in range(n - 1, -1, -1):  # inward: Ic_j, F_j, then row j of D from the diagonal
         r, d, armature = at((j + 1) * ROWS), at(j * n + j), inertial[j, 10]
         if j == n - 1:
@@ -891,7 +906,7 @@ def crba_block(Q, geom, flags, inertial, out, status, lo, hi, buf, Pb, Db):
             if not finite(Q[lo + b]):
                 status[lo + b] = NOT_FINITE
     walk_block(buf, geom, flags, n)
-    crba_lanes(buf, Pb, Db, flags, inertial, n)
+    crba_lanes(buf, Pb, Db, flags, inertial, n, False)
     nn = n * n
     D = out.reshape((out.shape[0], nn))
     for b in range(m):
@@ -988,19 +1003,129 @@ def fd_one(q, qd, tau, model, out):
     return fd_into(q, qd, tau, geom, flags, inertial, g, no_wrench, out, w)
 
 
+# ------------------------------------------------ forward dynamics, a block of configurations
+# The batch runs ``fd_into`` on BLOCK configurations at a time: ``rnea_lanes`` with qdd = 0
+# gives the bias, ``crba_lanes`` D (into rows of ``Db``, as the mass matrix's blocks), and
+# the Cholesky factorisation and the two triangular solves run on those rows, every step a
+# loop over the lanes: ``L`` overwrites D's lower triangle (row ``i n + j`` for ``L_ij``)
+# and the right side, in the rows ``n^2 + i``, becomes qdd. The arithmetic is ``fd_into``'s
+# in its order (each sum is carried in its row of ``Db``), so the results are its own.
+
+
+@njit(cache=True, error_model="numpy")
+def fd_block(Q, QD, TAU, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb, Db):
+    """``fd_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK (the base's set by ``base_rows``), ``Pb`` 3 and
+    ``Db`` ``n^2 + n + 2``. A configuration whose D is not positive definite gets status 2;
+    its lane runs on with a stand-in pivot."""
+    n = Q.shape[1]
+    m = hi - lo
+    nn = n * n
+    step = 1 if FEXT.shape[0] > 1 else 0
+    nan = 0.0  # becomes NaN if some input is not finite
+    for b in range(BLOCK):  # the inputs into rows (lanes past hi: zeros), qdd = 0
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y, z = (Q[lo + b, i], QD[lo + b, i], TAU[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
+            nan += x * 0.0 + y * 0.0 + z * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, 0.0
+            Db[(nn + i) * BLOCK + b] = z
+        for k in range(6):
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(TAU[lo + b])):
+                status[lo + b] = NOT_FINITE
+    walk_block(buf, geom, flags, n)
+    rnea_lanes(buf, Pb, geom, flags, inertial, n)  # the bias, in the rows R_Q
+    for i in range(n):  # the right side, tau - bias
+        r, x = at((i + 1) * ROWS), at(nn + i)
+        for b in range(UB):
+            st(Db, x, 0, b, ld(Db, x, 0, b) - ld(buf, r, R_Q, b))
+    crba_lanes(buf, Pb, Db, flags, inertial, n, True)
+    cholesky_lanes(Db, n)
+    for b in range(m):
+        if Db[(nn + n + 1) * BLOCK + b] == 0.0 and status[lo + b] == 0:
+            status[lo + b] = SINGULAR
+        for i in range(n):
+            out[lo + b, i] = Db[(nn + i) * BLOCK + b]
+
+
+@njit(cache=True, inline="always")
+def cholesky_lanes(Db, n):
+    """``fd_into``'s Cholesky ``D = L L^T`` and solves ``L y = rhs``, ``L^T qdd = y`` on the
+    lanes of ``Db`` (D in rows ``k n + j``, the right side in rows ``n^2 + i``). Row ``n^2 +
+    n`` takes the scale (the largest diagonal entry), row ``n^2 + n + 1`` a 1 for a lane
+    whose pivots all pass, a 0 otherwise."""
+    nn = n * n
+    sc, ok = at(nn + n), at(nn + n + 1)
+    for b in range(UB):
+        st(Db, sc, 0, b, 0.0)
+        st(Db, ok, 0, b, 1.0)
+    for j in range(n):
+        d = at(j * n + j)
+        for b in range(UB):
+            st(Db, sc, 0, b, max(ld(Db, sc, 0, b), ld(Db, d, 0, b)))
+    for j in range(n):
+        d = at(j * n + j)
+        for k in range(j):  # s = D_jj - sum_k L_jk^2
+            e = at(j * n + k)
+            for b in range(UB):
+                st(Db, d, 0, b, ld(Db, d, 0, b) - ld(Db, e, 0, b) * ld(Db, e, 0, b))
+        for b in range(UB):
+            s = ld(Db, d, 0, b)
+            good = s > 1e-13 * ld(Db, sc, 0, b)
+            st(Db, ok, 0, b, ld(Db, ok, 0, b) * good)
+            st(Db, d, 0, b, math.sqrt(s if good else 1.0))
+        for i in range(j + 1, n):  # L_ij = (D_ij - sum_k L_ik L_jk) / L_jj
+            e = at(i * n + j)
+            for k in range(j):
+                f, h = at(i * n + k), at(j * n + k)
+                for b in range(UB):
+                    st(Db, e, 0, b, ld(Db, e, 0, b) - ld(Db, f, 0, b) * ld(Db, h, 0, b))
+            for b in range(UB):
+                st(Db, e, 0, b, ld(Db, e, 0, b) / ld(Db, d, 0, b))
+    for i in range(n):  # L y = rhs
+        x = at(nn + i)
+        for k in range(i):
+            e, y = at(i * n + k), at(nn + k)
+            for b in range(UB):
+                st(Db, x, 0, b, ld(Db, x, 0, b) - ld(Db, e, 0, b) * ld(Db, y, 0, b))
+        d = at(i * n + i)
+        for b in range(UB):
+            st(Db, x, 0, b, ld(Db, x, 0, b) / ld(Db, d, 0, b))
+    for i in range(n - 1, -1, -1):  # L^T qdd = y
+        x = at(nn + i)
+        for k in range(i + 1, n):
+            e, y = at(k * n + i), at(nn + k)
+            for b in range(UB):
+                st(Db, x, 0, b, ld(Db, x, 0, b) - ld(Db, e, 0, b) * ld(Db, y, 0, b))
+        d = at(i * n + i)
+        for b in range(UB):
+            st(Db, x, 0, b, ld(Db, x, 0, b) / ld(Db, d, 0, b))
+
+
+@njit(cache=True)
+def fd_rows(Q, QD, TAU, geom, flags, inertial, g, FEXT, out, status, lo, hi):
+    """Rows lo..hi-1 of forward dynamics, BLOCK at a time (``fd_block``)."""
+    n = Q.shape[1]
+    buf = np.empty((n + 2) * ROWS * BLOCK)
+    Pb = np.empty(3 * BLOCK)
+    Db = np.empty((n * n + n + 2) * BLOCK)
+    base_rows(buf, geom, g)
+    for b in range(lo, hi, BLOCK):
+        fd_block(Q, QD, TAU, geom, flags, inertial, FEXT, out, status, b, min(hi, b + BLOCK),
+                 buf, Pb, Db)  # fmt: skip
+
+
 @njit(cache=True)
 def newton_euler_rows(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi):
     """Rows lo..hi-1 of inverse (``X = qdd``: ``rnea_rows``) or forward (``forward``, ``X =
     tau``) dynamics; ``FEXT`` is ``(N, 6)`` or ``(1, 6)`` (one wrench for all rows)."""
-    if not forward:
+    if forward:
+        fd_rows(Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi)
+    else:
         rnea_rows(Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi)
-        return
-    n = Q.shape[1]
-    w = np.empty((n, 22 + n))
-    step = 1 if FEXT.shape[0] > 1 else 0
-    for b in range(lo, hi):
-        status[b] = fd_into(Q[b], QD[b], X[b], geom, flags, inertial, g, FEXT[b * step],
-                            out[b], w)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
