@@ -1,7 +1,8 @@
-"""The batch of inverse dynamics runs the RNEA on blocks of configurations in SIMD lanes
-(``rnea_block``): it must give the single-configuration kernel's numbers for every kind of
-joint and chain, for every batch size (a partial last block, a batch smaller than a block,
-one configuration), and with the extras (armature, friction, an external wrench)."""
+"""The batches of inverse dynamics and of the Coriolis matrix run on blocks of
+configurations in SIMD lanes (``rnea_block``, ``coriolis_block``): they must give the
+single-configuration kernel's numbers for every kind of joint and chain, for every batch
+size (a partial last block, a batch smaller than a block, one configuration), and with the
+extras (armature, friction, an external wrench, a payload)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 
 import armkit
 from armkit._kernels import dynamics as kd
+from armkit.dynamics import _inertial
 from armkit.model import HAS_POST, HAS_PRE, PRISMATIC
 from conftest import make_robot, random_chain
 from test_chain_steps import general_chain
@@ -115,3 +117,59 @@ def test_a_bad_row_is_reported_by_the_kernel():
     assert bad == B + 2
     ref = looped(robot, Q[:B], QD[:B], QD[:B])
     assert_close(out[:B], ref)
+
+
+# ------------------------------------------------------------------------ Coriolis matrix
+def looped_coriolis(robot, Q, QD):
+    """The single-configuration call (``coriolis_one``), row by row."""
+    return np.array([armkit.coriolis_matrix(robot, q, qd) for q, qd in zip(Q, QD, strict=True)])
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_coriolis_blocks_equal_the_single_configuration_kernel(name):
+    robot = ROBOTS[name]()
+    rng = np.random.default_rng(7)
+    for N in SIZES:
+        Q = robot.random_q(N, seed=N)
+        QD = rng.normal(size=(N, robot.n)) * 2
+        assert_close(armkit.coriolis_matrix(robot, Q, QD), looped_coriolis(robot, Q, QD))
+
+
+@pytest.mark.parametrize("name", ["puma560", "general pre and post", "armature and friction"])
+def test_coriolis_blocks_with_a_payload(name):
+    """The payload path (a changed inertial array) takes the same block kernel."""
+    robot = ROBOTS[name]()
+    rng = np.random.default_rng(8)
+    N = 2 * B + 3
+    Q = robot.random_q(N, seed=9)
+    QD = rng.normal(size=(N, robot.n))
+    for payload in (1.5, armkit.Payload(0.7, link=2, point=[0.1, -0.05, 0.2])):
+        batch = armkit.coriolis_matrix(robot, Q, QD, payload=payload)
+        inertial = _inertial(robot, "coriolis_matrix", payload)
+        ref, w = np.empty((N, robot.n, robot.n)), np.empty((robot.n, 37))
+        geom, flags = robot._geom, robot._flags
+        for b in range(N):  # the scalar kernel, with the payload's inertial parameters
+            assert kd.coriolis_into(Q[b], QD[b], geom, flags, inertial, ref[b], w) == 0
+        assert_close(batch, ref)
+
+
+def test_coriolis_blocks_large_joint_values():
+    robot = make_robot("puma560")
+    rng = np.random.default_rng(10)
+    N = B + 7
+    Q = robot.random_q(N, seed=10)
+    Q[3, 1], Q[B + 2, 4] = 3e7, -1e12
+    QD = rng.normal(size=(N, robot.n))
+    assert_close(armkit.coriolis_matrix(robot, Q, QD), looped_coriolis(robot, Q, QD))
+
+
+def test_coriolis_a_bad_row_is_reported_by_the_kernel():
+    robot = make_robot("panda")
+    N = B + 3
+    Q = robot.random_q(N, seed=11)
+    QD = np.ones((N, robot.n))
+    QD[B + 1, 2] = np.nan
+    out = np.empty((N, robot.n, robot.n))
+    bad = kd.coriolis_batch(Q, QD, robot._geom, robot._flags, robot._inertial, out)
+    assert bad == B + 2
+    assert_close(out[:B], looped_coriolis(robot, Q[:B], QD[:B]))

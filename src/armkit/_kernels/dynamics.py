@@ -207,13 +207,18 @@ def link_inertia(T, inertial, i):
     """Link i+1's spatial inertia about the origin of T's coordinates, ``(m, h, I_O)`` (10
     numbers), from its frame T (pose of frame {i+1}) and ``inertial[i]`` (com and tensor in
     {i+1})."""
-    m = inertial[i, 0]
-    lx, ly, lz = inertial[i, 1], inertial[i, 2], inertial[i, 3]
+    return link_inertia_row(T, inertial_row(inertial, i))
+
+
+@njit(cache=True, inline="always")
+def link_inertia_row(T, I):
+    """``link_inertia`` for the row ``I = inertial[i]`` as a tuple (``inertial_row``)."""
+    m = I[0]
+    lx, ly, lz = I[1], I[2], I[3]
     cx = T[0] * lx + T[1] * ly + T[2] * lz + T[3]  # c = R c_local + p
     cy = T[4] * lx + T[5] * ly + T[6] * lz + T[7]
     cz = T[8] * lx + T[9] * ly + T[10] * lz + T[11]
-    xx, yy, zz = inertial[i, 4], inertial[i, 5], inertial[i, 6]
-    xy, xz, yz = inertial[i, 7], inertial[i, 8], inertial[i, 9]
+    xx, yy, zz, xy, xz, yz = I[4], I[5], I[6], I[7], I[8], I[9]
     # M = R I (rows of R times the symmetric I), then I_c = M R^T (upper triangle).
     m00 = T[0] * xx + T[1] * xy + T[2] * xz
     m01 = T[0] * xy + T[1] * yy + T[2] * yz
@@ -673,26 +678,12 @@ def outward_lane(buf, b, r, Pb, I, prismatic):
 
 
 @njit(cache=True)
-def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
-    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
-    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
-    n = Q.shape[1]
-    m = hi - lo
-    step = 1 if FEXT.shape[0] > 1 else 0
-    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
-    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
-            nan += x * 0.0 + y * 0.0 + z * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
-        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
-            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
-                status[lo + b] = NOT_FINITE
-    # the walk: each joint's (z, o) and frame, as ``walk``
+def block_walk(geom, flags, buf):
+    """``walk`` for a block of lanes: from the q rows of each joint's block of rows (R_Q) and
+    frame {0} in the base's rows, every joint's cos and sin of q (R_CS), (z, o) before it
+    moves (R_ZO) and the frame {i+1} after (R_T). One function for the batch kernels that
+    walk the chain in lanes (``rnea_block``, ``coriolis_block``), compiled once."""
+    n = flags.shape[0]
     one = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
     for i in range(n):
         f = flags[i]
@@ -724,6 +715,29 @@ def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf
             post = tf(geom[2 + 2 * i]) if f & HAS_POST else one
             for b in range(UB):
                 general_lane(buf, b, r, prismatic, pre, post)
+
+
+@njit(cache=True)
+def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
+    """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
+    holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
+    n = Q.shape[1]
+    m = hi - lo
+    step = 1 if FEXT.shape[0] > 1 else 0
+    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
+            nan += x * 0.0 + y * 0.0 + z * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
+        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
+                status[lo + b] = NOT_FINITE
+    block_walk(geom, flags, buf)
     # outward: S, V, A and each link's wrench F, at the origin of frame {n}
     rn = at(n * ROWS)
     for b in range(UB):
@@ -997,6 +1011,57 @@ def rate_apply(P, X, transpose):
     )
 
 
+@njit(cache=True, inline="always")
+def link_rates(B, V):
+    """What link l adds to the Coriolis factor ``P`` of ``rate_apply`` (15 numbers), from its
+    spatial inertia ``B = (m, h, I_O)`` and twist ``V = [v; w]``, both at the reference point:
+    ``dI/dt`` (the inertia is carried along by the link's motion), its first moment's rate
+    ``m v + w x h`` and ``dI_O = [w]x I_O - I_O [w]x + 2 (h . v) 1 - v h^T - h v^T``, then the
+    momentum ``[p; L] = I V``."""
+    m, hx, hy, hz = B[0], B[1], B[2], B[3]
+    vx, vy, vz, wx, wy, wz = V
+    wh = cross(wx, wy, wz, hx, hy, hz)
+    xx, yy, zz, xy, xz, yz = B[4], B[5], B[6], B[7], B[8], B[9]
+    # K = [w]x I_O (row r of [w]x times the columns of I_O), dI_O = K + K^T + ...
+    k00 = wy * xz - wz * xy
+    k01 = wy * yz - wz * yy
+    k02 = wy * zz - wz * yz
+    k10 = wz * xx - wx * xz
+    k11 = wz * xy - wx * yz
+    k12 = wz * xz - wx * zz
+    k20 = wx * xy - wy * xx
+    k21 = wx * yy - wy * xy
+    k22 = wx * yz - wy * xz
+    hv = 2.0 * (hx * vx + hy * vy + hz * vz)
+    p = inertia_apply(B, V)  # momentum [p; L] about the reference point
+    return (
+        m * vx + wh[0], m * vy + wh[1], m * vz + wh[2],
+        2.0 * k00 + hv - 2.0 * vx * hx,
+        2.0 * k11 + hv - 2.0 * vy * hy,
+        2.0 * k22 + hv - 2.0 * vz * hz,
+        k01 + k10 - vx * hy - hx * vy,
+        k02 + k20 - vx * hz - hx * vz,
+        k12 + k21 - vy * hz - hy * vz,
+        p[0], p[1], p[2], p[3], p[4], p[5],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def coriolis_factors(Ic, P, S, Sd):
+    """Column j's factors, from the composites ``Ic_j`` (10 numbers) and ``P_j`` (15, the
+    Coriolis factor ``Bc_j``), ``S_j`` and ``dS_j/dt``: ``Phi_j = Ic_j dS_j + Bc_j S_j``,
+    ``F_j = Ic_j S_j`` and ``Psi_j = Bc_j^T S_j``."""
+    Phi = add6(inertia_apply(Ic, Sd), rate_apply(P, S, False))
+    return Phi, inertia_apply(Ic, S), rate_apply(P, S, True)
+
+
+@njit(cache=True, inline="always")
+def coriolis_entries(Sk, Sdk, Phi, F, Psi):
+    """``(C_kj, C_jk)`` for k <= j from ``S_k``, ``dS_k/dt`` and column j's factors
+    (``coriolis_factors``): ``S_k^T Phi_j`` and ``F_j^T dS_k + Psi_j^T S_k``."""
+    return dot6(Sk, Phi), dot6(F, Sdk) + dot6(Psi, Sk)
+
+
 @njit(cache=True)
 def coriolis_into(q, qd, geom, flags, inertial, out, w):
     """``out = C(q, qd)``, shape (n, n), the Christoffel form ``C_kj = sum_i c_ijk qd_i``.
@@ -1008,6 +1073,9 @@ def coriolis_into(q, qd, geom, flags, inertial, out, w):
 
     - k <= j: ``C_kj = S_k^T (Ic_j dS_j + Bc_j S_j)``
     - k > j:  ``C_kj = (Ic_k S_k)^T dS_j + (Bc_k^T S_k)^T S_j``
+
+    ``w`` (n, 37) holds, per joint, ``S``, ``dS/dt``, the link's inertia (12..21) and its
+    ``link_rates`` (22..36); inward, 12..36 become the composites of links j.. n.
     """
     if not (finite(q) and finite(qd)):
         return NOT_FINITE
@@ -1018,57 +1086,29 @@ def coriolis_into(q, qd, geom, flags, inertial, out, w):
         S, Ti = link_at(w, i, flags, P)
         B = link_inertia(Ti, inertial, i)
         V = axpy6(qd[i], S, V)
+        L = link_rates(B, V)
         put6(w, i, S)
-        Sd = motion_cross(V, S)
-        h = inertia_apply(B, V)  # momentum [p; L] about the origin
-        # dI/dt of the link: first moment rate m v + w x h_c, and
-        # dI_O = [w]x I_O - I_O [w]x + 2 (h_c . v) 1 - v h_c^T - h_c v^T
-        m, hx, hy, hz = B[0], B[1], B[2], B[3]
-        vx, vy, vz, wx, wy, wz = V
-        wh = cross(wx, wy, wz, hx, hy, hz)
-        xx, yy, zz, xy, xz, yz = B[4], B[5], B[6], B[7], B[8], B[9]
-        # K = [w]x I_O (row r of [w]x times the columns of I_O), dI_O = K + K^T + ...
-        k00 = wy * xz - wz * xy
-        k01 = wy * yz - wz * yy
-        k02 = wy * zz - wz * yz
-        k10 = wz * xx - wx * xz
-        k11 = wz * xy - wx * yz
-        k12 = wz * xz - wx * zz
-        k20 = wx * xy - wy * xx
-        k21 = wx * yy - wy * xy
-        k22 = wx * yz - wy * xz
-        hv = 2.0 * (hx * vx + hy * vy + hz * vz)
-        # P = (dh, dI_O, h): the first moment's rate, dI_O (xx, yy, zz, xy, xz, yz), momentum
-        w[i, 22], w[i, 23], w[i, 24] = m * vx + wh[0], m * vy + wh[1], m * vz + wh[2]
-        w[i, 25] = 2.0 * k00 + hv - 2.0 * vx * hx
-        w[i, 26] = 2.0 * k11 + hv - 2.0 * vy * hy
-        w[i, 27] = 2.0 * k22 + hv - 2.0 * vz * hz
-        w[i, 28] = k01 + k10 - vx * hy - hx * vy
-        w[i, 29] = k02 + k20 - vx * hz - hx * vz
-        w[i, 30] = k12 + k21 - vy * hz - hy * vz
-        put6(w, i, h, 31)
-        put6(w, i, Sd, 6)
+        put6(w, i, motion_cross(V, S), 6)
         put10(w, i, B, 12)
+        put6(w, i, L[0:6], 22)
+        put6(w, i, L[6:12], 28)
+        w[i, 34], w[i, 35], w[i, 36] = L[12], L[13], L[14]
     for j in range(n - 1, -1, -1):
         if j < n - 1:  # composites of links j+1 .. n
             for r in range(12, 37):
                 w[j, r] += w[j + 1, r]
-        Ic = get10(w[:, 12:22], j)
         P = (
             w[j, 22], w[j, 23], w[j, 24], w[j, 25], w[j, 26], w[j, 27], w[j, 28],
             w[j, 29], w[j, 30], w[j, 31], w[j, 32], w[j, 33], w[j, 34], w[j, 35], w[j, 36],
         )  # fmt: skip
-        S = row6(w, j)
         Sd = (w[j, 6], w[j, 7], w[j, 8], w[j, 9], w[j, 10], w[j, 11])
-        Phi = add6(inertia_apply(Ic, Sd), rate_apply(P, S, False))
-        F = inertia_apply(Ic, S)
-        Psi = rate_apply(P, S, True)
+        Phi, F, Psi = coriolis_factors(get10(w[:, 12:22], j), P, row6(w, j), Sd)
         for k in range(j + 1):
-            out[k, j] = dot6(row6(w, k), Phi)  # k <= j
+            Sdk = (w[k, 6], w[k, 7], w[k, 8], w[k, 9], w[k, 10], w[k, 11])
+            c_kj, c_jk = coriolis_entries(row6(w, k), Sdk, Phi, F, Psi)
             if k < j:  # row j, column k < j
-                Sk = row6(w, k)
-                Sdk = (w[k, 6], w[k, 7], w[k, 8], w[k, 9], w[k, 10], w[k, 11])
-                out[j, k] = dot6(F, Sdk) + dot6(Psi, Sk)
+                out[j, k] = c_jk
+            out[k, j] = c_kj
     return 0
 
 
@@ -1080,11 +1120,120 @@ def coriolis_one(q, qd, model, out):
     return coriolis_into(q, qd, geom, flags, inertial, out, w)
 
 
+# The batch computes C for BLOCK configurations at a time in SIMD lanes, as the RNEA's
+# (``rnea_block``): the same walk (``block_walk``, into rows of ``buf`` laid out as there),
+# then ``coriolis_into``'s steps, each a loop over the lanes, into rows of a second scratch
+# ``cb``: CROWS rows per joint, one block of them before the first joint (the base: V = 0).
+CROWS = 61
+C_S, C_SD, C_B, C_P, C_V, C_PHI, C_F, C_PSI = 0, 6, 12, 22, 37, 43, 49, 55
+# C_S: S_j (6); C_SD: dS_j/dt (6); C_B: the link's spatial inertia (10), inward the composite
+# Ic_j; C_P: its ``link_rates`` (15), inward the composite; C_V: V_j (6); C_PHI, C_F, C_PSI:
+# column j's factors (``coriolis_factors``). C_B..C_P+14 are the 25 rows that add up inward.
+KC = np.uint64(CROWS) * UB  # from one joint's rows to the next joint's
+
+
+@njit(cache=True, inline="always")
+def coriolis_lane(buf, cb, b, r, rc, Pb, I, prismatic):
+    """One lane of ``coriolis_into``'s outward step at joint i+1, its rows at r (``buf``) and
+    rc (``cb``): S and the link's frame at the reference point (rows 0..2 of ``Pb``), its
+    inertia, ``V_i = V_{i-1} + S_i qd_i``, ``dS_i/dt = V_i x S_i`` and its ``link_rates``."""
+    P = (Pb[b], Pb[UB + b], Pb[np.uint64(2) * UB + b])
+    S, T = at_point(
+        ld3(buf, r, R_ZO, b), ld3(buf, r, R_ZO + 3, b), ld12(buf, r, R_T, b), P, prismatic
+    )
+    B = link_inertia_row(T, I)
+    V = axpy6(ld(buf, r, R_QD, b), S, ld6(cb, rc - KC, C_V, b))
+    L = link_rates(B, V)
+    st6(cb, rc, C_S, b, S)
+    st6(cb, rc, C_SD, b, motion_cross(V, S))
+    st6(cb, rc, C_B, b, B[0:6])
+    st3(cb, rc, C_B + 6, b, B[6:9])
+    st(cb, rc, C_B + 9, b, B[9])
+    st6(cb, rc, C_P, b, L[0:6])
+    st6(cb, rc, C_P + 6, b, L[6:12])
+    st3(cb, rc, C_P + 12, b, L[12:15])
+    st6(cb, rc, C_V, b, V)
+
+
+@njit(cache=True, inline="always")
+def factors_lane(cb, b, rc):
+    """One lane of ``coriolis_factors`` for the joint whose rows start at rc."""
+    Ic = ld6(cb, rc, C_B, b) + ld3(cb, rc, C_B + 6, b) + (ld(cb, rc, C_B + 9, b),)
+    P = ld6(cb, rc, C_P, b) + ld6(cb, rc, C_P + 6, b) + ld3(cb, rc, C_P + 12, b)
+    Phi, F, Psi = coriolis_factors(Ic, P, ld6(cb, rc, C_S, b), ld6(cb, rc, C_SD, b))
+    st6(cb, rc, C_PHI, b, Phi)
+    st6(cb, rc, C_F, b, F)
+    st6(cb, rc, C_PSI, b, Psi)
+
+
+@njit(cache=True)
+def coriolis_block(Q, QD, geom, flags, inertial, out, status, lo, hi, buf, cb, ob, Pb):
+    """``coriolis_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes.
+    ``buf`` holds ``(n + 1) ROWS`` rows of BLOCK and ``cb`` ``(n + 1) CROWS``, the base's
+    set by ``coriolis_rows``; ``ob`` n^2 rows (C, row-major), ``Pb`` 3."""
+    n = Q.shape[1]
+    m = hi - lo
+    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
+        for i in range(n):
+            k = ((i + 1) * ROWS) * BLOCK + b
+            x, y = (Q[lo + b, i], QD[lo + b, i]) if b < m else (0.0, 0.0)
+            nan += x * 0.0 + y * 0.0
+            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK] = x, y
+    if nan != 0.0:
+        for b in range(m):
+            if not (finite(Q[lo + b]) and finite(QD[lo + b])):
+                status[lo + b] = NOT_FINITE
+    block_walk(geom, flags, buf)
+    rn = at(n * ROWS)
+    for b in range(UB):  # the reference point: the origin of frame {n}
+        st3(Pb, np.uint64(0), 0, b, (ld(buf, rn, 3, b), ld(buf, rn, 7, b), ld(buf, rn, 11, b)))
+    for i in range(n):  # outward
+        I = inertial_row(inertial, i)
+        r, rc = at((i + 1) * ROWS), at((i + 1) * CROWS)
+        prismatic = flags[i] & PRISMATIC != 0
+        for b in range(UB):
+            coriolis_lane(buf, cb, b, r, rc, Pb, I, prismatic)
+    for j in range(n - 1, -1, -1):  # inward: the composites and column j's factors
+        rc = at((j + 1) * CROWS)
+        if j < n - 1:
+            for k in range(C_B, C_P + 15):
+                rk = rc + np.uint64(k) * UB
+                for b in range(UB):
+                    cb[rk + b] += cb[rk + KC + b]
+        for b in range(UB):
+            factors_lane(cb, b, rc)
+    for j in range(n):  # the entries (k, j) and (j, k), k <= j, into the rows of ob
+        rj = at((j + 1) * CROWS)
+        for k in range(j + 1):
+            rk, up, low = at((k + 1) * CROWS), at(k * n + j), at(j * n + k)
+            for b in range(UB):
+                c_kj, c_jk = coriolis_entries(ld6(cb, rk, C_S, b), ld6(cb, rk, C_SD, b),
+                                              ld6(cb, rj, C_PHI, b), ld6(cb, rj, C_F, b),
+                                              ld6(cb, rj, C_PSI, b))  # fmt: skip
+                ob[low + b] = c_jk  # for k = j, overwritten by C_jj just below
+                ob[up + b] = c_kj
+    for b in range(m):
+        for k in range(n):
+            for j in range(n):
+                out[lo + b, k, j] = ob[(k * n + j) * BLOCK + b]
+
+
 @njit(cache=True)
 def coriolis_rows(Q, QD, geom, flags, inertial, out, bad, lo, hi):
-    w = np.empty((Q.shape[1], 37))
-    for b in range(lo, hi):
-        bad[b] = coriolis_into(Q[b], QD[b], geom, flags, inertial, out[b], w)
+    """Rows lo..hi-1 of the Coriolis matrix, BLOCK at a time (``coriolis_block``)."""
+    n = Q.shape[1]
+    buf = np.empty((n + 1) * ROWS * BLOCK)
+    cb = np.empty((n + 1) * CROWS * BLOCK)
+    ob = np.empty(n * n * BLOCK)
+    Pb = np.empty(3 * BLOCK)
+    T0, z = tf(geom[0]), np.uint64(0)
+    for b in range(UB):  # the base's rows: its frame and V = 0
+        st12(buf, z, R_T, b, T0)
+        st6(cb, z, C_V, b, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    for b in range(lo, hi, BLOCK):
+        coriolis_block(Q, QD, geom, flags, inertial, out, bad, b, min(hi, b + BLOCK), buf, cb,
+                       ob, Pb)  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
