@@ -1123,7 +1123,8 @@ def coriolis_one(q, qd, model, out):
 # The batch computes C for BLOCK configurations at a time in SIMD lanes, as the RNEA's
 # (``rnea_block``): the same walk (``block_walk``, into rows of ``buf`` laid out as there),
 # then ``coriolis_into``'s steps, each a loop over the lanes, into rows of a second scratch
-# ``cb``: CROWS rows per joint, one block of them before the first joint (the base: V = 0).
+# ``cb``: CROWS rows per joint, one block of them before the first joint (the base: V = 0)
+# and one after the last (zero composites).
 CROWS = 61
 C_S, C_SD, C_B, C_P, C_V, C_PHI, C_F, C_PSI = 0, 6, 12, 22, 37, 43, 49, 55
 # C_S: S_j (6); C_SD: dS_j/dt (6); C_B: the link's spatial inertia (10), inward the composite
@@ -1157,9 +1158,20 @@ def coriolis_lane(buf, cb, b, r, rc, Pb, I, prismatic):
 
 @njit(cache=True, inline="always")
 def factors_lane(cb, b, rc):
-    """One lane of ``coriolis_factors`` for the joint whose rows start at rc."""
-    Ic = ld6(cb, rc, C_B, b) + ld3(cb, rc, C_B + 6, b) + (ld(cb, rc, C_B + 9, b),)
-    P = ld6(cb, rc, C_P, b) + ld6(cb, rc, C_P + 6, b) + ld3(cb, rc, C_P + 12, b)
+    """One lane of the inward step at the joint whose rows start at rc: its 25 rows C_B..
+    C_P+14 become the composites (plus the next joint's: those of links j+1.. n, zero after
+    the last joint), then ``coriolis_factors``."""
+    a = add6(ld6(cb, rc, C_B, b), ld6(cb, rc + KC, C_B, b))
+    c = add6(ld6(cb, rc, C_B + 6, b), ld6(cb, rc + KC, C_B + 6, b))
+    d = add6(ld6(cb, rc, C_B + 12, b), ld6(cb, rc + KC, C_B + 12, b))
+    e = add6(ld6(cb, rc, C_B + 18, b), ld6(cb, rc + KC, C_B + 18, b))
+    x = ld(cb, rc, C_B + 24, b) + ld(cb, rc + KC, C_B + 24, b)
+    st6(cb, rc, C_B, b, a)
+    st6(cb, rc, C_B + 6, b, c)
+    st6(cb, rc, C_B + 12, b, d)
+    st6(cb, rc, C_B + 18, b, e)
+    st(cb, rc, C_B + 24, b, x)
+    Ic, P = a + c[0:4], c[4:6] + d + e + (x,)
     Phi, F, Psi = coriolis_factors(Ic, P, ld6(cb, rc, C_S, b), ld6(cb, rc, C_SD, b))
     st6(cb, rc, C_PHI, b, Phi)
     st6(cb, rc, C_F, b, F)
@@ -1169,8 +1181,9 @@ def factors_lane(cb, b, rc):
 @njit(cache=True)
 def coriolis_block(Q, QD, geom, flags, inertial, out, status, lo, hi, buf, cb, ob, Pb):
     """``coriolis_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes.
-    ``buf`` holds ``(n + 1) ROWS`` rows of BLOCK and ``cb`` ``(n + 1) CROWS``, the base's
-    set by ``coriolis_rows``; ``ob`` n^2 rows (C, row-major), ``Pb`` 3."""
+    ``buf`` holds ``(n + 1) ROWS`` rows of BLOCK and ``cb`` ``(n + 2) CROWS``, the base's
+    and the zero composites after the last joint set by ``coriolis_rows``; ``ob`` n^2 rows
+    (C, row-major), ``Pb`` 3."""
     n = Q.shape[1]
     m = hi - lo
     nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
@@ -1196,11 +1209,6 @@ def coriolis_block(Q, QD, geom, flags, inertial, out, status, lo, hi, buf, cb, o
             coriolis_lane(buf, cb, b, r, rc, Pb, I, prismatic)
     for j in range(n - 1, -1, -1):  # inward: the composites and column j's factors
         rc = at((j + 1) * CROWS)
-        if j < n - 1:
-            for k in range(C_B, C_P + 15):
-                rk = rc + np.uint64(k) * UB
-                for b in range(UB):
-                    cb[rk + b] += cb[rk + KC + b]
         for b in range(UB):
             factors_lane(cb, b, rc)
     for j in range(n):  # the entries (k, j) and (j, k), k <= j, into the rows of ob
@@ -1224,13 +1232,16 @@ def coriolis_rows(Q, QD, geom, flags, inertial, out, bad, lo, hi):
     """Rows lo..hi-1 of the Coriolis matrix, BLOCK at a time (``coriolis_block``)."""
     n = Q.shape[1]
     buf = np.empty((n + 1) * ROWS * BLOCK)
-    cb = np.empty((n + 1) * CROWS * BLOCK)
+    cb = np.empty((n + 2) * CROWS * BLOCK)
     ob = np.empty(n * n * BLOCK)
     Pb = np.empty(3 * BLOCK)
     T0, z = tf(geom[0]), np.uint64(0)
-    for b in range(UB):  # the base's rows: its frame and V = 0
+    zero, last = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), at((n + 1) * CROWS)
+    for b in range(UB):  # the base's rows: its frame and V = 0; no composite after link n
         st12(buf, z, R_T, b, T0)
-        st6(cb, z, C_V, b, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+        st6(cb, z, C_V, b, zero)
+        for k in range(C_B, C_P + 15):
+            st(cb, last, k, b, 0.0)
     for b in range(lo, hi, BLOCK):
         coriolis_block(Q, QD, geom, flags, inertial, out, bad, b, min(hi, b + BLOCK), buf, cb,
                        ob, Pb)  # fmt: skip
