@@ -1221,10 +1221,13 @@ def coriolis_block(Q, QD, geom, flags, inertial, out, status, lo, hi, buf, cb, o
                                               ld6(cb, rj, C_PSI, b))  # fmt: skip
                 ob[low + b] = c_jk  # for k = j, overwritten by C_jj just below
                 ob[up + b] = c_kj
-    for b in range(m):
-        for k in range(n):
-            for j in range(n):
-                out[lo + b, k, j] = ob[(k * n + j) * BLOCK + b]
+    nn = np.uint64(n * n)
+    flat = out.reshape(out.shape[0] * n * n)  # the rows of C, one after another
+    for b in range(UB):
+        if b < m:
+            rb = (np.uint64(lo) + b) * nn
+            for e in range(nn):
+                flat[rb + e] = ob[e * UB + b]
 
 
 @njit(cache=True)
