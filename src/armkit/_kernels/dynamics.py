@@ -1162,32 +1162,44 @@ def fd_rows(Q, QD, TAU, geom, flags, inertial, g, FEXT, out, status, lo, hi):
                  buf, Pb, Db)  # fmt: skip
 
 
-@njit(cache=True)
-def newton_euler_rows(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi):
-    """Rows lo..hi-1 of inverse (``X = qdd``: ``rnea_rows``) or forward (``forward``, ``X =
-    tau``) dynamics; ``FEXT`` is ``(N, 6)`` or ``(1, 6)`` (one wrench for all rows)."""
-    if forward:
-        fd_rows(Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi)
-    else:
-        rnea_rows(Q, QD, X, geom, flags, inertial, g, FEXT, out, status, lo, hi)
-
-
 @njit(cache=True, parallel=True)
-def newton_euler_batch(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out):
-    """``rnea_into`` or ``fd_into`` over the rows of ``(N, n)`` batches. Returns 1 + the
-    index of the first failed row (the caller checks the inputs, so a failure means D is
-    singular there)."""
+def rnea_batch(Q, QD, QDD, geom, flags, inertial, g, FEXT, out):
+    """Inverse dynamics over the rows of ``(N, n)`` batches (``rnea_rows``, in chunks on the
+    threads); ``FEXT`` is ``(N, 6)`` or ``(1, 6)`` (one wrench for all rows). Returns 1 + the
+    index of the first failed row, 0 if none."""
     N = Q.shape[0]
     status = np.zeros(N, dtype=np.int64)
     chunks, size = chunking(N)
-    if chunks == 1:
-        newton_euler_rows(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out, status, 0, N)
+    if chunks == 1:  # a small batch, on the calling thread
+        rnea_rows(Q, QD, QDD, geom, flags, inertial, g, FEXT, out, status, 0, N)
     else:
         for c in prange(chunks):
             lo, hi = c * size, min(N, (c + 1) * size)
-            newton_euler_rows(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out, status,
-                              lo, hi)  # fmt: skip
+            rnea_rows(Q, QD, QDD, geom, flags, inertial, g, FEXT, out, status, lo, hi)
     return first_bad(status)
+
+
+@njit(cache=True, parallel=True)
+def fd_batch(Q, QD, TAU, geom, flags, inertial, g, FEXT, out):
+    """Forward dynamics over the rows of ``(N, n)`` batches (``fd_rows``), as ``rnea_batch``;
+    a failed row is one whose ``D`` is not positive definite (the caller checks the inputs)."""
+    N = Q.shape[0]
+    status = np.zeros(N, dtype=np.int64)
+    chunks, size = chunking(N)
+    if chunks == 1:  # a small batch, on the calling thread
+        fd_rows(Q, QD, TAU, geom, flags, inertial, g, FEXT, out, status, 0, N)
+    else:
+        for c in prange(chunks):
+            lo, hi = c * size, min(N, (c + 1) * size)
+            fd_rows(Q, QD, TAU, geom, flags, inertial, g, FEXT, out, status, lo, hi)
+    return first_bad(status)
+
+
+def newton_euler_batch(forward, Q, QD, X, geom, flags, inertial, g, FEXT, out):
+    """``fd_batch`` (``forward``, ``X = tau``) or ``rnea_batch`` (``X = qdd``): two kernels,
+    so that a program that only needs one compiles only that one."""
+    kernel = fd_batch if forward else rnea_batch
+    return kernel(Q, QD, X, geom, flags, inertial, g, FEXT, out)
 
 
 # ----------------------------------------------------------- Christoffel symbols c_ijk

@@ -56,7 +56,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     q = tour_q(robot)
     print(
         f"armkit tour of {robot.name}: the notes, section by section. (The first run on a "
-        "machine compiles armkit's kernels, about 20-40 s; later runs load them from "
+        "machine compiles armkit's kernels, about two minutes; later runs load them from "
         "numba's cache.)"
     )
     t0 = time.perf_counter()
