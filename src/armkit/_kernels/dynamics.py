@@ -776,25 +776,49 @@ def rnea_lanes(buf, Pb, geom, flags, inertial, n):
 
 
 @njit(cache=True)
+def lanes_in(dest, X, first, stride, lo, m):
+    """Row lo + b of the batch X (N, n) into lane b of the rows ``first + i stride`` of
+    ``dest`` (joint i; lanes past m: zeros). Returns False if some value is not finite."""
+    nan = 0.0  # becomes NaN if some value is not finite (x * 0 is NaN for inf and NaN)
+    for b in range(BLOCK):
+        for i in range(X.shape[1]):
+            x = X[lo + b, i] if b < m else 0.0
+            nan += x * 0.0
+            dest[(first + i * stride) * BLOCK + b] = x
+    return nan == 0.0
+
+
+@njit(cache=True)
+def mark_not_finite(status, lo, m, A, B, C):
+    """Status NOT_FINITE for the rows lo.. lo+m-1 where A, B or C holds a value that is not
+    finite (a kernel with fewer inputs passes one twice)."""
+    for b in range(m):
+        if not (finite(A[lo + b]) and finite(B[lo + b]) and finite(C[lo + b])):
+            status[lo + b] = NOT_FINITE
+
+
+@njit(cache=True)
+def wrench_in(buf, FEXT, n, lo, m):
+    """The end-effector wrench of each lane, in the rows after the last joint's; ``FEXT``
+    is (N, 6), or (1, 6) for one wrench for all rows."""
+    step = 1 if FEXT.shape[0] > 1 else 0
+    for b in range(BLOCK):
+        for k in range(6):
+            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
+
+
+@njit(cache=True)
 def rnea_block(Q, QD, QDD, geom, flags, inertial, FEXT, out, status, lo, hi, buf, Pb):
     """``rnea_into`` for rows lo..hi-1 (at most BLOCK) of the batch, in SIMD lanes. ``buf``
     holds ``(n + 2) ROWS`` rows of BLOCK, the base's set by ``rnea_rows``; ``Pb`` 3 rows."""
     n = Q.shape[1]
     m = hi - lo
-    step = 1 if FEXT.shape[0] > 1 else 0
-    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
-    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y, z = (Q[lo + b, i], QD[lo + b, i], QDD[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
-            nan += x * 0.0 + y * 0.0 + z * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, z
-        for k in range(6):  # the end-effector wrench, in the rows after the last joint's
-            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(QDD[lo + b])):
-                status[lo + b] = NOT_FINITE
+    ok = lanes_in(buf, Q, ROWS + R_Q, ROWS, lo, m)  # the block's inputs into rows
+    ok &= lanes_in(buf, QD, ROWS + R_QD, ROWS, lo, m)
+    ok &= lanes_in(buf, QDD, ROWS + R_QDD, ROWS, lo, m)
+    wrench_in(buf, FEXT, n, lo, m)
+    if not ok:
+        mark_not_finite(status, lo, m, Q, QD, QDD)
     walk_block(buf, geom, flags, n)
     rnea_lanes(buf, Pb, geom, flags, inertial, n)
     for b in range(m):
@@ -939,16 +963,8 @@ def crba_block(Q, geom, flags, inertial, out, status, lo, hi, buf, Pb, Db):
     rows and ``Db`` n^2."""
     n = Q.shape[1]
     m = hi - lo
-    nan = 0.0  # becomes NaN if some q is not finite
-    for b in range(BLOCK):  # the block's q into rows (lanes past hi: zeros)
-        for i in range(n):
-            x = Q[lo + b, i] if b < m else 0.0
-            nan += x * 0.0
-            buf[((i + 1) * ROWS + R_Q) * BLOCK + b] = x
-    if nan != 0.0:
-        for b in range(m):
-            if not finite(Q[lo + b]):
-                status[lo + b] = NOT_FINITE
+    if not lanes_in(buf, Q, ROWS + R_Q, ROWS, lo, m):  # the block's q into rows
+        mark_not_finite(status, lo, m, Q, Q, Q)
     walk_block(buf, geom, flags, n)
     crba_lanes(buf, Pb, Db, flags, inertial, n, False)
     nn = n * n
@@ -1065,21 +1081,16 @@ def fd_block(Q, QD, TAU, geom, flags, inertial, FEXT, out, status, lo, hi, buf, 
     n = Q.shape[1]
     m = hi - lo
     nn = n * n
-    step = 1 if FEXT.shape[0] > 1 else 0
-    nan = 0.0  # becomes NaN if some input is not finite
-    for b in range(BLOCK):  # the inputs into rows (lanes past hi: zeros), qdd = 0
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y, z = (Q[lo + b, i], QD[lo + b, i], TAU[lo + b, i]) if b < m else (0.0, 0.0, 0.0)
-            nan += x * 0.0 + y * 0.0 + z * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK], buf[k + R_QDD * BLOCK] = x, y, 0.0
-            Db[(nn + i) * BLOCK + b] = z
-        for k in range(6):
-            buf[((n + 1) * ROWS + k) * BLOCK + b] = FEXT[(lo + b) * step, k] if b < m else 0.0
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b]) and finite(TAU[lo + b])):
-                status[lo + b] = NOT_FINITE
+    ok = lanes_in(buf, Q, ROWS + R_Q, ROWS, lo, m)  # the inputs into rows, qdd = 0
+    ok &= lanes_in(buf, QD, ROWS + R_QD, ROWS, lo, m)
+    ok &= lanes_in(Db, TAU, nn, 1, lo, m)  # tau in the rows after D's
+    for i in range(n):
+        r = at((i + 1) * ROWS)
+        for b in range(UB):
+            st(buf, r, R_QDD, b, 0.0)
+    wrench_in(buf, FEXT, n, lo, m)
+    if not ok:
+        mark_not_finite(status, lo, m, Q, QD, TAU)
     walk_block(buf, geom, flags, n)
     rnea_lanes(buf, Pb, geom, flags, inertial, n)  # the bias, in the rows R_Q
     for i in range(n):  # the right side, tau - bias
@@ -1465,17 +1476,10 @@ def coriolis_block(Q, QD, geom, flags, inertial, out, status, lo, hi, buf, cb, o
     (C, row-major), ``Pb`` 3."""
     n = Q.shape[1]
     m = hi - lo
-    nan = 0.0  # becomes NaN if some input is not finite (x * 0 is NaN for inf and NaN)
-    for b in range(BLOCK):  # the block's inputs into rows (lanes past hi: zeros)
-        for i in range(n):
-            k = ((i + 1) * ROWS) * BLOCK + b
-            x, y = (Q[lo + b, i], QD[lo + b, i]) if b < m else (0.0, 0.0)
-            nan += x * 0.0 + y * 0.0
-            buf[k + R_Q * BLOCK], buf[k + R_QD * BLOCK] = x, y
-    if nan != 0.0:
-        for b in range(m):
-            if not (finite(Q[lo + b]) and finite(QD[lo + b])):
-                status[lo + b] = NOT_FINITE
+    ok = lanes_in(buf, Q, ROWS + R_Q, ROWS, lo, m)  # the block's inputs into rows
+    ok &= lanes_in(buf, QD, ROWS + R_QD, ROWS, lo, m)
+    if not ok:
+        mark_not_finite(status, lo, m, Q, QD, QD)
     walk_block(buf, geom, flags, n)
     ref_point(buf, Pb, n)
     for i in range(n):  # outward
