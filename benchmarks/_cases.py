@@ -35,17 +35,28 @@ class Bound:
 
     Attributes:
         one: ``one(*row)`` computes the operation for one configuration (``row`` holds one
-            ``(n,)`` array per input); this is what "one call" times.
+            ``(n,)`` array per input); this is what "one call" times. ``None`` for a way of
+            calling that is only about batches (``armkit_into``): it has no one-call row.
         many: ``many(*batch)`` for a whole batch (``(N, n)`` arrays), returning armkit's
             batched layout ``(N, ...)``; ``None`` when the library has no batched call, and
             the batch is then a Python loop over ``one``.
         to_armkit: ``to_armkit(result, row)`` turns what ``one`` returned into armkit's
             convention (for the check; not timed).
+        lead, trail: arguments before and after the row's arrays: the call timed is
+            ``one(*lead, *row, *trail)``, e.g. ``armkit.inverse_dynamics(robot, q, qd,
+            qdd)`` or ``pin.computeFrameJacobian(model, data, q, ee, axes)``, exactly a
+            user's call, with no lambda around it.
     """
 
-    one: Callable[..., Any]
+    one: Callable[..., Any] | None
     many: Callable[..., Any] | None = None
     to_armkit: Callable[[Any, Sequence[np.ndarray]], np.ndarray] = as_array
+    lead: tuple = ()
+    trail: tuple = ()
+
+    def call(self, row: Sequence[np.ndarray]) -> tuple:
+        """The arguments of ``one`` for a row of arrays."""
+        return (*self.lead, *row, *self.trail)
 
 
 @dataclass(frozen=True)
@@ -86,3 +97,23 @@ class Operation:
         unknown = set(self.inputs) - set(INPUTS)
         if unknown:
             raise ValueError(f"operation {self.name!r}: unknown inputs {sorted(unknown)}")
+
+
+def armkit_into(fn: Callable[..., Any], call: str) -> Impl:
+    """armkit's batched call writing into an array it is given (``out=``), allocated by the
+    first call and then reused, as a simulation or an optimiser that calls it every step
+    would: the batch without the cost of fresh memory for its result (docs/benchmarks.md,
+    "Fresh memory")."""
+
+    def bind(m: Models) -> Bound:
+        robot, kept = m.robot, {}
+
+        def many(*batch: np.ndarray) -> np.ndarray:
+            out = kept.get("out")
+            if out is None:
+                out = kept["out"] = fn(robot, *batch)
+            return fn(robot, *batch, out=out)
+
+        return Bound(one=None, many=many)
+
+    return Impl("armkit, out=", bind, f"{call} into an array allocated once (batch only)")

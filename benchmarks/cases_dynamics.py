@@ -20,7 +20,7 @@ import numpy as np
 
 import armkit
 from _adapters import Models
-from _cases import Bound, Impl, Operation
+from _cases import Bound, Impl, Operation, armkit_into
 
 ROBOTS = ("puma560", "panda")
 
@@ -38,11 +38,11 @@ def symmetric(M, row):  # Pinocchio's crba fills the upper triangle of data.M on
 
 
 # ------------------------------------------------------------------------- armkit
-# One function per arity, so that each timed call is exactly a user's call.
+# One function per arity; the call timed is fn(robot, q, ...), exactly a user's call.
 def armkit_q(fn):
     def bind(m: Models) -> Bound:
         robot = m.robot
-        return Bound(one=lambda q: fn(robot, q), many=lambda Q: fn(robot, Q))
+        return Bound(one=fn, lead=(robot,), many=lambda Q: fn(robot, Q))
 
     return bind
 
@@ -50,7 +50,7 @@ def armkit_q(fn):
 def armkit_q_qd(fn):
     def bind(m: Models) -> Bound:
         robot = m.robot
-        return Bound(one=lambda q, qd: fn(robot, q, qd), many=lambda Q, QD: fn(robot, Q, QD))
+        return Bound(one=fn, lead=(robot,), many=lambda Q, QD: fn(robot, Q, QD))
 
     return bind
 
@@ -58,9 +58,7 @@ def armkit_q_qd(fn):
 def armkit_q_qd_x(fn):
     def bind(m: Models) -> Bound:
         robot = m.robot
-        return Bound(
-            one=lambda q, qd, x: fn(robot, q, qd, x), many=lambda Q, QD, X: fn(robot, Q, QD, X)
-        )
+        return Bound(one=fn, lead=(robot,), many=lambda Q, QD, X: fn(robot, Q, QD, X))
 
     return bind
 
@@ -69,15 +67,15 @@ def armkit_q_qd_x(fn):
 def pin_crba(m: Models) -> Bound:
     import pinocchio as pin
 
-    f, model, data = pin.crba, m.pinocchio.model, m.pinocchio.data
-    return Bound(one=lambda q: f(model, data, q), to_armkit=symmetric)
+    model, data = m.pinocchio.model, m.pinocchio.data
+    return Bound(one=pin.crba, lead=(model, data), to_armkit=symmetric)
 
 
 def pin_coriolis(m: Models) -> Bound:
     import pinocchio as pin
 
-    f, model, data = pin.computeCoriolisMatrix, m.pinocchio.model, m.pinocchio.data
-    return Bound(one=lambda q, qd: f(model, data, q, qd))
+    model, data = m.pinocchio.model, m.pinocchio.data
+    return Bound(one=pin.computeCoriolisMatrix, lead=(model, data))
 
 
 def pin_q_qd_x(name: str):
@@ -86,8 +84,8 @@ def pin_q_qd_x(name: str):
     def bind(m: Models) -> Bound:
         import pinocchio as pin
 
-        f, model, data = getattr(pin, name), m.pinocchio.model, m.pinocchio.data
-        return Bound(one=lambda q, qd, x: f(model, data, q, qd, x))
+        model, data = m.pinocchio.model, m.pinocchio.data
+        return Bound(one=getattr(pin, name), lead=(model, data))
 
     return bind
 
@@ -107,8 +105,7 @@ def rtb_op(name: str, batched: bool = False):
 def mr_mass_matrix(m: Models) -> Bound:
     import modern_robotics as mr
 
-    f, M, G, S = mr.MassMatrix, m.mr.Mlist, m.mr.Glist, m.mr.Slist
-    return Bound(one=lambda q: f(q, M, G, S))
+    return Bound(one=mr.MassMatrix, trail=(m.mr.Mlist, m.mr.Glist, m.mr.Slist))
 
 
 def mr_dynamics(name: str):
@@ -117,9 +114,8 @@ def mr_dynamics(name: str):
     def bind(m: Models) -> Bound:
         import modern_robotics as mr
 
-        f, g, F0 = getattr(mr, name), m.mr.g, np.zeros(6)
-        M, G, S = m.mr.Mlist, m.mr.Glist, m.mr.Slist
-        return Bound(one=lambda q, qd, x: f(q, qd, x, g, F0, M, G, S))
+        trail = (m.mr.g, np.zeros(6), m.mr.Mlist, m.mr.Glist, m.mr.Slist)
+        return Bound(one=getattr(mr, name), trail=trail)
 
     return bind
 
@@ -131,6 +127,7 @@ OPERATIONS = [
         ("q",),
         (
             Impl("armkit", armkit_q(armkit.mass_matrix), "armkit.mass_matrix(robot, q)"),
+            armkit_into(armkit.mass_matrix, "armkit.mass_matrix(robot, Q, out=D)"),
             Impl(
                 "pinocchio",
                 pin_crba,
@@ -149,6 +146,9 @@ OPERATIONS = [
                 "armkit",
                 armkit_q_qd_x(armkit.inverse_dynamics),
                 "armkit.inverse_dynamics(robot, q, qd, qdd)",
+            ),
+            armkit_into(
+                armkit.inverse_dynamics, "armkit.inverse_dynamics(robot, Q, QD, QDD, out=tau)"
             ),
             Impl("pinocchio", pin_q_qd_x("rnea"), "pin.rnea(model, data, q, qd, qdd)"),
             Impl(
@@ -173,6 +173,9 @@ OPERATIONS = [
                 armkit_q_qd_x(armkit.forward_dynamics),
                 "armkit.forward_dynamics(robot, q, qd, tau)",
             ),
+            armkit_into(
+                armkit.forward_dynamics, "armkit.forward_dynamics(robot, Q, QD, TAU, out=qdd)"
+            ),
             Impl("pinocchio", pin_q_qd_x("aba"), "pin.aba(model, data, q, qd, tau)"),
             Impl("rtb DHRobot", rtb_op("accel"), "DHRobot.accel(q, qd, tau)"),
             Impl(
@@ -192,6 +195,7 @@ OPERATIONS = [
                 armkit_q_qd(armkit.coriolis_matrix),
                 "armkit.coriolis_matrix(robot, q, qd)",
             ),
+            armkit_into(armkit.coriolis_matrix, "armkit.coriolis_matrix(robot, Q, QD, out=C)"),
             Impl(
                 "pinocchio",
                 pin_coriolis,

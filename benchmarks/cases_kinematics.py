@@ -1,15 +1,16 @@
 """Forward kinematics and the end-effector Jacobian (world axes), library by library.
 
 Every ``bind_*`` takes the per-robot :class:`_adapters.Models` and returns the callables
-that are timed. Names used inside the timed lambdas are bound to locals first, so that a
-call costs what a user's call would and no more.
+that are timed: where it can, the library's own function with the arguments around the
+configuration (``Bound.lead``, ``Bound.trail``), so that a call costs what a user's call
+would and no more.
 """
 
 from __future__ import annotations
 
 import armkit
 from _adapters import Models, mr_jacobian_to_armkit
-from _cases import Bound, Impl, Operation
+from _cases import Bound, Impl, Operation, armkit_into
 
 ROBOTS = ("puma560", "panda")
 
@@ -17,7 +18,7 @@ ROBOTS = ("puma560", "panda")
 # ----------------------------------------------------------------------------- FK
 def fk_armkit(m: Models) -> Bound:
     fk, robot = armkit.fk, m.robot
-    return Bound(one=lambda q: fk(robot, q), many=lambda Q: fk(robot, Q))
+    return Bound(one=fk, lead=(robot,), many=lambda Q: fk(robot, Q))
 
 
 def fk_pinocchio(m: Models) -> Bound:
@@ -58,22 +59,21 @@ def fk_rtb_ets(m: Models) -> Bound:
 def fk_mr(m: Models) -> Bound:
     import modern_robotics as mr
 
-    fk, M, S = mr.FKinSpace, m.mr.M, m.mr.Slist
-    return Bound(one=lambda q: fk(M, S, q))
+    return Bound(one=mr.FKinSpace, lead=(m.mr.M, m.mr.Slist))
 
 
 # ----------------------------------------------------------------------- Jacobian
 def jacobian_armkit(m: Models) -> Bound:
     jac, robot = armkit.jacobian, m.robot
-    return Bound(one=lambda q: jac(robot, q), many=lambda Q: jac(robot, Q))
+    return Bound(one=jac, lead=(robot,), many=lambda Q: jac(robot, Q))
 
 
 def jacobian_pinocchio(m: Models) -> Bound:
     import pinocchio as pin
 
     model, data, ee = m.pinocchio.model, m.pinocchio.data, m.pinocchio.ee
-    jac, axes = pin.computeFrameJacobian, pin.LOCAL_WORLD_ALIGNED
-    return Bound(one=lambda q: jac(model, data, q, ee, axes))
+    axes = pin.LOCAL_WORLD_ALIGNED
+    return Bound(one=pin.computeFrameJacobian, lead=(model, data), trail=(ee, axes))
 
 
 def jacobian_rtb(m: Models) -> Bound:
@@ -92,7 +92,7 @@ def jacobian_mr(m: Models) -> Bound:
     def to_armkit(Js, row):  # [omega; v_s] about the world origin -> [v; omega] of the ee
         return mr_jacobian_to_armkit(Js, mr.FKinSpace(M, S, row[0])[:3, 3])
 
-    return Bound(one=lambda q: jac(S, q), to_armkit=to_armkit)
+    return Bound(one=jac, lead=(S,), to_armkit=to_armkit)
 
 
 OPERATIONS = [
@@ -102,6 +102,7 @@ OPERATIONS = [
         ("q",),
         (
             Impl("armkit", fk_armkit, "armkit.fk(robot, q); batch: armkit.fk(robot, Q)"),
+            armkit_into(armkit.fk, "armkit.fk(robot, Q, out=T)"),
             Impl(
                 "pinocchio",
                 fk_pinocchio,
@@ -128,6 +129,7 @@ OPERATIONS = [
         ("q",),
         (
             Impl("armkit", jacobian_armkit, "armkit.jacobian(robot, q); batch: (robot, Q)"),
+            armkit_into(armkit.jacobian, "armkit.jacobian(robot, Q, out=J)"),
             Impl(
                 "pinocchio",
                 jacobian_pinocchio,

@@ -115,9 +115,9 @@ def timed(r: dict[str, Any], t: Timing) -> dict[str, Any]:
 class Prepared:
     """An implementation that passed its checks, ready to be timed."""
 
-    one: dict[str, Any]  # its rows, filled in once timed
+    one: dict[str, Any] | None  # its rows, filled in once timed (no one-call row: None)
     batch: dict[str, Any]
-    one_job: Job
+    one_job: Job | None
     batch_job: Job | None
 
 
@@ -137,15 +137,20 @@ def prepare(
         bound: Bound = impl.bind(models)
     except ImportError as e:
         return [row(op, name, m, impl, status=f"not installed ({e.name or e})") for m in MODES]
-    rows_k = [tuple(a[k] for a in arrays) for k in range(min(N, CHECK_ROWS))]
-    err = max(error_to(ref[k], bound.to_armkit(bound.one(*r), r)) for k, r in enumerate(rows_k))
-    one = row(op, name, "one call", impl, max_abs_error=err)
-    if not err <= TOL:
-        one["status"] = f"wrong (max error {err:.2e} > {TOL:g}): not timed"
-        return [one, row(op, name, "batch", impl, status=one["status"])]
-    q0 = tuple(np.array(a[0]) for a in arrays)  # the one configuration every library gets
-    number, t_one = calibrate(bound.one, q0, s.target)
-    one_job = Job(bound.one, q0, number)
+    one, one_job = None, None
+    if bound.one is not None:  # (None: a batch-only way of calling, no one-call row)
+        rows_k = [tuple(a[k] for a in arrays) for k in range(min(N, CHECK_ROWS))]
+        err = max(  # the call is one(*lead, *row, *trail): exactly a user's call
+            error_to(ref[k], bound.to_armkit(bound.one(*bound.call(r)), r))
+            for k, r in enumerate(rows_k)
+        )
+        one = row(op, name, "one call", impl, max_abs_error=err)
+        if not err <= TOL:
+            one["status"] = f"wrong (max error {err:.2e} > {TOL:g}): not timed"
+            return [one, row(op, name, "batch", impl, status=one["status"])]
+        q0 = bound.call([np.array(a[0]) for a in arrays])  # the configuration all get
+        number, t_one = calibrate(bound.one, q0, s.target)
+        one_job = Job(bound.one, q0, number)
 
     if bound.many is not None:
         err, m, how = error_to(ref, bound.many(*arrays)), N, "batched call"
@@ -153,8 +158,9 @@ def prepare(
     else:
         m = int(min(N, max(s.min_loop, s.loop_budget / t_one)))
         rows_m = [tuple(a[k] for a in arrays) for k in range(m)]
+        calls = [bound.call(r) for r in rows_m]
 
-        def loop(rows=rows_m, f=bound.one):
+        def loop(rows=calls, f=bound.one):
             return [f(*r) for r in rows]
 
         out = loop()
@@ -186,10 +192,11 @@ def run_operation(
             p = [row(op, models.robot.name, m, impl, status=f"error: {e!r}") for m in MODES]
         if isinstance(p, Prepared):
             ready.append(p)
-            rows += [p.one, p.batch]
+            rows += [r for r in (p.one, p.batch) if r is not None]
         else:
             rows += p
-    for p, t in zip(ready, interleaved([p.one_job for p in ready], s.repeats), strict=True):
+    singles = [p for p in ready if p.one_job is not None]
+    for p, t in zip(singles, interleaved([p.one_job for p in singles], s.repeats), strict=True):
         timed(p.one, t)
     batches = [p for p in ready if p.batch_job is not None]
     for p, t in zip(

@@ -142,9 +142,12 @@ def test_dynamics_cases_agree_with_pinocchio() -> None:
         assert not any(lk.armature or lk.viscous or lk.coulomb for lk in robot.links)
         inputs = compare.make_inputs(robot, s.batch, s.seed)
         for op in cases_dynamics.OPERATIONS:
-            impls = [i for i in op.impls if i.name in ("armkit", "pinocchio")]
+            impls = [i for i in op.impls if i.name in ("armkit", "armkit, out=", "pinocchio")]
             rows = compare.run_operation(
                 op, impls, Models(robot), [inputs[k] for k in op.inputs], s
             )
             assert {r["status"] for r in rows} == {"ok"}, (op.name, name, rows)
-            assert len(rows) == 4
+            # armkit and Pinocchio: one call and batch; armkit with out=: the batch only
+            modes = [(r["implementation"], r["mode"]) for r in rows]
+            assert len(modes) == 5 and ("armkit, out=", "batch") in modes
+            assert ("armkit, out=", "one call") not in modes

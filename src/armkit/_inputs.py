@@ -90,6 +90,34 @@ def writable(a: np.ndarray) -> np.ndarray:
     return np.array(a, order="C")
 
 
+def output(out: Any, shape: tuple[int, ...], what: str, *inputs: np.ndarray) -> np.ndarray:
+    """The array a batch function writes its result into: a new one, or the caller's
+    ``out``, checked to be a writable C-contiguous float64 array of exactly ``shape`` that
+    shares no memory with the inputs (a kernel reads its inputs while it writes). Nothing
+    is written before these checks pass."""
+    if out is None:
+        return np.empty(shape)
+    if not isinstance(out, np.ndarray):
+        raise InputError(
+            f"{what}: out must be a numpy array of shape {shape} (float64); "
+            f"got {type(out).__name__}"
+        )
+    problems = []
+    if out.shape != shape:
+        problems.append(f"shape {out.shape}, expected {shape}")
+    if out.dtype != np.float64:
+        problems.append(f"dtype {out.dtype}, expected float64")
+    if not out.flags.c_contiguous:
+        problems.append("it is not C-contiguous")
+    if not out.flags.writeable:
+        problems.append("it is read-only")
+    if problems:
+        raise InputError(f"{what}: out does not fit the result: {'; '.join(problems)}")
+    if any(np.may_share_memory(out, a) for a in inputs):
+        raise InputError(f"{what}: out shares memory with an input; give a separate array")
+    return out
+
+
 def vector(x: Any, size: int, name: str) -> np.ndarray:
     """A finite float vector of exactly ``size`` entries."""
     arr = as_float_array(x, name)

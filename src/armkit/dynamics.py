@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import broadcast_joint_arrays, joint_array, vector, writable
+from ._inputs import broadcast_joint_arrays, joint_array, output, vector, writable
 from .errors import InputError, SingularityError
 from .kinematics import _target
 from .model import Robot
@@ -67,6 +67,7 @@ __all__ = [
 Array = NDArray[np.float64]
 _kernels: Any = None
 _NO_WRENCH = np.zeros((1, 6))
+_empty = np.empty  # a module global: one lookup fewer on the fast paths
 # The single-configuration kernels, bound here on first use (None until then: calling None
 # raises the TypeError that sends a call to the general path).
 _crba_one: Any = None
@@ -119,24 +120,26 @@ class Payload:
 
 def _checked(robot: Robot, what: str) -> None:
     """ModelError unless every link has inertial parameters. Once checked, the robot keeps
-    its packed form for the single-configuration kernels (``_dynamics_pack``).
+    its packed form for the single-configuration kernels (``_dynamics_n`` and the others:
+    ``(pack, output shape)``).
 
-    The fast path of each function below is ``try: kernel_one(q, ..., robot._dynamics_pack,
-    out)``: it fails with AttributeError before the first check (or for a list), and with
-    TypeError when an input is not one float64 configuration (see
+    The fast path of each function below is ``try: kernel_one(q, ..., pack, out)``: it
+    fails with AttributeError before the first check (or for a list), and with TypeError
+    when an input is not one float64 configuration (see
     ``armkit._kernels.dynamics``); the kernel returns nonzero for a wrong length or a
     non-finite value. Every failure goes on to the general path, which validates the inputs
     and raises the error that names them. A batch (``q.ndim != 1``) skips the attempt: numba
     takes ~0.1 ms to word its TypeError.
     """
-    if robot.__dict__.get("_dynamics_pack") is None:
+    if robot.__dict__.get("_dynamics_n") is None:
         _require_masses(robot, what)
         k = _kernels or kernels()
         pack = k.pack(robot._geom, robot._flags, robot._inertial, robot._gravity)  # type: ignore[attr-defined]
         n = robot.n
-        object.__setattr__(robot, "_dynamics_nn", (n, n))  # output shapes, ready made
-        object.__setattr__(robot, "_dynamics_nnn", (n, n, n))
-        object.__setattr__(robot, "_dynamics_pack", pack)
+        # (the packed robot, the output's shape): one attribute for the fast path to read
+        object.__setattr__(robot, "_dynamics_nn", (pack, (n, n)))
+        object.__setattr__(robot, "_dynamics_nnn", (pack, (n, n, n)))
+        object.__setattr__(robot, "_dynamics_n", (pack, n))  # np.empty(n) beats np.empty((n,))
 
 
 def _with_point_mass(robot: Robot, inertial: Array, payload: Payload) -> None:
@@ -237,7 +240,14 @@ def lagrangian(
 
 
 # --------------------------------------------------------------------------- D, c_ijk, C
-def mass_matrix(robot: Robot, q: ArrayLike, *, payload: Any = None, armature: bool = True) -> Array:
+def mass_matrix(
+    robot: Robot,
+    q: ArrayLike,
+    *,
+    payload: Any = None,
+    armature: bool = True,
+    out: Array | None = None,
+) -> Array:
     """The mass (inertia) matrix ``D(q)``, shape ``(..., n, n)``, symmetric positive
     definite: ``D = sum_i [m_i J_vci^T J_vci + J_wi^T R_i I_i R_i^T J_wi]`` with the
     Jacobians of each link's centre of mass (notes §3 for a point of link i), plus the
@@ -245,12 +255,16 @@ def mass_matrix(robot: Robot, q: ArrayLike, *, payload: Any = None, armature: bo
 
     Computed by the composite-rigid-body algorithm: ``D_kj = S_k^T (I_j + ... + I_n) S_j``
     (k <= j), the same sum with every Jacobian taken at one point (frame {n}'s origin).
+
+    ``out``: an array of the result's shape (float64, C-contiguous) to write ``D`` into and
+    return, instead of a new one (see "Writing into ``out``" in docs/kinematics.md).
     """
-    if payload is None and armature is True:
+    if payload is out is None and armature is True:
         try:  # the fast path (see _checked)
             if q.ndim == 1:  # a batch goes straight to the general path
-                D = np.empty(robot._dynamics_nn)  # type: ignore[attr-defined]
-                if not _crba_one(q, robot._dynamics_pack, D):  # type: ignore[attr-defined]
+                pack, shape = robot._dynamics_nn  # type: ignore[attr-defined]
+                D = _empty(shape)
+                if not _crba_one(q, pack, D):
                     return D
         except (AttributeError, TypeError):
             pass
@@ -258,25 +272,29 @@ def mass_matrix(robot: Robot, q: ArrayLike, *, payload: Any = None, armature: bo
     inertial = _inertial(robot, "mass_matrix", payload, True, armature)
     Q, bshape = joint_array(robot, q)
     Q = writable(Q)
-    out = np.empty((Q.shape[0], robot.n, robot.n))
-    k.crba_batch(Q, *_args(robot, inertial), out)
-    return out.reshape(*bshape, robot.n, robot.n)
+    n = robot.n
+    D = output(out, (*bshape, n, n), "mass_matrix", Q)
+    k.crba_batch(Q, *_args(robot, inertial), D.reshape(-1, n, n))
+    return D
 
 
-def christoffel(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Array:
+def christoffel(
+    robot: Robot, q: ArrayLike, *, payload: Any = None, out: Array | None = None
+) -> Array:
     """The Christoffel symbols ``c[..., i, j, k] = c_ijk(q)``, shape ``(..., n, n, n)``:
 
         c_ijk = 1/2 (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k)
 
     (Spong's indices: symmetric in i and j; the k-th equation of motion is
     ``sum_j d_kj qdd_j + sum_ij c_ijk qd_i qd_j + g_k = tau_k``). The derivatives of D are
-    exact, not finite differences.
+    exact, not finite differences. ``out``: as in :func:`mass_matrix`.
     """
-    if payload is None:
+    if payload is out is None:
         try:  # the fast path (see _checked)
             if q.ndim == 1:  # a batch goes straight to the general path
-                c = np.empty(robot._dynamics_nnn)  # type: ignore[attr-defined]
-                if not _christoffel_one(q, robot._dynamics_pack, c):  # type: ignore[attr-defined]
+                pack, shape = robot._dynamics_nnn  # type: ignore[attr-defined]
+                c = _empty(shape)
+                if not _christoffel_one(q, pack, c):
                     return c
         except (AttributeError, TypeError):
             pass
@@ -285,20 +303,24 @@ def christoffel(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Array:
     Q, bshape = joint_array(robot, q)
     Q = writable(Q)
     n = robot.n
-    out = np.empty((Q.shape[0], n, n, n))
-    k.christoffel_batch(Q, *_args(robot, inertial), out)
-    return out.reshape(*bshape, n, n, n)
+    c = output(out, (*bshape, n, n, n), "christoffel", Q)
+    k.christoffel_batch(Q, *_args(robot, inertial), c.reshape(-1, n, n, n))
+    return c
 
 
-def coriolis_matrix(robot: Robot, q: ArrayLike, qd: ArrayLike, *, payload: Any = None) -> Array:
+def coriolis_matrix(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, *, payload: Any = None, out: Array | None = None
+) -> Array:
     """The Coriolis/centrifugal matrix ``C(q, qd)``, shape ``(..., n, n)``:
     ``C_kj = sum_i c_ijk(q) qd_i``, so that ``C qd`` holds the Coriolis and centrifugal
-    torques and ``dD/dt - 2C`` is skew-symmetric (``dD/dt = C + C^T``)."""
-    if payload is None:
+    torques and ``dD/dt - 2C`` is skew-symmetric (``dD/dt = C + C^T``). ``out``: as in
+    :func:`mass_matrix`."""
+    if payload is out is None:
         try:  # the fast path (see _checked)
             if q.ndim == 1:  # a batch goes straight to the general path
-                C = np.empty(robot._dynamics_nn)  # type: ignore[attr-defined]
-                if not _coriolis_one(q, qd, robot._dynamics_pack, C):  # type: ignore[attr-defined]
+                pack, shape = robot._dynamics_nn  # type: ignore[attr-defined]
+                C = _empty(shape)
+                if not _coriolis_one(q, qd, pack, C):
                     return C
         except (AttributeError, TypeError):
             pass
@@ -306,9 +328,9 @@ def coriolis_matrix(robot: Robot, q: ArrayLike, qd: ArrayLike, *, payload: Any =
     inertial = _inertial(robot, "coriolis_matrix", payload)
     (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
     n = robot.n
-    out = np.empty((Q.shape[0], n, n))
-    k.coriolis_batch(Q, QD, *_args(robot, inertial), out)
-    return out.reshape(*bshape, n, n)
+    C = output(out, (*bshape, n, n), "coriolis_matrix", Q, QD)
+    k.coriolis_batch(Q, QD, *_args(robot, inertial), C.reshape(-1, n, n))
+    return C
 
 
 # ------------------------------------------------------------------ inverse and forward
@@ -323,6 +345,7 @@ def inverse_dynamics(
     payload: Payload | float | None = None,
     friction: bool = True,
     armature: bool = True,
+    out: Array | None = None,
 ) -> Array:
     """The joint torques (forces) for a motion: ``tau = D qdd + C qd + g + tau_f + J^T F``.
 
@@ -339,23 +362,25 @@ def inverse_dynamics(
         applied: the wrench is applied to the robot instead.
         payload: a point mass (kg) at the end effector, or a :class:`Payload`.
         friction, armature: include the model's friction / armature (default True).
+        out: an array of the result's shape to write ``tau`` into and return (as in
+            :func:`mass_matrix`).
 
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if wrench is None and payload is None and friction is True and armature is True:
+    if wrench is payload is out is None and friction is armature is True:
         try:  # the fast path (see _checked)
             if q.ndim == 1:  # a batch goes straight to the general path
-                tau = np.empty(robot._qshape)  # type: ignore[attr-defined]
-                if not _rnea_one(q, qd, qdd, robot._dynamics_pack, tau):  # type: ignore[attr-defined]
+                pack, shape = robot._dynamics_n  # type: ignore[attr-defined]
+                tau = _empty(shape)
+                if not _rnea_one(q, qd, qdd, pack, tau):
                     return tau
         except (AttributeError, TypeError):
             pass
-    out, _ = _newton_euler(
+    return _newton_euler(
         robot, "inverse_dynamics", q, qd, {"qdd": qdd}, wrench, applied, payload, friction,
-        armature,
+        armature, out,
     )  # fmt: skip
-    return out
 
 
 def forward_dynamics(
@@ -369,6 +394,7 @@ def forward_dynamics(
     payload: Payload | float | None = None,
     friction: bool = True,
     armature: bool = True,
+    out: Array | None = None,
 ) -> Array:
     """The joint accelerations under given torques:
     ``qdd = D(q)^-1 (tau - C qd - g - tau_f - J^T F)``.
@@ -378,7 +404,8 @@ def forward_dynamics(
     by two triangular solves. For the arms armkit models (n <= 7 or so) this is as fast as
     the articulated-body algorithm and it reuses the CRBA and RNEA (see docs/dynamics.md).
 
-    Arguments as :func:`inverse_dynamics`, with ``tau (..., n)`` in place of ``qdd``.
+    Arguments as :func:`inverse_dynamics`, with ``tau (..., n)`` in place of ``qdd``. With
+    ``out``, a SingularityError leaves the rows before the singular configuration written.
 
     Returns:
         ``qdd``, shape ``(..., n)``.
@@ -387,19 +414,19 @@ def forward_dynamics(
         SingularityError: ``D(q)`` is not positive definite (a joint that moves no
             inertia: a massless link and no armature), so ``qdd`` is not determined.
     """
-    if wrench is None and payload is None and friction is True and armature is True:
+    if wrench is payload is out is None and friction is armature is True:
         try:  # the fast path (see _checked)
             if q.ndim == 1:  # a batch goes straight to the general path
-                qdd = np.empty(robot._qshape)  # type: ignore[attr-defined]
-                if not _fd_one(q, qd, tau, robot._dynamics_pack, qdd):  # type: ignore[attr-defined]
+                pack, shape = robot._dynamics_n  # type: ignore[attr-defined]
+                qdd = _empty(shape)
+                if not _fd_one(q, qd, tau, pack, qdd):
                     return qdd
         except (AttributeError, TypeError):
             pass
-    out, _ = _newton_euler(
+    return _newton_euler(
         robot, "forward_dynamics", q, qd, {"tau": tau}, wrench, applied, payload, friction,
-        armature,
+        armature, out,
     )  # fmt: skip
-    return out
 
 
 def _newton_euler(
@@ -413,19 +440,21 @@ def _newton_euler(
     payload: Any,
     friction: bool,
     armature: bool,
-) -> tuple[Array, tuple[int, ...]]:
+    out: Any,
+) -> Array:
     """The general path of inverse (``third = {"qdd": ...}``) and forward (``{"tau": ...}``)
-    dynamics: validate, broadcast, run the kernel for one row or a batch, reshape."""
+    dynamics: validate, broadcast, run the kernel for one row or a batch."""
     k = kernels()
     forward = "tau" in third
     inertial = _inertial(robot, what, payload, friction, armature)
     (Q, QD, X), bshape, Fw = _joint_inputs(robot, wrench, applied, q=q, qd=qd, **third)
-    out = np.empty((Q.shape[0], robot.n))
+    n = robot.n
+    result = output(out, (*bshape, n), what, Q, QD, X, Fw)
     args = (*_args(robot, inertial), robot._gravity)  # type: ignore[attr-defined]
-    bad = k.newton_euler_batch(forward, Q, QD, X, *args, Fw, out)
+    bad = k.newton_euler_batch(forward, Q, QD, X, *args, Fw, result.reshape(-1, n))
     if bad:  # the inputs were checked: only forward dynamics fails, where D is singular
         _singular(robot, Q, bad - 1, bshape, inertial)
-    return out.reshape(*bshape, robot.n), bshape
+    return result
 
 
 def _singular(robot: Robot, Q: Array, b: int, bshape: tuple, inertial: Array) -> None:

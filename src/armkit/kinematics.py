@@ -26,6 +26,7 @@ from ._inputs import (
     joint_array,
     link_index,
     nonfinite_error,
+    output,
     vector,
 )
 from .errors import InputError, SingularityError
@@ -67,45 +68,65 @@ def is_single(robot: Robot, q: Any) -> bool:
     return q.__class__ is _ndarray and q.shape == robot._qshape and q.dtype is _F64  # type: ignore[attr-defined]
 
 
-def _run(robot: Robot, q: Any, single: Callable, batch: Callable, shape: tuple, *args: Any):
-    """Validate q, run the one-configuration kernel or the batch kernel, reshape."""
+def _run(
+    robot: Robot,
+    q: Any,
+    single: Callable,
+    batch: Callable,
+    shape: tuple,
+    *args: Any,
+    out: Any = None,
+    what: str = "",
+):
+    """Validate q, run the one-configuration kernel or the batch kernel into a new array
+    or the caller's ``out`` (checked by ``output``), in the batch shape."""
     Q, bshape = joint_array(robot, q)
-    out = np.empty((Q.shape[0], *shape))
+    result = output(out, (*bshape, *shape), what, Q)
+    flat = result.reshape(-1, *shape)
     if Q.shape[0] == 1:
-        bad = single(Q[0], robot._geom, robot._flags, *args, out[0])  # type: ignore[attr-defined]
+        bad = single(Q[0], robot._geom, robot._flags, *args, flat[0])  # type: ignore[attr-defined]
     else:
-        bad = batch(Q, robot._geom, robot._flags, *args, out)  # type: ignore[attr-defined]
+        bad = batch(Q, robot._geom, robot._flags, *args, flat)  # type: ignore[attr-defined]
     if bad:  # cannot happen after joint_array's check; kept as the kernels' contract
         raise nonfinite_error(Q, "q")
-    return out.reshape(*bshape, *shape)
+    return result
 
 
-def fk(robot: Robot, q: ArrayLike) -> Array:
+def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     """Forward kinematics: ``T_world_ee = base @ A_1(q_1) ... A_n(q_n) @ tool``.
 
     Args:
         robot: the manipulator.
         q: joint values, shape ``(n,)`` or ``(..., n)`` (rad for revolute, m for prismatic).
+        out: an array of the result's shape (float64, C-contiguous) to write into and
+            return, instead of a new one (see "Writing into ``out``" in docs/kinematics.md).
 
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
     k = _kernels or kernels()
-    if q.__class__ is _ndarray and q.shape == robot._qshape and q.dtype is _F64:  # type: ignore[attr-defined]
-        out = np.empty((4, 4))
-        if k.fk_into(q, robot._geom, robot._flags, out):  # type: ignore[attr-defined]
+    if (
+        out is None
+        and q.__class__ is _ndarray
+        and q.shape == robot._qshape  # type: ignore[attr-defined]
+        and q.dtype is _F64
+    ):  # the fast path for one configuration
+        T = np.empty((4, 4))
+        if k.fk_into(q, robot._geom, robot._flags, T):  # type: ignore[attr-defined]
             raise nonfinite_error(q, "q")
-        return out
-    return _run(robot, q, k.fk_into, k.fk_batch, (4, 4))
+        return T
+    return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
 
 
-def fk_all(robot: Robot, q: ArrayLike) -> Array:
+def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     """World poses of the DH frames {0} (the base) ... {n}: shape ``(..., n + 1, 4, 4)``.
 
     Frame {i} is fixed to link i; the tool transform is not applied (``fk`` applies it).
+    ``out``: as in :func:`fk`.
     """
     k = kernels()
-    return _run(robot, q, k.fk_all_into, k.fk_all_batch, (robot.n + 1, 4, 4))
+    shape = (robot.n + 1, 4, 4)
+    return _run(robot, q, k.fk_all_into, k.fk_all_batch, shape, out=out, what="fk_all")
 
 
 _AXES = {"world": 0, "local": 1, "ee": 2}
@@ -139,6 +160,7 @@ def jacobian(
     link: int | str | None = None,
     point: ArrayLike | None = None,
     frame: Frame = "world",
+    out: Array | None = None,
 ) -> Array:
     """The geometric Jacobian ``J = [J_v; J_omega]`` (notes §3), shape ``(..., 6, n)``.
 
@@ -158,11 +180,11 @@ def jacobian(
         frame: the axes J is expressed in: ``"world"``; ``"ee"`` (the end-effector frame);
             ``"local"`` (the frame of the link the point is fixed to, the end-effector
             frame when ``link`` is None). ``J_ee = blockdiag(R^T, R^T) J_world``.
+        out: as in :func:`fk`.
     """
     k = _kernels or kernels()
     if (
-        link is None
-        and point is None
+        link is point is out is None
         and frame == "world"
         and q.__class__ is _ndarray
         and q.shape == robot._qshape  # type: ignore[attr-defined]
@@ -173,7 +195,10 @@ def jacobian(
             raise nonfinite_error(q, "q")
         return J
     kk, X = _target(robot, link, point)
-    return _run(robot, q, k.jacobian_into, k.jacobian_batch, (6, robot.n), kk, X, _axes(frame))
+    return _run(
+        robot, q, k.jacobian_into, k.jacobian_batch, (6, robot.n), kk, X, _axes(frame),
+        out=out, what="jacobian",
+    )  # fmt: skip
 
 
 def _point_pose(robot: Robot, Q: Array, k: int, X: Array) -> Array:

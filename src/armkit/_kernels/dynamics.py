@@ -46,7 +46,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import carray, njit, prange, types
+from numba.extending import intrinsic
 
 from .chain import (
     DH_MODIFIED,
@@ -85,6 +86,7 @@ SERIAL_BELOW = 64  # batches smaller than this run on the calling thread
 # which validates the input and says what is wrong. So the fast path does no checks in Python.
 V1 = "float64[::1]"
 ONE_SIG = f"int64({V1}, {V1}, {V1}, {V1}, {V1})"  # (q, qd, qdd or tau, model, out)
+F64_PTR, I64_PTR = types.CPointer(types.float64), types.CPointer(types.int64)
 
 
 def pack(geom, flags, inertial, g):
@@ -105,19 +107,48 @@ def pack(geom, flags, inertial, g):
     )
 
 
+@intrinsic
+def f64_at(typingctx, address):
+    """A float64 pointer to a byte address (for ``carray``)."""
+    return F64_PTR(types.uintp), _pointer_to(F64_PTR)
+
+
+@intrinsic
+def i64_at(typingctx, address):
+    """An int64 pointer to a byte address (for ``carray``)."""
+    return I64_PTR(types.uintp), _pointer_to(I64_PTR)
+
+
+def _pointer_to(ptr_type):
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(ptr_type))
+
+    return codegen
+
+
+@njit(cache=True, inline="always")
+def address(a, k):
+    """The byte address of ``a[k]`` (a contiguous float64 array), unsigned throughout (an
+    unsigned plus a signed integer is a float in numba)."""
+    return a.ctypes.data + np.uint64(8) * np.uint64(k)
+
+
 @njit(cache=True, inline="always")
 def unpack(model):
-    """``(geom, flags, inertial, g, no_wrench, scratch)``: views of a packed robot."""
+    """``(geom, flags, inertial, g, no_wrench, scratch)``: views of a packed robot.
+
+    The views are ``carray``s at addresses inside ``model`` (which the caller holds for the
+    call): ``reshape`` would cost ~20 ns a view here, a tenth of a kernel's call overhead."""
     n = int(model[model.shape[0] - 1])
     m = 32 * (n + 1)
-    geom = model[:m].reshape((2 * n + 2, 4, 4))
-    inertial = model[m : m + 13 * n].reshape((n, 13))
+    geom = carray(f64_at(address(model, 0)), (2 * n + 2, 4, 4))
+    inertial = carray(f64_at(address(model, m)), (n, 13))
     m += 13 * n
     g = model[m : m + 3]
-    flags = model[m + 3 : m + 3 + n].view(np.int64)
+    flags = carray(i64_at(address(model, m + 3)), n)
     m += 3 + n
     no_wrench = model[m : m + 6]
-    scratch = model[m + 6 : m + 6 + n * (SCRATCH + n)].reshape((n, SCRATCH + n))
+    scratch = carray(f64_at(address(model, m + 6)), (n, SCRATCH + n))
     return geom, flags, inertial, g, no_wrench, scratch
 
 
