@@ -371,6 +371,28 @@ def test_inputs_that_are_not_float64_contiguous_arrays():
     np.testing.assert_array_equal(
         armkit.jacobian(robot, np.zeros(6, dtype=int)), armkit.jacobian(robot, np.zeros(6))
     )
+    read_only = q.copy()
+    read_only.setflags(write=False)
+    np.testing.assert_array_equal(armkit.jacobian(robot, read_only), expected)
+    np.testing.assert_array_equal(armkit.fk(robot, read_only), armkit.fk(robot, q))
+    # one configuration as a batch of one keeps its batch shape
+    assert armkit.jacobian(robot, q[None]).shape == (1, 6, 6)
+    assert armkit.fk(robot, q[None]).shape == (1, 4, 4)
+
+
+def test_the_single_configuration_path_still_checks_its_input():
+    """After the first call has bound the single-configuration kernels, a NaN or a wrong
+    length still gets the general path's message (the kernel refuses, it does not guess)."""
+    robot = armkit.load("puma560")
+    q = robot.random_q(seed=0)
+    armkit.fk(robot, q), armkit.jacobian(robot, q)  # bind the fast paths
+    bad = q.copy()
+    bad[2] = np.nan
+    for fn in (armkit.fk, armkit.jacobian):
+        with pytest.raises(InputError, match=r"q must be finite; q\[2\] is nan"):
+            fn(robot, bad)
+        with pytest.raises(InputError, match=r"q must have shape \(6,\)"):
+            fn(robot, np.zeros(5))
 
 
 # ------------------------------------------------------------------------ bad input

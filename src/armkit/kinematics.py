@@ -45,8 +45,16 @@ __all__ = [
 
 Array = NDArray[np.float64]
 Frame = Literal["world", "ee", "local"]
-_F64 = np.dtype(np.float64)  # a singleton: ``arr.dtype is _F64`` is a fast exact test
 _kernels: Any = None
+
+
+_empty = np.empty  # module globals: one lookup fewer on the fast paths
+_FK_SHAPE = (4, 4)
+# The single-configuration kernels (``fk_one``, ``jacobian_one``), compiled for their one
+# signature on first use (``_one``); None until then: calling None raises the TypeError
+# that sends a call to the general path, which binds them.
+_fk_one: Any = None
+_jacobian_one: Any = None
 
 
 def kernels() -> Any:
@@ -59,13 +67,13 @@ def kernels() -> Any:
     return _kernels
 
 
-_ndarray = np.ndarray
+def _one(name: str) -> Any:
+    """``armkit._kernels.chain.<name>`` compiled (or loaded from numba's cache) for exactly
+    ``ONE_SIG``, so that numba rejects any other input instead of compiling for it."""
+    from numba import njit
 
-
-def is_single(robot: Robot, q: Any) -> bool:
-    """True for the fast path: a float64 ndarray of shape (n,). (A non-contiguous one is
-    still correct: numba compiles a variant for it.)"""
-    return q.__class__ is _ndarray and q.shape == robot._qshape and q.dtype is _F64  # type: ignore[attr-defined]
+    k = kernels()
+    return njit(k.ONE_SIG, cache=True)(getattr(k, name))
 
 
 def _run(
@@ -104,17 +112,18 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
-    k = _kernels or kernels()
-    if (
-        out is None
-        and q.__class__ is _ndarray
-        and q.shape == robot._qshape  # type: ignore[attr-defined]
-        and q.dtype is _F64
-    ):  # the fast path for one configuration
-        T = np.empty((4, 4))
-        if k.fk_into(q, robot._geom, robot._flags, T):  # type: ignore[attr-defined]
-            raise nonfinite_error(q, "q")
-        return T
+    global _fk_one
+    if out is None:
+        try:  # the fast path for one configuration (see _one); anything else fails over
+            if q.ndim == 1:  # (a batch goes straight on: numba words a TypeError slowly)
+                T = _empty(_FK_SHAPE)
+                if not _fk_one(q, robot._chain, T):  # type: ignore[attr-defined]
+                    return T
+        except (AttributeError, TypeError):
+            pass
+    if _fk_one is None:
+        _fk_one = _one("fk_one")
+    k = kernels()
     return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
 
 
@@ -182,18 +191,18 @@ def jacobian(
             frame when ``link`` is None). ``J_ee = blockdiag(R^T, R^T) J_world``.
         out: as in :func:`fk`.
     """
-    k = _kernels or kernels()
-    if (
-        link is point is out is None
-        and frame == "world"
-        and q.__class__ is _ndarray
-        and q.shape == robot._qshape  # type: ignore[attr-defined]
-        and q.dtype is _F64
-    ):  # the fast path for one configuration (this is where Python overhead shows)
-        J = np.empty(robot._jshape)  # type: ignore[attr-defined]
-        if k.jacobian_ee_into(q, robot._geom, robot._flags, J):  # type: ignore[attr-defined]
-            raise nonfinite_error(q, "q")
-        return J
+    global _jacobian_one
+    if link is point is out is None and frame == "world":
+        try:  # the fast path for one configuration, as in fk
+            if q.ndim == 1:
+                J = _empty(robot._jshape)  # type: ignore[attr-defined]
+                if not _jacobian_one(q, robot._chain, J):  # type: ignore[attr-defined]
+                    return J
+        except (AttributeError, TypeError):
+            pass
+    if _jacobian_one is None:
+        _jacobian_one = _one("jacobian_one")
+    k = kernels()
     kk, X = _target(robot, link, point)
     return _run(
         robot, q, k.jacobian_into, k.jacobian_batch, (6, robot.n), kk, X, _axes(frame),

@@ -276,6 +276,10 @@ class Robot:
         set_(self, "_tool", np.array(self.tool))
         set_(self, "_qshape", (n,))
         set_(self, "_jshape", (6, n))
+        # geom and flags in one array, [geom, flags (int64 bits), n], for the kernels of one
+        # configuration (fewer arguments to pass from Python; armkit._kernels.chain)
+        bits = flags.astype(np.int64).view(np.float64)
+        set_(self, "_chain", np.concatenate([geom.ravel(), bits, [n]]))
         # Inertial parameters per link, for the kernels: [m, cx, cy, cz, Ixx, Iyy, Izz,
         # Ixy, Ixz, Iyz] (centre of mass in frame {i}, tensor about it in frame {i} axes),
         # then [armature, viscous, coulomb]; zeros for links without inertial parameters.

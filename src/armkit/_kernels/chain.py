@@ -22,7 +22,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import carray, njit, prange, types
+from numba.extending import intrinsic
 
 PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
 # A smaller batch runs on one thread: waking the thread pool costs about as much as 30-60
@@ -32,6 +33,7 @@ PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
 PARALLEL_FROM = 64
 # Axes in which a Jacobian is expressed.
 WORLD, LOCAL, EE = 0, 1, 2
+F64_PTR, I64_PTR = types.CPointer(types.float64), types.CPointer(types.int64)
 
 
 # ---------------------------------------------------------------- transform tuples
@@ -289,6 +291,71 @@ def first_bad(bad):
         if bad[b]:
             return b + 1
     return 0
+
+
+# ------------------------------------------- one configuration from Python: a packed chain
+# A call from Python pays numba's dispatcher per array argument (~0.05 us each), so the
+# ``*_one`` kernels take the chain packed in one array, ``[geom, flags (int64 bits), n]``
+# (``robot._chain``, made with the robot), and read views of it (``unpack_chain``). They
+# are compiled for exactly ``ONE_SIG`` (``armkit.kinematics`` does it on first use):
+# numba's dispatcher then rejects anything else (a list, float32, a read-only or strided
+# array) with a TypeError, and the API takes its general path, which validates the input
+# and says what is wrong.
+ONE_SIG = "int64(float64[::1], float64[::1], float64[:, ::1])"  # (q, packed chain, out)
+BAD_SHAPE = 3
+
+
+@intrinsic
+def f64_at(typingctx, address):
+    """A float64 pointer to a byte address (for ``carray``)."""
+    return F64_PTR(types.uintp), _pointer_to(F64_PTR)
+
+
+@intrinsic
+def i64_at(typingctx, address):
+    """An int64 pointer to a byte address (for ``carray``)."""
+    return I64_PTR(types.uintp), _pointer_to(I64_PTR)
+
+
+def _pointer_to(ptr_type):
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(ptr_type))
+
+    return codegen
+
+
+@njit(cache=True, inline="always")
+def address(a, k):
+    """The byte address of ``a[k]`` (a contiguous float64 array), unsigned throughout (an
+    unsigned plus a signed integer is a float in numba)."""
+    return a.ctypes.data + np.uint64(8) * np.uint64(k)
+
+
+@njit(cache=True, inline="always")
+def unpack_chain(model):
+    """``(geom, flags)``: views of a packed chain, ``carray``s at addresses inside
+    ``model`` (which the caller holds for the call; a ``reshape`` costs ~20 ns a view)."""
+    n = int(model[model.shape[0] - 1])
+    geom = carray(f64_at(address(model, 0)), (2 * n + 2, 4, 4))
+    flags = carray(i64_at(address(model, 32 * (n + 1))), n)
+    return geom, flags
+
+
+def fk_one(q, model, out):
+    """``fk_into`` for a packed chain; ``out`` (4, 4). Compiled for ``ONE_SIG``."""
+    geom, flags = unpack_chain(model)
+    if q.shape[0] != flags.shape[0] or out.shape[0] != 4 or out.shape[1] != 4:
+        return BAD_SHAPE
+    return fk_into(q, geom, flags, out)
+
+
+def jacobian_one(q, model, out):
+    """``jacobian_ee_into`` for a packed chain; ``out`` (6, n). Compiled for ``ONE_SIG``."""
+    geom, flags = unpack_chain(model)
+    n = flags.shape[0]
+    if q.shape[0] != n or out.shape[0] != 6 or out.shape[1] != n:
+        return BAD_SHAPE
+    return jacobian_into(q, geom, flags, n, geom[2 * n + 1], WORLD, out)
 
 
 # ----------------------------------------------------------------------------- FK

@@ -46,8 +46,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import carray, njit, prange, types
-from numba.extending import intrinsic
+from numba import carray, njit, prange
 
 from .chain import (
     DH_MODIFIED,
@@ -56,13 +55,16 @@ from .chain import (
     HAS_PRE,
     PRISMATIC,
     REDUCE_BELOW,
+    address,
     cos_sin,
     cos_sin_near,
     dh_leave,
     dh_numbers,
     enter_joint,
+    f64_at,
     finite,
     first_bad,
+    i64_at,
     joint_move,
     leave_joint,
     mdh_enter,
@@ -86,7 +88,6 @@ SERIAL_BELOW = 64  # batches smaller than this run on the calling thread
 # which validates the input and says what is wrong. So the fast path does no checks in Python.
 V1 = "float64[::1]"
 ONE_SIG = f"int64({V1}, {V1}, {V1}, {V1}, {V1})"  # (q, qd, qdd or tau, model, out)
-F64_PTR, I64_PTR = types.CPointer(types.float64), types.CPointer(types.int64)
 
 
 def pack(geom, flags, inertial, g):
@@ -105,32 +106,6 @@ def pack(geom, flags, inertial, g):
             [n],
         ]
     )
-
-
-@intrinsic
-def f64_at(typingctx, address):
-    """A float64 pointer to a byte address (for ``carray``)."""
-    return F64_PTR(types.uintp), _pointer_to(F64_PTR)
-
-
-@intrinsic
-def i64_at(typingctx, address):
-    """An int64 pointer to a byte address (for ``carray``)."""
-    return I64_PTR(types.uintp), _pointer_to(I64_PTR)
-
-
-def _pointer_to(ptr_type):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(ptr_type))
-
-    return codegen
-
-
-@njit(cache=True, inline="always")
-def address(a, k):
-    """The byte address of ``a[k]`` (a contiguous float64 array), unsigned throughout (an
-    unsigned plus a signed integer is a float in numba)."""
-    return a.ctypes.data + np.uint64(8) * np.uint64(k)
 
 
 @njit(cache=True, inline="always")
