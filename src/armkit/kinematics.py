@@ -51,8 +51,8 @@ _kernels: Any = None
 _empty = np.empty  # module globals: one lookup fewer on the fast paths
 _FK_SHAPE = (4, 4)
 # The single-configuration kernels (``fk_one``, ``jacobian_one``), compiled for their one
-# signature on first use (``_one``); None until then: calling None raises the TypeError
-# that sends a call to the general path, which binds them.
+# signature on the first call of one configuration (``_one``), which then takes them; None
+# until then (calling None raises the TypeError that sends a call to the general path).
 _fk_one: Any = None
 _jacobian_one: Any = None
 
@@ -121,8 +121,9 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
                     return T
         except (AttributeError, TypeError):
             pass
-    if _fk_one is None:
-        _fk_one = _one("fk_one")
+    if _fk_one is None and out is None and isinstance(q, np.ndarray) and q.ndim == 1:
+        _fk_one = _one("fk_one")  # the first single call: bind the fast path and take it
+        return fk(robot, q)
     k = kernels()
     return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
 
@@ -200,8 +201,15 @@ def jacobian(
                     return J
         except (AttributeError, TypeError):
             pass
-    if _jacobian_one is None:
-        _jacobian_one = _one("jacobian_one")
+    if (
+        _jacobian_one is None
+        and link is point is out is None
+        and frame == "world"
+        and isinstance(q, np.ndarray)
+        and q.ndim == 1
+    ):
+        _jacobian_one = _one("jacobian_one")  # as in fk
+        return jacobian(robot, q)
     k = kernels()
     kk, X = _target(robot, link, point)
     return _run(
