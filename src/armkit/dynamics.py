@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _fast
 from ._inputs import broadcast_joint_arrays, joint_array, output, vector, writable
 from .errors import InputError, SingularityError
 from .kinematics import _target
@@ -67,24 +68,26 @@ __all__ = [
 Array = NDArray[np.float64]
 _kernels: Any = None
 _NO_WRENCH = np.zeros((1, 6))
-_empty = np.empty  # a module global: one lookup fewer on the fast paths
-# The single-configuration kernels, bound here on first use (None until then: calling None
-# raises the TypeError that sends a call to the general path).
-_crba_one: Any = None
-_christoffel_one: Any = None
-_coriolis_one: Any = None
-_rnea_one: Any = None
-_fd_one: Any = None
+_call = _fast.call
+# The single-configuration kernels for ``_call``, bound here on first use (None until then:
+# the call returns None or raises TypeError, which sends it to the general path).
+_crba: Any = None
+_christoffel: Any = None
+_coriolis: Any = None
+_rnea: Any = None
+_fd: Any = None
 
 
 def kernels() -> Any:
     """The compiled dynamics kernels, imported (and numba with them) on first use."""
-    global _kernels, _crba_one, _christoffel_one, _coriolis_one, _rnea_one, _fd_one
+    global _kernels, _crba, _christoffel, _coriolis, _rnea, _fd
     if _kernels is None:
         from ._kernels import dynamics as k
 
-        _crba_one, _christoffel_one, _coriolis_one = k.crba_one, k.christoffel_one, k.coriolis_one
-        _rnea_one, _fd_one = k.rnea_one, k.fd_one
+        _crba = _fast.bind(k, "crba", k.crba_one)
+        _christoffel = _fast.bind(k, "christoffel", k.christoffel_one)
+        _coriolis = _fast.bind(k, "coriolis", k.coriolis_one)
+        _rnea, _fd = _fast.bind(k, "rnea", k.rnea_one), _fast.bind(k, "fd", k.fd_one)
         _kernels = k
     return _kernels
 
@@ -120,26 +123,20 @@ class Payload:
 
 def _checked(robot: Robot, what: str) -> None:
     """ModelError unless every link has inertial parameters. Once checked, the robot keeps
-    its packed form for the single-configuration kernels (``_dynamics_n`` and the others:
-    ``(pack, output shape)``).
+    its packed form for the single-configuration kernels (``_dynamics_pack``).
 
-    The fast path of each function below is ``try: kernel_one(q, ..., pack, out)``: it
-    fails with AttributeError before the first check (or for a list), and with TypeError
-    when an input is not one float64 configuration (see
-    ``armkit._kernels.dynamics``); the kernel returns nonzero for a wrong length or a
-    non-finite value. Every failure goes on to the general path, which validates the inputs
-    and raises the error that names them. A batch (``q.ndim != 1``) skips the attempt: numba
-    takes ~0.1 ms to word its TypeError.
+    The fast path of each function below is ``_call(kernel, pack, kind, q, ...)``
+    (``armkit._fast``): it returns None when an input is not one float64 ``(n,)``
+    configuration or the kernel refuses it (a wrong length, a non-finite value), and fails
+    with AttributeError before the first check (or, without the C extension, with
+    TypeError for a list). Every failure goes on to the general path, which validates the
+    inputs and raises the error that names them.
     """
-    if robot.__dict__.get("_dynamics_n") is None:
+    if robot.__dict__.get("_dynamics_pack") is None:
         _require_masses(robot, what)
         k = _kernels or kernels()
         pack = k.pack(robot._geom, robot._flags, robot._inertial, robot._gravity)  # type: ignore[attr-defined]
-        n = robot.n
-        # (the packed robot, the output's shape): one attribute for the fast path to read
-        object.__setattr__(robot, "_dynamics_nn", (pack, (n, n)))
-        object.__setattr__(robot, "_dynamics_nnn", (pack, (n, n, n)))
-        object.__setattr__(robot, "_dynamics_n", (pack, n))  # np.empty(n) beats np.empty((n,))
+        object.__setattr__(robot, "_dynamics_pack", pack)
 
 
 def _with_point_mass(robot: Robot, inertial: Array, payload: Payload) -> None:
@@ -261,11 +258,9 @@ def mass_matrix(
     """
     if payload is out is None and armature is True:
         try:  # the fast path (see _checked)
-            if q.ndim == 1:  # a batch goes straight to the general path
-                pack, shape = robot._dynamics_nn  # type: ignore[attr-defined]
-                D = _empty(shape)
-                if not _crba_one(q, pack, D):
-                    return D
+            D = _call(_crba, robot._dynamics_pack, 1, q)  # type: ignore[attr-defined]
+            if D is not None:
+                return D
         except (AttributeError, TypeError):
             pass
     k = kernels()
@@ -291,11 +286,9 @@ def christoffel(
     """
     if payload is out is None:
         try:  # the fast path (see _checked)
-            if q.ndim == 1:  # a batch goes straight to the general path
-                pack, shape = robot._dynamics_nnn  # type: ignore[attr-defined]
-                c = _empty(shape)
-                if not _christoffel_one(q, pack, c):
-                    return c
+            c = _call(_christoffel, robot._dynamics_pack, 2, q)  # type: ignore[attr-defined]
+            if c is not None:
+                return c
         except (AttributeError, TypeError):
             pass
     k = kernels()
@@ -317,11 +310,9 @@ def coriolis_matrix(
     :func:`mass_matrix`."""
     if payload is out is None:
         try:  # the fast path (see _checked)
-            if q.ndim == 1:  # a batch goes straight to the general path
-                pack, shape = robot._dynamics_nn  # type: ignore[attr-defined]
-                C = _empty(shape)
-                if not _coriolis_one(q, qd, pack, C):
-                    return C
+            C = _call(_coriolis, robot._dynamics_pack, 1, q, qd)  # type: ignore[attr-defined]
+            if C is not None:
+                return C
         except (AttributeError, TypeError):
             pass
     k = kernels()
@@ -370,11 +361,9 @@ def inverse_dynamics(
     """
     if wrench is payload is out is None and friction is armature is True:
         try:  # the fast path (see _checked)
-            if q.ndim == 1:  # a batch goes straight to the general path
-                pack, shape = robot._dynamics_n  # type: ignore[attr-defined]
-                tau = _empty(shape)
-                if not _rnea_one(q, qd, qdd, pack, tau):
-                    return tau
+            tau = _call(_rnea, robot._dynamics_pack, 0, q, qd, qdd)  # type: ignore[attr-defined]
+            if tau is not None:
+                return tau
         except (AttributeError, TypeError):
             pass
     return _newton_euler(
@@ -416,11 +405,9 @@ def forward_dynamics(
     """
     if wrench is payload is out is None and friction is armature is True:
         try:  # the fast path (see _checked)
-            if q.ndim == 1:  # a batch goes straight to the general path
-                pack, shape = robot._dynamics_n  # type: ignore[attr-defined]
-                qdd = _empty(shape)
-                if not _fd_one(q, qd, tau, pack, qdd):
-                    return qdd
+            qdd = _call(_fd, robot._dynamics_pack, 0, q, qd, tau)  # type: ignore[attr-defined]
+            if qdd is not None:
+                return qdd
         except (AttributeError, TypeError):
             pass
     return _newton_euler(

@@ -20,6 +20,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _fast
 from ._inputs import (
     as_float_array,
     check_finite,
@@ -48,11 +49,10 @@ Frame = Literal["world", "ee", "local"]
 _kernels: Any = None
 
 
-_empty = np.empty  # module globals: one lookup fewer on the fast paths
-_FK_SHAPE = (4, 4)
-# The single-configuration kernels (``fk_one``, ``jacobian_one``), compiled for their one
-# signature on the first call of one configuration (``_one``), which then takes them; None
-# until then (calling None raises the TypeError that sends a call to the general path).
+_call = _fast.call
+# The single-configuration kernels for ``_call`` (``fk``, ``jacobian``), compiled on the
+# first call of one configuration (``_one``), which then takes them; None until then (the
+# call returns None or raises TypeError, which sends it to the general path).
 _fk_one: Any = None
 _jacobian_one: Any = None
 
@@ -68,12 +68,18 @@ def kernels() -> Any:
 
 
 def _one(name: str) -> Any:
-    """``armkit._kernels.chain.<name>`` compiled (or loaded from numba's cache) for exactly
-    ``ONE_SIG``, so that numba rejects any other input instead of compiling for it."""
+    """The kernel ``_call`` takes for ``armkit._kernels.chain.<name>_one``: its cfunc
+    ``<name>_c`` with the C extension (``armkit._fast.bind``), else ``<name>_one`` compiled
+    (or loaded from numba's cache) for exactly ``ONE_SIG``, so that numba rejects any other
+    input instead of compiling for it."""
     from numba import njit
 
     k = kernels()
-    return njit(k.ONE_SIG, cache=True)(getattr(k, name))
+    return (
+        _fast.bind(k, name, None)
+        if _fast.COMPILED
+        else njit(k.ONE_SIG, cache=True)(getattr(k, f"{name}_one"))
+    )
 
 
 def _run(
@@ -115,14 +121,13 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     global _fk_one
     if out is None:
         try:  # the fast path for one configuration (see _one); anything else fails over
-            if q.ndim == 1:  # (a batch goes straight on: numba words a TypeError slowly)
-                T = _empty(_FK_SHAPE)
-                if not _fk_one(q, robot._chain, T):  # type: ignore[attr-defined]
-                    return T
+            T = _call(_fk_one, robot._chain, 3, q)  # type: ignore[attr-defined]
+            if T is not None:
+                return T
         except (AttributeError, TypeError):
             pass
     if _fk_one is None and out is None and isinstance(q, np.ndarray) and q.ndim == 1:
-        _fk_one = _one("fk_one")  # the first single call: bind the fast path and take it
+        _fk_one = _one("fk")  # the first single call: bind the fast path and take it
         return fk(robot, q)
     k = kernels()
     return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
@@ -195,10 +200,9 @@ def jacobian(
     global _jacobian_one
     if link is point is out is None and frame == "world":
         try:  # the fast path for one configuration, as in fk
-            if q.ndim == 1:
-                J = _empty(robot._jshape)  # type: ignore[attr-defined]
-                if not _jacobian_one(q, robot._chain, J):  # type: ignore[attr-defined]
-                    return J
+            J = _call(_jacobian_one, robot._chain, 4, q)  # type: ignore[attr-defined]
+            if J is not None:
+                return J
         except (AttributeError, TypeError):
             pass
     if (
@@ -208,7 +212,7 @@ def jacobian(
         and isinstance(q, np.ndarray)
         and q.ndim == 1
     ):
-        _jacobian_one = _one("jacobian_one")  # as in fk
+        _jacobian_one = _one("jacobian")  # as in fk
         return jacobian(robot, q)
     k = kernels()
     kk, X = _target(robot, link, point)

@@ -358,6 +358,19 @@ def jacobian_one(q, model, out):
     return jacobian_into(q, geom, flags, n, geom[2 * n + 1], WORLD, out)
 
 
+# The same two for the C caller (``armkit._fast``, compiled as cfuncs there): every array
+# comes as a data pointer, the chain's n as the last argument; the caller has checked that
+# each input holds n float64s and made the result.
+def fk_c(model, out, a, b, c, n):
+    geom, flags = unpack_chain(carray(model, 32 * (n + 1) + n + 1))
+    return fk_into(carray(a, n), geom, flags, carray(out, (4, 4)))
+
+
+def jacobian_c(model, out, a, b, c, n):
+    geom, flags = unpack_chain(carray(model, 32 * (n + 1) + n + 1))
+    return jacobian_into(carray(a, n), geom, flags, n, geom[2 * n + 1], WORLD, carray(out, (6, n)))
+
+
 # ----------------------------------------------------------------------------- FK
 @njit(cache=True)
 def fk_into(q, geom, flags, out):

@@ -127,6 +127,12 @@ def unpack(model):
     return geom, flags, inertial, g, no_wrench, scratch
 
 
+@njit(cache=True, inline="always")
+def pack_size(n):
+    """The length of a packed robot of n joints (``pack``)."""
+    return 32 * (n + 1) + 13 * n + 3 + n + 6 + n * (SCRATCH + n) + 1
+
+
 # ------------------------------------------------------------ 3-vectors and spatial algebra
 @njit(cache=True, inline="always")
 def cross(ax, ay, az, bx, by, bz):
@@ -529,6 +535,13 @@ def rnea_one(q, qd, qdd, model, out):
     return rnea_into(q, qd, qdd, geom, flags, inertial, g, no_wrench, out, w)
 
 
+def rnea_c(model, out, a, b, c, n):
+    """``rnea_one`` for the C caller (``armkit._fast``): data pointers, n last."""
+    geom, flags, inertial, g, no_wrench, w = unpack(carray(model, pack_size(n)))
+    q, qd, qdd = carray(a, n), carray(b, n), carray(c, n)
+    return rnea_into(q, qd, qdd, geom, flags, inertial, g, no_wrench, carray(out, n), w)
+
+
 # ------------------------------------------------ inverse dynamics, a block of configurations
 # The batch runs the same RNEA on BLOCK configurations at a time, in SIMD lanes: every step
 # of it (a joint's move, its link's wrench, its torque) is a loop over the block's lanes
@@ -879,6 +892,12 @@ def crba_one(q, model, out):
     return crba_into(q, geom, flags, inertial, out, w)
 
 
+def crba_c(model, out, a, b, c, n):
+    """``crba_one`` for the C caller."""
+    geom, flags, inertial, _, _, w = unpack(carray(model, pack_size(n)))
+    return crba_into(carray(a, n), geom, flags, inertial, carray(out, (n, n)), w)
+
+
 # ----------------------------------------------------- mass matrix, a block of configurations
 # The batch runs the CRBA on BLOCK configurations at a time, in the lanes and rows of the
 # inverse dynamics' blocks (``walk_block``). Outward, each joint's rows R_ZO take its twist
@@ -1067,6 +1086,13 @@ def fd_one(q, qd, tau, model, out):
     if not shapes_ok(flags.shape[0], q, qd, tau, out):
         return BAD_SHAPE
     return fd_into(q, qd, tau, geom, flags, inertial, g, no_wrench, out, w)
+
+
+def fd_c(model, out, a, b, c, n):
+    """``fd_one`` for the C caller."""
+    geom, flags, inertial, g, no_wrench, w = unpack(carray(model, pack_size(n)))
+    q, qd, tau = carray(a, n), carray(b, n), carray(c, n)
+    return fd_into(q, qd, tau, geom, flags, inertial, g, no_wrench, carray(out, n), w)
 
 
 # ------------------------------------------------ forward dynamics, a block of configurations
@@ -1272,6 +1298,12 @@ def christoffel_one(q, model, out):
     return christoffel_into(q, geom, flags, inertial, out)
 
 
+def christoffel_c(model, out, a, b, c, n):
+    """``christoffel_one`` for the C caller."""
+    geom, flags, inertial, _, _, _ = unpack(carray(model, pack_size(n)))
+    return christoffel_into(carray(a, n), geom, flags, inertial, carray(out, (n, n, n)))
+
+
 @njit(cache=True, parallel=True)
 def christoffel_batch(Q, geom, flags, inertial, out):
     N = Q.shape[0]
@@ -1414,6 +1446,13 @@ def coriolis_one(q, qd, model, out):
     if not shapes_ok(flags.shape[0], q, qd, out[0], out):
         return BAD_SHAPE
     return coriolis_into(q, qd, geom, flags, inertial, out, w)
+
+
+def coriolis_c(model, out, a, b, c, n):
+    """``coriolis_one`` for the C caller."""
+    geom, flags, inertial, _, _, w = unpack(carray(model, pack_size(n)))
+    q, qd = carray(a, n), carray(b, n)
+    return coriolis_into(q, qd, geom, flags, inertial, carray(out, (n, n)), w)
 
 
 # The batch computes C for BLOCK configurations at a time in SIMD lanes, as the RNEA's

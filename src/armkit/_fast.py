@@ -1,0 +1,57 @@
+"""One step from Python to a compiled single-configuration kernel.
+
+``call(kernel, model, kind, *inputs)`` runs a kernel on one configuration and returns a new
+result array, or None when an input is not a float64, C-contiguous, writable ``(n,)`` array
+or the kernel refuses it (a NaN, a wrong length): the caller then takes its general path,
+which validates the input and says what is wrong. ``model`` is the robot packed in one
+float64 array ending with n; ``kind`` is the result's shape: 0 ``(n,)``, 1 ``(n, n)``,
+2 ``(n, n, n)``, 3 ``(4, 4)``, 4 ``(6, n)``.
+
+With the C extension ``armkit._fastcall`` (built at install when a C compiler is there),
+``kernel`` is the address of a numba ``cfunc`` taking the arrays' data pointers
+(``bind``), and the call skips numba's dispatcher, which costs about 0.1 us plus 0.05 us
+per array. Without it, ``kernel`` is the numba function compiled for exactly one signature
+(``*_one``) and ``call`` is a Python stand-in with the same contract.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+try:
+    from ._fastcall import call as _c_call
+except ImportError:  # pragma: no cover - installed without a C compiler
+    _c_call = None
+
+COMPILED = _c_call is not None
+
+
+def _shape(kind: int, n: int) -> tuple[int, ...]:
+    return ((n,), (n, n), (n, n, n), (4, 4), (6, n))[kind]
+
+
+def _numba_call(kernel: Any, model: np.ndarray, kind: int, *inputs: Any) -> Any:
+    """``call`` without the extension: the ``*_one`` kernel through numba's dispatcher
+    (which raises TypeError for an input of another type)."""
+    for x in inputs:
+        if x.ndim != 1:  # a batch: numba would take ~0.1 ms to word its TypeError
+            return None
+    out = np.empty(_shape(kind, int(model[-1])))
+    return None if kernel(*inputs, model, out) else out
+
+
+call = _c_call if COMPILED else _numba_call
+
+
+def bind(module: Any, name: str, one: Any) -> Any:
+    """The kernel ``call`` takes: the address of ``module.<name>_c`` compiled as a cfunc
+    (cached like every kernel), or, without the extension, the numba function ``one``."""
+    if not COMPILED:
+        return one
+    from numba import cfunc, types
+
+    ptr = types.CPointer(types.float64)
+    sig = types.int64(ptr, ptr, ptr, ptr, ptr, types.int64)
+    return cfunc(sig, cache=True)(getattr(module, f"{name}_c")).address
