@@ -29,18 +29,18 @@ def kernels():
     kc, kd = kinematics.kernels(), dynamics.kernels()
     from numba import njit
 
-    def one(name):
-        return njit(kc.ONE_SIG, cache=True)(getattr(kc, f"{name}_one"))
+    def one(module, name):  # what armkit._fast.bind gives without the extension
+        return njit(module.ONE_SIGS[name], cache=True)(getattr(module, f"{name}_one"))
 
     chain, pack = ROBOT._chain, ROBOT._dynamics_pack
     return [
-        ("fk", kinematics._fk_one, one("fk"), chain, 3, (Q,)),
-        ("jacobian", kinematics._jacobian_one, one("jacobian"), chain, 4, (Q,)),
-        ("mass_matrix", dynamics._crba, kd.crba_one, pack, 1, (Q,)),
-        ("christoffel", dynamics._christoffel, kd.christoffel_one, pack, 2, (Q,)),
-        ("coriolis_matrix", dynamics._coriolis, kd.coriolis_one, pack, 1, (Q, QD)),
-        ("inverse_dynamics", dynamics._rnea, kd.rnea_one, pack, 0, (Q, QD, X)),
-        ("forward_dynamics", dynamics._fd, kd.fd_one, pack, 0, (Q, QD, X)),
+        ("fk", kinematics._fk_one, one(kc, "fk"), chain, 3, (Q,)),
+        ("jacobian", kinematics._jacobian_one, one(kc, "jacobian"), chain, 4, (Q,)),
+        ("mass_matrix", dynamics._crba, one(kd, "crba"), pack, 1, (Q,)),
+        ("christoffel", dynamics._christoffel, one(kd, "christoffel"), pack, 2, (Q,)),
+        ("coriolis_matrix", dynamics._coriolis, one(kd, "coriolis"), pack, 1, (Q, QD)),
+        ("inverse_dynamics", dynamics._rnea, one(kd, "rnea"), pack, 0, (Q, QD, X)),
+        ("forward_dynamics", dynamics._fd, one(kd, "fd"), pack, 0, (Q, QD, X)),
     ]
 
 
@@ -87,3 +87,40 @@ def test_the_api_answers_the_same_through_every_path():
         np.testing.assert_array_equal(fast, fn(ROBOT, *[x[None] for x in inputs])[0])
         with pytest.raises(armkit.InputError, match="must be finite"):
             fn(ROBOT, *[np.full(N, np.inf)] + list(inputs[1:]))
+
+
+def test_without_the_extension_single_calls_take_numbas_dispatcher():
+    """A Python that cannot import ``armkit._fastcall`` (as without a C compiler) gives the
+    same numbers and the same errors, through the ``*_one`` kernels."""
+    code = """
+import sys
+sys.modules["armkit._fastcall"] = None  # import armkit._fastcall now raises ImportError
+import numpy as np
+import armkit
+from armkit import _fast
+assert not _fast.COMPILED and _fast.call is _fast._numba_call
+r = armkit.load("panda")
+rng = np.random.default_rng(3)
+q, qd, x = r.random_q(seed=3), rng.normal(size=r.n), rng.normal(size=r.n)
+out = [armkit.fk(r, q), armkit.jacobian(r, q), armkit.mass_matrix(r, q),
+       armkit.christoffel(r, q), armkit.coriolis_matrix(r, q, qd),
+       armkit.inverse_dynamics(r, q, qd, x), armkit.forward_dynamics(r, q, qd, x)]
+try:
+    armkit.inverse_dynamics(r, np.full(r.n, np.nan), qd, x)
+except armkit.InputError as e:
+    print("error:", e, flush=True)
+np.save(sys.stdout.buffer, np.concatenate([a.ravel() for a in out]))
+"""
+    import io
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, check=True)
+    head, _, data = run.stdout.partition(b"\n")
+    assert head.startswith(b"error: q must be finite")
+    got = np.load(io.BytesIO(data))
+    expected = [armkit.fk(ROBOT, Q), armkit.jacobian(ROBOT, Q), armkit.mass_matrix(ROBOT, Q),
+                armkit.christoffel(ROBOT, Q), armkit.coriolis_matrix(ROBOT, Q, QD),
+                armkit.inverse_dynamics(ROBOT, Q, QD, X),
+                armkit.forward_dynamics(ROBOT, Q, QD, X)]  # fmt: skip
+    np.testing.assert_array_equal(got, np.concatenate([a.ravel() for a in expected]))

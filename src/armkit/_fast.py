@@ -45,13 +45,17 @@ def _numba_call(kernel: Any, model: np.ndarray, kind: int, *inputs: Any) -> Any:
 call = _c_call if COMPILED else _numba_call
 
 
-def bind(module: Any, name: str, one: Any) -> Any:
-    """The kernel ``call`` takes: the address of ``module.<name>_c`` compiled as a cfunc
-    (cached like every kernel), or, without the extension, the numba function ``one``."""
-    if not COMPILED:
-        return one
-    from numba import cfunc, types
+def bind(module: Any, name: str) -> Any:
+    """The kernel ``call`` takes for ``module.<name>``: the address of ``<name>_c`` compiled
+    as a cfunc, or, without the extension, ``<name>_one`` compiled for exactly its
+    signature ``module.ONE_SIGS[name]`` (so that numba rejects any other input instead of
+    compiling for it). Either is cached like every kernel; only the one used is compiled."""
+    if COMPILED:
+        from numba import cfunc, types
 
-    ptr = types.CPointer(types.float64)
-    sig = types.int64(ptr, ptr, ptr, ptr, ptr, types.int64)
-    return cfunc(sig, cache=True)(getattr(module, f"{name}_c")).address
+        ptr = types.CPointer(types.float64)
+        sig = types.int64(ptr, ptr, ptr, ptr, ptr, types.int64)
+        return cfunc(sig, cache=True)(getattr(module, f"{name}_c")).address
+    from numba import njit
+
+    return njit(module.ONE_SIGS[name], cache=True)(getattr(module, f"{name}_one"))

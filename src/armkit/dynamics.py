@@ -84,10 +84,9 @@ def kernels() -> Any:
     if _kernels is None:
         from ._kernels import dynamics as k
 
-        _crba = _fast.bind(k, "crba", k.crba_one)
-        _christoffel = _fast.bind(k, "christoffel", k.christoffel_one)
-        _coriolis = _fast.bind(k, "coriolis", k.coriolis_one)
-        _rnea, _fd = _fast.bind(k, "rnea", k.rnea_one), _fast.bind(k, "fd", k.fd_one)
+        _crba, _christoffel = _fast.bind(k, "crba"), _fast.bind(k, "christoffel")
+        _coriolis = _fast.bind(k, "coriolis")
+        _rnea, _fd = _fast.bind(k, "rnea"), _fast.bind(k, "fd")
         _kernels = k
     return _kernels
 

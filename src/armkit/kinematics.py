@@ -68,18 +68,8 @@ def kernels() -> Any:
 
 
 def _one(name: str) -> Any:
-    """The kernel ``_call`` takes for ``armkit._kernels.chain.<name>_one``: its cfunc
-    ``<name>_c`` with the C extension (``armkit._fast.bind``), else ``<name>_one`` compiled
-    (or loaded from numba's cache) for exactly ``ONE_SIG``, so that numba rejects any other
-    input instead of compiling for it."""
-    from numba import njit
-
-    k = kernels()
-    return (
-        _fast.bind(k, name, None)
-        if _fast.COMPILED
-        else njit(k.ONE_SIG, cache=True)(getattr(k, f"{name}_one"))
-    )
+    """The kernel ``_call`` takes for ``armkit._kernels.chain.<name>`` (``_fast.bind``)."""
+    return _fast.bind(kernels(), name)
 
 
 def _run(

@@ -302,6 +302,7 @@ def first_bad(bad):
 # array) with a TypeError, and the API takes its general path, which validates the input
 # and says what is wrong.
 ONE_SIG = "int64(float64[::1], float64[::1], float64[:, ::1])"  # (q, packed chain, out)
+ONE_SIGS = {"fk": ONE_SIG, "jacobian": ONE_SIG}  # see armkit._fast.bind
 BAD_SHAPE = 3
 
 

@@ -81,13 +81,23 @@ NOT_FINITE, SINGULAR, BAD_SHAPE = 1, 2, 3
 SCRATCH = 37  # columns of scratch per joint the kernels need at most (coriolis_into), + n
 SERIAL_BELOW = 64  # batches smaller than this run on the calling thread
 
-# The ``*_one`` kernels are the fast path for one configuration from Python. They take the
-# robot packed in one array (each array argument costs ~0.1 us to pass) and are compiled for
-# exactly these types: numba's dispatcher then rejects anything else (a list, float32, a
-# read-only or strided array, a batch) with a TypeError, and the API takes its general path,
-# which validates the input and says what is wrong. So the fast path does no checks in Python.
+# The fast path for one configuration from Python (``armkit._fast``) calls ``<name>_c``, a
+# cfunc on the arrays' data pointers, from a C caller that has checked them; without the C
+# extension it calls ``<name>_one`` through numba's dispatcher, compiled for exactly these
+# types, so that numba rejects anything else (a list, float32, a read-only or strided array,
+# a batch) with a TypeError. Either way the robot comes packed in one array (``pack``), and
+# a refused input goes to the API's general path, which validates it and says what is wrong.
 V1 = "float64[::1]"
 ONE_SIG = f"int64({V1}, {V1}, {V1}, {V1}, {V1})"  # (q, qd, qdd or tau, model, out)
+# The signature each ``<name>_one`` is compiled for (by ``armkit._fast.bind``, and only when
+# the C caller is missing: with it, the ``<name>_c`` cfuncs are the kernels).
+ONE_SIGS = {
+    "rnea": ONE_SIG,
+    "fd": ONE_SIG,
+    "crba": f"int64({V1}, {V1}, float64[:, ::1])",
+    "christoffel": f"int64({V1}, {V1}, float64[:, :, ::1])",
+    "coriolis": f"int64({V1}, {V1}, {V1}, float64[:, ::1])",
+}
 
 
 def pack(geom, flags, inertial, g):
@@ -526,7 +536,6 @@ def rnea_into(q, qd, qdd, geom, flags, inertial, g, fext, out, w):
     return 0
 
 
-@njit(ONE_SIG, cache=True)
 def rnea_one(q, qd, qdd, model, out):
     """``rnea_into`` for the packed robot, without an external wrench."""
     geom, flags, inertial, g, no_wrench, w = unpack(model)
@@ -884,7 +893,6 @@ def crba_into(q, geom, flags, inertial, out, w):
     return 0
 
 
-@njit(f"int64({V1}, {V1}, float64[:, ::1])", cache=True)
 def crba_one(q, model, out):
     geom, flags, inertial, _, _, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, q, out[0], out):
@@ -1079,7 +1087,6 @@ def fd_into(q, qd, tau, geom, flags, inertial, g, fext, out, w):
     return 0
 
 
-@njit(ONE_SIG, cache=True)
 def fd_one(q, qd, tau, model, out):
     """``fd_into`` for the packed robot, without an external wrench."""
     geom, flags, inertial, g, no_wrench, w = unpack(model)
@@ -1290,7 +1297,6 @@ def christoffel_into(q, geom, flags, inertial, out):
     return 0
 
 
-@njit(f"int64({V1}, {V1}, float64[:, :, ::1])", cache=True)
 def christoffel_one(q, model, out):
     geom, flags, inertial, _, _, _ = unpack(model)
     if not shapes_ok(flags.shape[0], q, out[0], out[0, 0], out):
@@ -1440,7 +1446,6 @@ def coriolis_into(q, qd, geom, flags, inertial, out, w):
     return 0
 
 
-@njit(f"int64({V1}, {V1}, {V1}, float64[:, ::1])", cache=True)
 def coriolis_one(q, qd, model, out):
     geom, flags, inertial, _, _, w = unpack(model)
     if not shapes_ok(flags.shape[0], q, qd, out[0], out):
