@@ -25,7 +25,10 @@ def test_the_c_extension_is_built():
 def kernels():
     """(name, C kernel, numba kernel, pack, kind, inputs) for every single-configuration
     kernel, bound as the API binds them."""
-    armkit.fk(ROBOT, Q), armkit.jacobian(ROBOT, Q), armkit.mass_matrix(ROBOT, Q)  # bind
+    for fn in (armkit.fk, armkit.jacobian, armkit.mass_matrix, armkit.christoffel):
+        fn(ROBOT, Q)  # the first single call of each binds its kernel
+    armkit.coriolis_matrix(ROBOT, Q, QD)
+    armkit.inverse_dynamics(ROBOT, Q, QD, X), armkit.forward_dynamics(ROBOT, Q, QD, X)
     kc, kd = kinematics.kernels(), dynamics.kernels()
     from numba import njit
 
@@ -34,8 +37,8 @@ def kernels():
 
     chain, pack = ROBOT._chain, ROBOT._dynamics_pack
     return [
-        ("fk", kinematics._fk_one, one(kc, "fk"), chain, 3, (Q,)),
-        ("jacobian", kinematics._jacobian_one, one(kc, "jacobian"), chain, 4, (Q,)),
+        ("fk", kinematics._fk, one(kc, "fk"), chain, 3, (Q,)),
+        ("jacobian", kinematics._jacobian, one(kc, "jacobian"), chain, 4, (Q,)),
         ("mass_matrix", dynamics._crba, one(kd, "crba"), pack, 1, (Q,)),
         ("christoffel", dynamics._christoffel, one(kd, "christoffel"), pack, 2, (Q,)),
         ("coriolis_matrix", dynamics._coriolis, one(kd, "coriolis"), pack, 1, (Q, QD)),

@@ -45,6 +45,19 @@ def _numba_call(kernel: Any, model: np.ndarray, kind: int, *inputs: Any) -> Any:
 call = _c_call if COMPILED else _numba_call
 
 
+def first_call(namespace: dict[str, Any], name: str, kernels: Any, q: Any) -> bool:
+    """On the slow path after a fast path failed: if q is one configuration and the kernel
+    ``namespace["_" + name]`` is not bound yet, bind it now (``bind``; only this kernel is
+    compiled) and return True, so that the caller takes its fast path at once. Going on
+    through the general path would compile its batch kernels too (a cold first call of
+    ``inverse_dynamics`` took 50 s that way, most of it the SIMD-lane batch kernels)."""
+    key = f"_{name}"
+    if namespace[key] is not None or not (isinstance(q, np.ndarray) and q.ndim == 1):
+        return False
+    namespace[key] = bind(kernels(), name)
+    return True
+
+
 def bind(module: Any, name: str) -> Any:
     """The kernel ``call`` takes for ``module.<name>``: the address of ``<name>_c`` compiled
     as a cfunc, or, without the extension, ``<name>_one`` compiled for exactly its

@@ -69,8 +69,8 @@ Array = NDArray[np.float64]
 _kernels: Any = None
 _NO_WRENCH = np.zeros((1, 6))
 _call = _fast.call
-# The single-configuration kernels for ``_call``, bound here on first use (None until then:
-# the call returns None or raises TypeError, which sends it to the general path).
+# The single-configuration kernels for ``_call``, each bound by its first call of one
+# configuration (``_first``); None until then (the call returns None or raises TypeError).
 _crba: Any = None
 _christoffel: Any = None
 _coriolis: Any = None
@@ -80,15 +80,23 @@ _fd: Any = None
 
 def kernels() -> Any:
     """The compiled dynamics kernels, imported (and numba with them) on first use."""
-    global _kernels, _crba, _christoffel, _coriolis, _rnea, _fd
+    global _kernels
     if _kernels is None:
         from ._kernels import dynamics as k
 
-        _crba, _christoffel = _fast.bind(k, "crba"), _fast.bind(k, "christoffel")
-        _coriolis = _fast.bind(k, "coriolis")
-        _rnea, _fd = _fast.bind(k, "rnea"), _fast.bind(k, "fd")
         _kernels = k
     return _kernels
+
+
+def _first(robot: Robot, what: str, name: str, q: Any) -> bool:
+    """``_fast.first_call`` for the kernel ``name`` of ``what``, which also packs a robot
+    met for the first time (``_checked``): True when the caller should take its fast path
+    again at once, instead of compiling the general path's batch kernels."""
+    single = isinstance(q, np.ndarray) and q.ndim == 1
+    fresh = single and robot.__dict__.get("_dynamics_pack") is None
+    if fresh:
+        _checked(robot, what)
+    return _fast.first_call(globals(), name, kernels, q) or fresh
 
 
 @dataclass(frozen=True)
@@ -262,6 +270,8 @@ def mass_matrix(
                 return D
         except (AttributeError, TypeError):
             pass
+        if _first(robot, "mass_matrix", "crba", q):
+            return mass_matrix(robot, q)
     k = kernels()
     inertial = _inertial(robot, "mass_matrix", payload, True, armature)
     Q, bshape = joint_array(robot, q)
@@ -290,6 +300,8 @@ def christoffel(
                 return c
         except (AttributeError, TypeError):
             pass
+        if _first(robot, "christoffel", "christoffel", q):
+            return christoffel(robot, q)
     k = kernels()
     inertial = _inertial(robot, "christoffel", payload)
     Q, bshape = joint_array(robot, q)
@@ -314,6 +326,8 @@ def coriolis_matrix(
                 return C
         except (AttributeError, TypeError):
             pass
+        if _first(robot, "coriolis_matrix", "coriolis", q):
+            return coriolis_matrix(robot, q, qd)
     k = kernels()
     inertial = _inertial(robot, "coriolis_matrix", payload)
     (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
@@ -365,6 +379,8 @@ def inverse_dynamics(
                 return tau
         except (AttributeError, TypeError):
             pass
+        if _first(robot, "inverse_dynamics", "rnea", q):
+            return inverse_dynamics(robot, q, qd, qdd)
     return _newton_euler(
         robot, "inverse_dynamics", q, qd, {"qdd": qdd}, wrench, applied, payload, friction,
         armature, out,
@@ -409,6 +425,8 @@ def forward_dynamics(
                 return qdd
         except (AttributeError, TypeError):
             pass
+        if _first(robot, "forward_dynamics", "fd", q):
+            return forward_dynamics(robot, q, qd, tau)
     return _newton_euler(
         robot, "forward_dynamics", q, qd, {"tau": tau}, wrench, applied, payload, friction,
         armature, out,

@@ -50,11 +50,11 @@ _kernels: Any = None
 
 
 _call = _fast.call
-# The single-configuration kernels for ``_call`` (``fk``, ``jacobian``), compiled on the
-# first call of one configuration (``_one``), which then takes them; None until then (the
-# call returns None or raises TypeError, which sends it to the general path).
-_fk_one: Any = None
-_jacobian_one: Any = None
+# The single-configuration kernels for ``_call``, bound by the first call of one
+# configuration (``_fast.first_call``), which then takes them; None until then (the call
+# returns None or raises TypeError, which sends it to the slow path).
+_fk: Any = None
+_jacobian: Any = None
 
 
 def kernels() -> Any:
@@ -67,11 +67,6 @@ def kernels() -> Any:
     return _kernels
 
 
-def _one(name: str) -> Any:
-    """The kernel ``_call`` takes for ``armkit._kernels.chain.<name>`` (``_fast.bind``)."""
-    return _fast.bind(kernels(), name)
-
-
 def _run(
     robot: Robot,
     q: Any,
@@ -80,7 +75,7 @@ def _run(
     shape: tuple,
     *args: Any,
     out: Any = None,
-    what: str = "",
+    what: str,
 ):
     """Validate q, run the one-configuration kernel or the batch kernel into a new array
     or the caller's ``out`` (checked by ``output``), in the batch shape."""
@@ -108,17 +103,15 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
-    global _fk_one
     if out is None:
         try:  # the fast path for one configuration (see _one); anything else fails over
-            T = _call(_fk_one, robot._chain, 3, q)  # type: ignore[attr-defined]
+            T = _call(_fk, robot._chain, 3, q)  # type: ignore[attr-defined]
             if T is not None:
                 return T
         except (AttributeError, TypeError):
             pass
-    if _fk_one is None and out is None and isinstance(q, np.ndarray) and q.ndim == 1:
-        _fk_one = _one("fk")  # the first single call: bind the fast path and take it
-        return fk(robot, q)
+        if _fast.first_call(globals(), "fk", kernels, q):
+            return fk(robot, q)
     k = kernels()
     return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
 
@@ -187,23 +180,15 @@ def jacobian(
             frame when ``link`` is None). ``J_ee = blockdiag(R^T, R^T) J_world``.
         out: as in :func:`fk`.
     """
-    global _jacobian_one
     if link is point is out is None and frame == "world":
         try:  # the fast path for one configuration, as in fk
-            J = _call(_jacobian_one, robot._chain, 4, q)  # type: ignore[attr-defined]
+            J = _call(_jacobian, robot._chain, 4, q)  # type: ignore[attr-defined]
             if J is not None:
                 return J
         except (AttributeError, TypeError):
             pass
-    if (
-        _jacobian_one is None
-        and link is point is out is None
-        and frame == "world"
-        and isinstance(q, np.ndarray)
-        and q.ndim == 1
-    ):
-        _jacobian_one = _one("jacobian")  # as in fk
-        return jacobian(robot, q)
+        if _fast.first_call(globals(), "jacobian", kernels, q):
+            return jacobian(robot, q)
     k = kernels()
     kk, X = _target(robot, link, point)
     return _run(

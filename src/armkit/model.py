@@ -274,8 +274,6 @@ class Robot:
         set_(self, "_geom", geom)
         set_(self, "_flags", flags)
         set_(self, "_tool", np.array(self.tool))
-        set_(self, "_qshape", (n,))
-        set_(self, "_jshape", (6, n))
         # geom and flags in one array, [geom, flags (int64 bits), n], for the kernels of one
         # configuration (fewer arguments to pass from Python; armkit._kernels.chain)
         bits = flags.astype(np.int64).view(np.float64)
