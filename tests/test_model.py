@@ -165,7 +165,7 @@ def test_rotated_valid_inertia_is_accepted():
 
 
 def test_invalid_robots_are_rejected():
-    with pytest.raises(ModelError, match="convention must be 'standard' or 'modified'"):
+    with pytest.raises(ModelError, match="convention must be 'standard'"):
         Robot.from_dh([{"joint": "revolute"}], convention="craig")  # type: ignore[arg-type]
     with pytest.raises(ModelError, match="joint must be 'revolute' or 'prismatic'"):
         Robot.from_dh([{"joint": "spherical"}], convention="standard")
@@ -188,3 +188,49 @@ def test_default_names_and_offsets():
         [{"joint": "revolute"}, {"joint": "prismatic", "d": 0.1}], convention="standard"
     )
     assert robot.link_names == ("link1", "link2")
+
+
+# ----------------------------------------------------------------- general chains
+def _general_chain():
+    from armkit.transforms import transform_from_xyz_rpy as X
+
+    return Robot.from_placements(
+        [X([0, 0, 0.3], [0, 0, 0]), X([0.1, 0, 0.2], [0.3, 0.1, 0]), X([0, 0.2, 0.1], [0, 0, 0])],
+        axes=[[0, 0, 1], [0, 2, 0], [1, 0, 0]],
+        joints="RRP",
+        links=[{"mass": 1.0, "com": [0.1, 0, 0], "inertia": np.eye(3) * 0.01}] * 3,
+        tool=X([0, 0, 0.05], [0, 0, 0]),
+    )
+
+
+def test_a_general_chain_is_its_placements_and_axes():
+    from armkit.transforms import roty, rotz, transform
+    from armkit.transforms import transform_from_xyz_rpy as X
+
+    r = _general_chain()
+    assert r.convention == "general"
+    np.testing.assert_allclose(r.links[1].axis, [0, 1, 0])  # made unit
+    q = np.array([0.3, -0.5, 0.2])
+    T = (
+        X([0, 0, 0.3], [0, 0, 0]) @ transform(rotz(0.3))
+        @ X([0.1, 0, 0.2], [0.3, 0.1, 0]) @ transform(roty(-0.5))
+        @ X([0, 0.2, 0.1], [0, 0, 0]) @ transform(p=[0.2, 0, 0])
+        @ X([0, 0, 0.05], [0, 0, 0])
+    )  # fmt: skip
+    np.testing.assert_allclose(armkit.fk(r, q), T, atol=1e-15)
+    # a robot file keeps it exactly
+    assert armkit.loads(armkit.dumps(r)) == r
+    assert "general chain" in repr(r)
+
+
+def test_general_chain_fields_are_checked():
+    with pytest.raises(ModelError, match="no DH row"):
+        Robot(links=(Link(a=0.1),), convention="general")
+    with pytest.raises(ModelError, match="belongs to general chains"):
+        Robot(links=(Link(axis=[1, 0, 0]),), convention="standard")
+    with pytest.raises(ModelError, match="axis must be a nonzero"):
+        Robot(links=(Link(axis=[0, 0, 0]),), convention="general")
+    with pytest.raises(ModelError, match="orthonormal"):
+        Robot(links=(Link(placement=np.diag([2.0, 1, 1, 1])),), convention="general")
+    with pytest.raises(ModelError, match="2 joint types for 1 placements"):
+        Robot.from_placements([np.eye(4)], joints="RR")

@@ -3,7 +3,7 @@
 The format (radians unless the file says ``angles: degrees``)::
 
     name: planar-2r
-    convention: standard            # or: modified (Craig); required
+    convention: standard            # or: modified (Craig), general (placements); required
     angles: radians                 # optional: radians (default) or degrees
     gravity: [0, -9.81, 0]          # optional, default [0, 0, -9.81]
     base: {xyz: [0, 0, 0.5], rpy: [0, 0, pi/2]}   # optional 4x4 list or xyz/rpy
@@ -19,9 +19,11 @@ The format (radians unless the file says ``angles: degrees``)::
 Per link: ``joint`` (required), ``name``, ``a``, ``alpha``, ``d``, ``theta`` (default 0),
 ``qlim``, ``mass``, ``com``, ``inertia`` (3x3, or 3 numbers for a diagonal tensor),
 ``armature``, ``viscous``, ``coulomb``, ``qd_max``, ``tau_max``. Numbers may be written as
-arithmetic such as ``pi/2``. With ``angles: degrees`` the angles are alpha, theta, the
-limits and velocity limits of revolute joints, and the rpy of base and tool. Unknown keys
-are errors; every error names the file, the link (index and name) and the field.
+arithmetic such as ``pi/2``. A general chain (``convention: general``) gives each link a
+``placement`` (joint i's frame in frame {i-1}, xyz/rpy or 4x4) and an ``axis`` (in that
+frame, default ``[0, 0, 1]``) instead of a DH row. With ``angles: degrees`` the angles are
+alpha, theta, the limits and velocity limits of revolute joints, and the rpy of base, tool
+and placements. Unknown keys are errors; every error names the file, the link (index and name) and the field.
 """
 
 from __future__ import annotations
@@ -67,6 +69,8 @@ LINK_KEYS = {
     "coulomb",
     "qd_max",
     "tau_max",
+    "placement",
+    "axis",
 }
 
 
@@ -173,6 +177,10 @@ def _link(i: int, raw: Any, w: _Where, deg: bool, top_line: int | None) -> Link:
         kw["qlim"] = tuple(rev_rad(v) for v in _numbers(raw["qlim"], 2, w, "qlim", line))
     if raw.get("mass") is not None:
         kw["mass"] = _number(raw["mass"], w, "mass", line)
+    if "placement" in raw:
+        kw["placement"] = _transform(raw["placement"], w, "placement", deg, line)
+    if "axis" in raw:
+        kw["axis"] = _numbers(raw["axis"], 3, w, "axis", line)
     if "com" in raw:
         kw["com"] = _numbers(raw["com"], 3, w, "com", line)
     if "inertia" in raw:
@@ -209,10 +217,11 @@ def _from_mapping(data: Any, source: str) -> Robot:
     if not isinstance(name, str):
         raise w.error("name", f"expected a string; got {name!r}", line)
     conv = data.get("convention")
-    if conv not in ("standard", "modified"):
+    if conv not in ("standard", "modified", "general"):
         raise w.error(
             "convention",
-            f"expected 'standard' (Spong, the notes) or 'modified' (Craig); got {conv!r}",
+            f"expected 'standard' (DH: Spong, the notes), 'modified' (DH: Craig) or "
+            f"'general' (joint placements and axes); got {conv!r}",
             line,
         )
     angles = data.get("angles", "radians")
@@ -298,7 +307,7 @@ def _plain(x: Any) -> Any:
     if isinstance(x, (list, tuple)):
         return [_plain(v) for v in x]
     if isinstance(x, (float, np.floating, int)) and not isinstance(x, bool):
-        return float(x)
+        return float(x) + 0.0  # + 0.0: no "-0.0"
     return x
 
 
@@ -317,8 +326,12 @@ def to_mapping(robot: Robot) -> dict[str, Any]:
     links = []
     for lk in robot.links:
         d: dict[str, Any] = {"name": lk.name, "joint": lk.joint}
-        for f in ("a", "alpha", "d", "theta"):
-            d[f] = float(getattr(lk, f))
+        if robot.convention == "general":
+            d["placement"] = _transform_entry(lk.placement)
+            d["axis"] = _plain(lk.axis)
+        else:
+            for f in ("a", "alpha", "d", "theta"):
+                d[f] = float(getattr(lk, f))
         if lk.qlim is not None:
             d["qlim"] = _plain(lk.qlim)
         if lk.mass is not None:
@@ -337,6 +350,16 @@ def to_mapping(robot: Robot) -> dict[str, Any]:
         links.append(d)
     out["links"] = links
     return out
+
+
+def _transform_entry(T: np.ndarray) -> Any:
+    """``{xyz, rpy}`` when that reads back as exactly T, else the 4x4 matrix."""
+    from .transforms import rpy_from_matrix
+
+    xyz, rpy = T[:3, 3], rpy_from_matrix(T[:3, :3])
+    if np.array_equal(transform_from_xyz_rpy(xyz, rpy), T):
+        return {"xyz": _plain(xyz), "rpy": _plain(rpy)}
+    return _plain(T)
 
 
 def dumps(robot: Robot) -> str:

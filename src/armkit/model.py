@@ -1,8 +1,9 @@
 """The manipulator model: an immutable serial chain of revolute and prismatic joints.
 
 A :class:`Robot` is built from a DH table, standard (the notes, Spong) or modified (Craig),
-and always says which. Internally every joint is the same general step, so that other
-descriptions (URDF) are only another constructor::
+or from the placements and axes of its joints (``convention="general"``, any serial chain:
+:meth:`Robot.from_placements`, URDF), and always says which. Internally every joint is the
+same general step, so that each description is only another constructor::
 
     T_{i-1,i} = pre_i @ M_i(q_i) @ post_i
 
@@ -13,6 +14,13 @@ frame to frame {i}, the frame fixed to link i. Standard DH has ``pre_i = I`` and
 notes); modified DH has ``pre_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta) Tz(d)`` and
 ``post_i = I`` (joint i acts about ``z_i``). The table's own entry for the joint variable is
 an offset: ``theta_i = q_i + theta`` (revolute), ``d_i = q_i + d`` (prismatic).
+
+A general chain gives, per joint, its ``placement`` (the joint frame in frame {i-1} at
+``q = 0``, a 4x4 rigid transform) and its ``axis`` (a unit vector in that joint frame); link
+i's frame {i} is the joint frame moved by the joint: ``T_{i-1,i} = placement_i @
+Rot(axis_i, q_i)`` (revolute) or ``placement_i @ Trans(axis_i q_i)`` (prismatic), as in URDF.
+Internally ``pre_i = placement_i @ R_i`` and ``post_i = R_i^T`` with ``R_i`` the rotation that
+takes z onto the axis.
 
 Per link, optionally: mass ``m_i``, centre of mass ``com`` in frame {i}, inertia tensor about
 the centre of mass in the axes of frame {i}; and for dynamics beyond rigid links, motor
@@ -37,9 +45,10 @@ from .errors import ModelError
 __all__ = ["Convention", "JointType", "Link", "Robot"]
 
 JointType = Literal["revolute", "prismatic"]
-Convention = Literal["standard", "modified"]
+Convention = Literal["standard", "modified", "general"]
 JOINT_TYPES = ("revolute", "prismatic")
-CONVENTIONS = ("standard", "modified")
+CONVENTIONS = ("standard", "modified", "general")
+DH_FIELDS = ("a", "alpha", "d", "theta")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 # Bit flags packed for the kernels (see armkit._kernels.chain): the joint type, which
@@ -111,6 +120,13 @@ class Link:
         armature: motor (rotor) inertia reflected to the joint, kg m^2 or kg.
         viscous, coulomb: friction ``tau_f = viscous * qd + coulomb * sign(qd)``.
         qd_max, tau_max: velocity and effort limits (symmetric), or ``None``.
+        placement: general chains only (``convention="general"``): joint i's frame in
+            frame {i-1} at ``q = 0``, a ``(4, 4)`` rigid transform (default identity).
+        axis: general chains only: the joint axis, a ``(3,)`` vector in the joint frame
+            (default ``[0, 0, 1]``; normalised to unit length).
+
+    A general chain's link has no DH row: its a, alpha, d, theta stay 0 (an offset goes
+    into the placement). Its frame {i} is the joint frame moved by ``q_i``.
     """
 
     joint: JointType = "revolute"
@@ -128,11 +144,17 @@ class Link:
     coulomb: float = 0.0
     qd_max: float | None = None
     tau_max: float | None = None
+    placement: NDArray[np.float64] | None = None
+    axis: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         # Normalise types so that a Link is immutable and comparable; validation of values
         # happens in Robot, where the link's index is known for the message.
         set_ = object.__setattr__
+        if self.placement is not None:
+            set_(self, "placement", _readonly(self.placement, (4, 4)))
+        if self.axis is not None:
+            set_(self, "axis", _readonly(self.axis, (3,)))
         for f in ("a", "alpha", "d", "theta", "armature", "viscous", "coulomb"):
             set_(self, f, float(getattr(self, f)))
         for f in ("mass", "qd_max", "tau_max"):
@@ -180,9 +202,10 @@ class Robot:
     Args:
         links: the rows of the DH table, link 1 first.
         convention: ``"standard"`` (the notes, Spong: joint i about ``z_{i-1}``,
-            ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``) or ``"modified"`` (Craig:
+            ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``), ``"modified"`` (Craig:
             row i holds ``a_{i-1}, alpha_{i-1}, d_i, theta_i``,
-            ``A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``). Required.
+            ``A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``) or ``"general"``
+            (each link's ``placement`` and ``axis``, see :meth:`from_placements`). Required.
         name: the robot's name.
         base: ``T_world_0``, shape ``(4, 4)`` (default identity: world is frame {0}).
         tool: ``T_n_ee``, shape ``(4, 4)`` (default identity: the end effector is frame {n}).
@@ -208,7 +231,8 @@ class Robot:
         set_ = object.__setattr__
         if self.convention not in CONVENTIONS:
             raise ModelError(
-                f"robot {self.name!r}: convention must be 'standard' or 'modified'; "
+                f"robot {self.name!r}: convention must be 'standard' (DH, the notes), "
+                f"'modified' (DH, Craig) or 'general' (placements and axes); "
                 f"got {self.convention!r}"
             )
         links = tuple(self.links)
@@ -220,7 +244,9 @@ class Robot:
                 raise ModelError(f"robot {self.name!r}: link {i} must be a Link; got {link!r}")
             if not link.name:
                 link = link.replace(name=f"link{i}")
-            validate_link(link, f"robot {self.name!r}, link {i} ({link.name!r})")
+            where = f"robot {self.name!r}, link {i} ({link.name!r})"
+            validate_link(link, where)
+            link = _chain_fields(link, self.convention, where)
             named.append(link)
         names = [lk.name for lk in named]
         dup = sorted({x for x in names if names.count(x) > 1})
@@ -258,12 +284,12 @@ class Robot:
         geom[0] = self.base
         geom[-1] = self.tool
         eye = np.eye(4)
+        dh_bit = {"standard": DH_STANDARD, "modified": DH_MODIFIED, "general": 0}
         for i, link in enumerate(self.links):
-            fixed = _dh_matrix(self.convention, link.a, link.alpha, link.d, link.theta)
-            pre, post = (eye, fixed) if self.convention == "standard" else (fixed, eye)
+            pre, post = joint_factors(self.convention, link)
             geom[1 + 2 * i], geom[2 + 2 * i] = pre, post
             flags[i] = (
-                (DH_STANDARD if self.convention == "standard" else DH_MODIFIED)
+                dh_bit[self.convention]
                 | (PRISMATIC if link.joint == "prismatic" else 0)
                 | (HAS_PRE if not np.array_equal(pre, eye) else 0)
                 | (HAS_POST if not np.array_equal(post, eye) else 0)
@@ -328,6 +354,82 @@ class Robot:
             description=description,
             sources=tuple(sources),
         )
+
+    @classmethod
+    def from_placements(
+        cls,
+        placements: Sequence[ArrayLike],
+        axes: Sequence[ArrayLike] | None = None,
+        joints: str | Sequence[str] | None = None,
+        *,
+        links: Sequence[Mapping[str, Any]] | None = None,
+        name: str = "robot",
+        base: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        gravity: ArrayLike | None = None,
+        description: str = "",
+        sources: Sequence[str] = (),
+    ) -> Robot:
+        """Any serial chain, from the placement and axis of each joint (``convention =
+        "general"``, as URDF describes a chain).
+
+        Args:
+            placements: per joint i, ``T_{i-1,J_i}``: joint i's frame in frame {i-1} (the
+                frame of link i-1; frame {0} for the first joint) at ``q = 0``, ``(4, 4)``.
+            axes: per joint, its axis in its own frame, ``(3,)`` (default z).
+            joints: joint types, ``"RRP..."`` or a list of ``"revolute"``/``"prismatic"``
+                (default all revolute).
+            links: per link, other :class:`Link` fields (``name``, ``mass``, ``com``,
+                ``inertia``, ``qlim``, ...): frame {i}, in which com and inertia are given,
+                is joint i's frame moved by ``q_i``.
+            name, base, tool, gravity, description, sources: as for :class:`Robot`.
+
+        ``T_{i-1,i}(q_i) = placement_i @ Rot(axis_i, q_i)`` (revolute) or ``placement_i @
+        Trans(q_i axis_i)`` (prismatic); ``T_world_ee = base @ T_{0,1} ... T_{n-1,n} @ tool``.
+        """
+        placements = list(placements)
+        n = len(placements)
+        if axes is not None:
+            axes = list(axes)
+            if len(axes) != n:
+                raise ModelError(
+                    f"robot {name!r}: {len(axes)} axes for {n} placements; give one per joint"
+                )
+        if joints is None:
+            kinds = ["revolute"] * n
+        else:
+            letters = {"R": "revolute", "P": "prismatic"}
+            kinds = [letters.get(j, j) for j in (joints if not isinstance(joints, str) else
+                                                  list(joints))]  # fmt: skip
+            if len(kinds) != n:
+                raise ModelError(
+                    f"robot {name!r}: {len(kinds)} joint types for {n} placements; "
+                    "give one per joint"
+                )
+        extra = list(links) if links is not None else [{}] * n
+        if len(extra) != n:
+            raise ModelError(
+                f"robot {name!r}: {len(extra)} link descriptions for {n} placements; "
+                "give one per joint"
+            )
+        rows = []
+        for i in range(n):
+            row = dict(extra[i])
+            for f in ("joint", "placement", "axis", *DH_FIELDS):
+                if f in row:
+                    raise ModelError(
+                        f"robot {name!r}, link {i + 1}: {f!r} is given by from_placements' "
+                        "own arguments, not in links"
+                    )
+            row["joint"] = kinds[i]
+            row["placement"] = placements[i]
+            if axes is not None:
+                row["axis"] = axes[i]
+            rows.append(row)
+        return cls.from_dh(
+            rows, convention="general", name=name, base=base, tool=tool, gravity=gravity,
+            description=description, sources=sources,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ properties
     @property
@@ -421,6 +523,8 @@ class Robot:
 
     # ------------------------------------------------------------------ display
     def _table(self) -> tuple[list[str], list[list[str]]]:
+        if self.convention == "general":
+            return self._placement_table()
         mod = self.convention == "modified"
         head = (
             ["i", "name", "joint", "a_{i-1}", "alpha_{i-1}", "d_i", "theta_i", "qlim"]
@@ -438,12 +542,24 @@ class Robot:
             rows.append([str(i), lk.name, lk.joint, *geo, lim])
         return head, rows
 
+    def _placement_table(self) -> tuple[list[str], list[list[str]]]:
+        from .transforms import rpy_from_matrix
+
+        head = ["i", "name", "joint", "xyz", "rpy", "axis", "qlim"]
+        rows = []
+        for i, lk in enumerate(self.links, start=1):
+            P = lk.placement
+            lim = "-" if lk.qlim is None else f"[{_num(lk.qlim[0])}, {_num(lk.qlim[1])}]"
+            rows.append([str(i), lk.name, lk.joint, _vec(P[:3, 3]),
+                         _vec(rpy_from_matrix(P[:3, :3])), _vec(lk.axis), lim])  # fmt: skip
+        return head, rows
+
     def _summary(self) -> str:
-        conv = (
-            "modified DH (Craig: joint i about z_i)"
-            if self.convention == "modified"
-            else "standard DH (Spong, the notes: joint i about z_{i-1})"
-        )
+        conv = {
+            "modified": "modified DH (Craig: joint i about z_i)",
+            "standard": "standard DH (Spong, the notes: joint i about z_{i-1})",
+            "general": "general chain (joint placements and axes)",
+        }[self.convention]
         return f"Robot {self.name!r}: {self.n} joints ({self.structure}), {conv}"
 
     def _footer(self) -> list[str]:
@@ -483,7 +599,7 @@ class Robot:
 
 
 def _num(x: float) -> str:
-    return f"{x:.6g}"
+    return f"{x + 0.0:.6g}"  # + 0.0: no "-0"
 
 
 def _vec(v: Sequence[float]) -> str:
@@ -548,3 +664,54 @@ def check_inertia(I: ArrayLike, where: str) -> None:
             f"{where}: inertia violates the triangle inequality (I1 + I2 >= I3) of a real "
             f"body; principal moments {moments.tolist()}"
         )
+
+
+def axis_rotation(axis: ArrayLike) -> np.ndarray:
+    """The rotation ``R`` that takes z onto the unit vector ``axis`` by the smallest turn
+    (about ``z x axis``), shape ``(3, 3)``: ``R @ [0, 0, 1] = axis``."""
+    a = np.asarray(axis, dtype=float)
+    c = a[2]  # cos of the angle between z and the axis
+    k = np.array([-a[1], a[0], 0.0])  # z x axis, |k| = sin of the angle
+    s = float(np.linalg.norm(k))
+    if s < 1e-15:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])  # z or -z (turn about x)
+    k /= s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def joint_factors(convention: str, link: Link) -> tuple[np.ndarray, np.ndarray]:
+    """``(pre, post)``, each ``(4, 4)``: the joint step ``T_{i-1,i} = pre @ M(q) @ post``
+    with ``M`` a turn about or a slide along z."""
+    eye = np.eye(4)
+    if convention == "general":
+        R = np.eye(4)
+        R[:3, :3] = axis_rotation(link.axis)
+        return link.placement @ R, R.T
+    fixed = _dh_matrix(convention, link.a, link.alpha, link.d, link.theta)
+    return (eye, fixed) if convention == "standard" else (fixed, eye)
+
+
+def _chain_fields(lk: Link, convention: str, where: str) -> Link:
+    """Check the link's geometry fields against the robot's convention, and give a general
+    chain's link its defaults (identity placement, z axis, the axis made unit)."""
+    if convention != "general":
+        for f in ("placement", "axis"):
+            if getattr(lk, f) is not None:
+                raise ModelError(
+                    f"{where}: {f} belongs to general chains (convention 'general'); a "
+                    f"{convention}-DH link is given by a, alpha, d, theta"
+                )
+        return lk
+    for f in DH_FIELDS:
+        if getattr(lk, f) != 0.0:
+            raise ModelError(
+                f"{where}: a general chain's link has no DH row ({f} = {getattr(lk, f)}); "
+                "put the offset into its placement"
+            )
+    P = np.eye(4) if lk.placement is None else np.array(lk.placement)
+    _check_rigid(P, f"{where}: placement")
+    a = np.array([0.0, 0.0, 1.0]) if lk.axis is None else np.array(lk.axis)
+    if not np.all(np.isfinite(a)) or not np.linalg.norm(a) > 1e-12:
+        raise ModelError(f"{where}: axis must be a nonzero finite 3-vector; got {a.tolist()}")
+    return lk.replace(placement=P, axis=a / np.linalg.norm(a))
