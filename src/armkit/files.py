@@ -23,7 +23,8 @@ arithmetic such as ``pi/2``. A general chain (``convention: general``) gives eac
 ``placement`` (joint i's frame in frame {i-1}, xyz/rpy or 4x4) and an ``axis`` (in that
 frame, default ``[0, 0, 1]``) instead of a DH row. With ``angles: degrees`` the angles are
 alpha, theta, the limits and velocity limits of revolute joints, and the rpy of base, tool
-and placements. Unknown keys are errors; every error names the file, the link (index and name) and the field.
+and placements. Unknown keys are errors; every error names the file, the link (index and
+name) and the field.
 """
 
 from __future__ import annotations
