@@ -1,63 +1,76 @@
-"""The single-configuration fast path (``armkit._fast``): the C extension calls the same
-kernels as the numba stand-in, bit for bit, and hands anything it cannot take back to the
-general path (None), never a wrong number."""
+"""The single-configuration fast path (``armkit._dispatch.fast``, the C caller
+``armkit._fastcall.Kernel``): the same numbers as the batch path, bit for bit; anything it
+cannot take goes back to the general path (None), never a wrong number; nothing given to
+it, however wrong, can crash the interpreter; and calls from several threads give the
+serial results."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+import threading
 
 import numpy as np
 import pytest
 
 import armkit
-from armkit import _fast, dynamics, kinematics
+from armkit import _dispatch
 
 ROBOT = armkit.load("panda")  # 7 joints, modified DH, a tool
 N = ROBOT.n
 RNG = np.random.default_rng(3)
 Q, QD, X = ROBOT.random_q(seed=3), RNG.normal(size=N), RNG.normal(size=N)
+F = RNG.normal(size=6)
+INPUTS = {  # the inputs of each table entry
+    "fk": (Q,),
+    "jacobian": (Q,),
+    "mass_matrix": (Q,),
+    "christoffel": (Q,),
+    "coriolis_matrix": (Q, QD),
+    "inverse_dynamics": (Q, QD, X),
+    "forward_dynamics": (Q, QD, X),
+    "gravity_torques": (Q,),
+    "joint_torques": (Q, F),
+    "energies": (Q, QD),
+}
 
 
-def test_the_c_extension_is_built():
+def batch_of_one(name, inputs):
+    """The same quantity through the batch path (a batch of one configuration)."""
+    rows = [x[None] for x in inputs]
+    if name == "energies":
+        return np.array([armkit.kinetic_energy(ROBOT, *rows)[0],
+                         armkit.potential_energy(ROBOT, rows[0])[0]])  # fmt: skip
+    return getattr(armkit, name)(ROBOT, *rows)[0]
+
+
+def test_the_c_extension_is_built_and_every_entry_has_inputs():
     """armkit builds ``armkit._fastcall`` at install when a C compiler is there (CI has
-    gcc); without it single calls still work, through numba's dispatcher (below)."""
-    assert _fast.COMPILED, "armkit._fastcall is missing: reinstall with a C compiler"
+    gcc); without it single calls still work, through a Python stand-in (below)."""
+    assert _dispatch.COMPILED, "armkit._fastcall is missing: reinstall with a C compiler"
+    assert set(INPUTS) == set(_dispatch.TABLE)
+    from armkit._kernels import entry
+
+    for name in _dispatch.TABLE:  # every entry has its C function, by the same name
+        assert callable(getattr(entry, name)), name
 
 
-def kernels():
-    """(name, C kernel, numba kernel, pack, kind, inputs) for every single-configuration
-    kernel, bound as the API binds them."""
-    for fn in (armkit.fk, armkit.jacobian, armkit.mass_matrix, armkit.christoffel):
-        fn(ROBOT, Q)  # the first single call of each binds its kernel
-    armkit.coriolis_matrix(ROBOT, Q, QD)
-    armkit.inverse_dynamics(ROBOT, Q, QD, X), armkit.forward_dynamics(ROBOT, Q, QD, X)
-    kc, kd = kinematics.kernels(), dynamics.kernels()
-    from numba import njit
-
-    def one(module, name):  # what armkit._fast.bind gives without the extension
-        return njit(module.ONE_SIGS[name], cache=True)(getattr(module, f"{name}_one"))
-
-    chain, pack = ROBOT._chain, ROBOT._dynamics_pack
-    return [
-        ("fk", kinematics._fk, one(kc, "fk"), chain, 3, (Q,)),
-        ("jacobian", kinematics._jacobian, one(kc, "jacobian"), chain, 4, (Q,)),
-        ("mass_matrix", dynamics._crba, one(kd, "crba"), pack, 1, (Q,)),
-        ("christoffel", dynamics._christoffel, one(kd, "christoffel"), pack, 2, (Q,)),
-        ("coriolis_matrix", dynamics._coriolis, one(kd, "coriolis"), pack, 1, (Q, QD)),
-        ("inverse_dynamics", dynamics._rnea, one(kd, "rnea"), pack, 0, (Q, QD, X)),
-        ("forward_dynamics", dynamics._fd, one(kd, "fd"), pack, 0, (Q, QD, X)),
-    ]
+@pytest.mark.parametrize("name", sorted(INPUTS))
+def test_the_fast_path_equals_the_batch_path_bit_for_bit(name):
+    fast = _dispatch.fast[name](ROBOT.packed, *INPUTS[name])
+    assert fast is not None
+    np.testing.assert_array_equal(fast, batch_of_one(name, INPUTS[name]))
+    stand_in = _dispatch.PythonKernel(lambda: _compiled(name), *_dispatch.TABLE[name])
+    np.testing.assert_array_equal(stand_in(ROBOT.packed, *INPUTS[name]), fast)
 
 
-def test_c_and_numba_paths_agree_bit_for_bit():
-    for name, c_kernel, numba_kernel, pack, kind, inputs in kernels():
-        fast = _fast.call(c_kernel, pack, kind, *inputs)
-        stand_in = _fast._numba_call(numba_kernel, pack, kind, *inputs)
-        general = getattr(armkit, name)(ROBOT, *[x[None] for x in inputs])[0]  # a batch of 1
-        assert fast is not None and stand_in is not None, name
-        np.testing.assert_array_equal(fast, stand_in, err_msg=name)
-        np.testing.assert_array_equal(fast, general, err_msg=name)
+def _compiled(name):
+    from armkit._kernels import entry
+
+    return entry.compiled(name)
 
 
-def test_inputs_the_c_path_does_not_take_go_back_to_the_caller():
+def test_inputs_the_fast_path_does_not_take_go_back_to_the_caller():
     read_only = Q.copy()
     read_only.setflags(write=False)
     nan = Q.copy()
@@ -67,41 +80,142 @@ def test_inputs_the_c_path_does_not_take_go_back_to_the_caller():
         "float32": Q.astype(np.float32),
         "a batch": Q[None],
         "strided": np.repeat(Q, 2)[::2],
-        "read-only": read_only,
         "too short": Q[:-1],
-        "a NaN (the kernel refuses it)": nan,
+        "a NaN": nan,
+        "a subclass": Q.view(np.ma.MaskedArray),
     }
-    for name, c_kernel, _, pack, kind, inputs in kernels():
+    for name, inputs in INPUTS.items():
+        k = _dispatch.fast[name]
         for what, bad in misfits.items():
-            assert _fast.call(c_kernel, pack, kind, bad, *inputs[1:]) is None, (name, what)
-    rnea = dynamics._rnea
-    # malformed calls: no input, no kernel (before binding), a model that is not an array
-    assert _fast.call(rnea, ROBOT._dynamics_pack, 0) is None
-    assert _fast.call(None, ROBOT._dynamics_pack, 0, Q, QD, X) is None
-    assert _fast.call(rnea, ROBOT._dynamics_pack.tolist(), 0, Q, QD, X) is None
+            assert k(ROBOT.packed, bad, *inputs[1:]) is None, (name, what)
+        assert k(ROBOT.packed, read_only, *inputs[1:]) is not None  # read-only is fine
+        assert k(ROBOT.packed) is None  # too few inputs
+        assert k(ROBOT.packed, *inputs, Q) is None  # too many
+        assert k(ROBOT.packed.tolist(), *inputs) is None  # the model not an array
+        assert k(ROBOT.packed[:, :10].copy(), *inputs) is None  # not a packed robot
+        assert k(ROBOT.packed[:3].copy(), *inputs) is None  # rows that do not match n
+        assert k(ROBOT.packed, *inputs, extra=1) is None
+    # finite inputs whose results overflow: the Stanford arm's prismatic joint 3 out at
+    # 1e307 m, or joint rates of 1e200 rad/s (their squares)
+    stanford = armkit.load("stanford")
+    far, fast_rates = np.zeros(6), np.full(6, 1e200)
+    far[2] = 1e307
+    for name, args in [("mass_matrix", (far,)),
+                       ("inverse_dynamics", (np.zeros(6), fast_rates, np.zeros(6)))]:  # fmt: skip
+        assert _dispatch.fast[name](stanford.packed, *args) is None, name
+    # a robot without inertial parameters: the dynamics kernels refuse it
+    bare = armkit.Robot.from_dh([{"a": 1.0}, {"a": 1.0}], convention="standard")
+    assert _dispatch.fast["mass_matrix"](bare.packed, np.zeros(2)) is None
+    assert _dispatch.fast["fk"](bare.packed, np.zeros(2)) is not None
 
 
-def test_the_api_answers_the_same_through_every_path():
-    """The public functions for one configuration, a list of it, and a batch of one."""
-    for name, _, _, _, _, inputs in kernels():
-        fn = getattr(armkit, name)
-        fast = fn(ROBOT, *inputs)
-        np.testing.assert_array_equal(fast, fn(ROBOT, *[x.tolist() for x in inputs]))
-        np.testing.assert_array_equal(fast, fn(ROBOT, *[x[None] for x in inputs])[0])
-        with pytest.raises(armkit.InputError, match="must be finite"):
-            fn(ROBOT, *[np.full(N, np.inf)] + list(inputs[1:]))
+def test_the_packed_robot_is_read_only():
+    with pytest.raises(ValueError, match="read-only"):
+        ROBOT.packed[0, 0] = 3.0
 
 
-def test_without_the_extension_single_calls_take_numbas_dispatcher():
+HOSTILE = r"""
+import numpy as np
+from armkit._fastcall import Kernel
+from armkit._dispatch import fast, TABLE
+import armkit
+
+r = armkit.load("panda")
+q = np.zeros(7)
+results = []
+def attempt(f, *a, **kw):
+    try:
+        results.append(f(*a, **kw))
+    except Exception as e:
+        results.append(type(e).__name__)
+# a model whose n disagrees with its rows, huge n, a 1-row model, garbage floats
+m = np.array(r.packed)
+m[0, 0] = 1e6
+attempt(fast["jacobian"], m, q)
+attempt(fast["christoffel"], np.zeros((2000, 48)), np.zeros(1999))
+attempt(fast["fk"], np.zeros((1, 48)), np.zeros(0))
+attempt(fast["mass_matrix"], np.full((8, 48), np.nan), q)
+attempt(fast["mass_matrix"], np.full((8, 48), 1e308), q)
+attempt(fast["fk"], np.random.default_rng(0).normal(size=(8, 48)) * 1e3, q)
+# Kernel objects made wrongly: bad specs, a loader that returns something else
+for spec in [((-1,), (4, 4, 4, 4, 4)), ((-3,), (4,)), ((-1, -1, -1, -1), (1,)), ((65,), (1,)),
+             ("ab", (1,)), ((-1,), None)]:
+    attempt(Kernel, lambda: None, *spec)
+for loader in [lambda: 12345, lambda: "fk", lambda: fast]:
+    k = Kernel(loader, (-1,), (4, 4))
+    attempt(k, r.packed, q)
+from numba import cfunc, types
+wrong = cfunc(types.int64(types.CPointer(types.float64), types.int64))(lambda p, n: 0)
+attempt(Kernel(lambda: wrong, (-1,), (4, 4)), r.packed, q)
+attempt(Kernel(lambda: 1 / 0, (-1,), (4, 4)), r.packed, q)
+# a real kernel behind a spec that does not match it: the kernel refuses the sizes
+from armkit._kernels import entry
+for spec in [((-1,), (-1, -1, -1)), ((-1,), (2,)), ((6,), (4, 4)), ((-1, -1, -1), (1,))]:
+    attempt(Kernel(lambda: entry.compiled("fk"), *spec), r.packed, *([q] * len(spec[0])))
+attempt(Kernel(lambda: entry.compiled("inverse_dynamics"), (-1,), (-1,)), r.packed, q)
+attempt(Kernel(lambda: entry.compiled("christoffel"), (-1,), (2, 2)), r.packed, q)
+print("survived", len(results), results)
+"""
+
+
+def test_no_call_can_crash_the_interpreter():
+    run = subprocess.run([sys.executable, "-c", HOSTILE], capture_output=True, text=True,
+                         timeout=600)  # fmt: skip
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("survived"), run.stdout
+    tail = run.stdout
+    # every misfit above came back as None or as a Python exception, never as a number
+    assert "array(" not in tail, tail
+
+
+def test_calls_from_several_threads_give_the_serial_results():
+    robots = [armkit.load("panda"), armkit.load("puma560")]
+    cases = []
+    for r in robots:
+        for s in range(20):
+            q = r.random_q(seed=s)
+            qd = np.random.default_rng(s).normal(size=r.n)
+            cases.append((r, q, qd))
+
+    def all_of(r, q, qd):
+        return [armkit.fk(r, q), armkit.jacobian(r, q), armkit.mass_matrix(r, q),
+                armkit.inverse_dynamics(r, q, qd, qd), armkit.forward_dynamics(r, q, qd, qd),
+                armkit.coriolis_matrix(r, q, qd), armkit.gravity_torques(r, q)]  # fmt: skip
+
+    serial = [all_of(*c) for c in cases]
+    got: dict[int, list] = {}
+    errors: list[BaseException] = []
+
+    def worker(t):
+        try:
+            for _ in range(20):
+                for i, c in enumerate(cases):
+                    if i % 4 == t:
+                        got[i] = all_of(*c)
+        except BaseException as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=worker, args=(t,)) for t in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    for i, expected in enumerate(serial):
+        for a, b in zip(got[i], expected, strict=True):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_without_the_extension_single_calls_take_the_python_stand_in():
     """A Python that cannot import ``armkit._fastcall`` (as without a C compiler) gives the
-    same numbers and the same errors, through the ``*_one`` kernels."""
+    same numbers and the same errors."""
     code = """
 import sys
 sys.modules["armkit._fastcall"] = None  # import armkit._fastcall now raises ImportError
 import numpy as np
 import armkit
-from armkit import _fast
-assert not _fast.COMPILED and _fast.call is _fast._numba_call
+from armkit import _dispatch
+assert not _dispatch.COMPILED and isinstance(_dispatch.fast["fk"], _dispatch.PythonKernel)
 r = armkit.load("panda")
 rng = np.random.default_rng(3)
 q, qd, x = r.random_q(seed=3), rng.normal(size=r.n), rng.normal(size=r.n)
@@ -115,8 +229,6 @@ except armkit.InputError as e:
 np.save(sys.stdout.buffer, np.concatenate([a.ravel() for a in out]))
 """
     import io
-    import subprocess
-    import sys
 
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, check=True)
     head, _, data = run.stdout.partition(b"\n")

@@ -338,12 +338,15 @@ def test_batched_equals_looped(shape):
         np.testing.assert_allclose(Ja[idx], armkit.analytic_jacobian(robot, Q[idx]), atol=1e-12)
 
 
-def test_batches_either_side_of_the_parallel_threshold_equal_loops():
-    """Small batches run on one thread, larger ones in parallel: both equal a loop."""
-    from armkit._kernels.chain import PARALLEL_FROM
+def test_batches_on_one_thread_and_in_chunks_on_many_equal_loops(monkeypatch):
+    """A batch runs its first rows on the calling thread, the rest in chunks on several
+    threads: every way equals a loop."""
+    from armkit import _batch
 
+    monkeypatch.setattr(_batch, "CHUNK_SECONDS", 1e-6)  # many small chunks
+    monkeypatch.setenv("ARMKIT_THREADS", "3")
     robot = random_chain(22)
-    for N in (PARALLEL_FROM - 1, PARALLEL_FROM, 3 * PARALLEL_FROM + 1):
+    for N in (_batch.FIRST_ROWS - 1, _batch.FIRST_ROWS + 1, 40 * _batch.FIRST_ROWS + 3):
         Q = robot.random_q(N, seed=N)
         for fn, kw in [
             (armkit.fk, {}),

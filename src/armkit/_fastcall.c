@@ -1,64 +1,244 @@
-/* Calls a compiled kernel of armkit with the data of float64 arrays, in one step from
-   Python. See armkit/_fast.py. */
+/* armkit._fastcall: call a compiled kernel of armkit on one configuration, in one step from
+   Python (see armkit/_dispatch.py).
+
+   A Kernel is made from a table entry: a loader (a Python callable that returns the numba
+   cfunc, compiled on first use), the lengths of its inputs and the shape of its result
+   (-1 stands for n, the robot's number of joints, -2 for n + 1). Calling it with the packed
+   robot and the inputs returns a new result, or None when an input is not what the entry
+   says (then the caller takes its general path, which says what is wrong), or when the
+   kernel refuses it or gives a non-finite result.
+
+   Nothing a caller passes can crash the process: the only function pointer called is the
+   address of a numba cfunc of exactly SIGNATURE (checked by its type and signature), every
+   array is checked (exact ndarray, float64, C-contiguous, aligned, its length), the kernel
+   gets every array with its real rows and columns and checks them against the robot, and
+   unused input slots point at an empty array of 0 rows. The GIL is held throughout. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <math.h>
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <numpy/arrayobject.h>
 
-typedef long long (*kernel_t)(double *, double *, double *, double *, double *, long long);
+#define MAX_INPUTS 3
+#define MAX_DIMS 4
+#define MAX_JOINTS 1024
+#define MAX_FIXED 64
 
-/* A float64, C-contiguous, aligned, writable ndarray (exactly, not a subclass) of one
-   dimension and length n, or NULL. */
-static double *vector_data(PyObject *o, npy_intp n) {
-    if (Py_TYPE(o) != &PyArray_Type) return NULL;
-    PyArrayObject *a = (PyArrayObject *)o;
-    if (PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != n || PyArray_TYPE(a) != NPY_DOUBLE)
-        return NULL;
-    if (!PyArray_ISCARRAY(a)) return NULL; /* C-contiguous, aligned, writable */
-    return (double *)PyArray_DATA(a);
+static const char SIGNATURE[] =
+    "(float64*, int64, int64, float64*, int64, int64, float64*, int64, int64, "
+    "float64*, int64, int64, float64*, int64, int64) -> int64";
+
+typedef long long (*kernel_t)(double *, long long, long long, double *, long long, long long,
+                              double *, long long, long long, double *, long long, long long,
+                              double *, long long, long long);
+
+typedef struct {
+    PyObject_HEAD
+    kernel_t fn;
+    PyObject *loader;
+    PyObject *cfunc;
+    int n_inputs;
+    long in_len[MAX_INPUTS];
+    int out_ndim;
+    long out_dims[MAX_DIMS];
+} Kernel;
+
+static PyObject *cfunc_type = NULL; /* numba.core.ccallback.CFunc */
+static double empty_slot[1] = {0.0};
+
+static int spec(PyObject *seq, long *dst, int max, int allow_n1, const char *what) {
+    PyObject *t = PySequence_Fast(seq, what);
+    if (t == NULL) return -1;
+    Py_ssize_t k = PySequence_Fast_GET_SIZE(t);
+    if (k > max) {
+        PyErr_Format(PyExc_ValueError, "%s: at most %d entries", what, max);
+        Py_DECREF(t);
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < k; i++) {
+        long v = PyLong_AsLong(PySequence_Fast_GET_ITEM(t, i));
+        if (v == -1 && PyErr_Occurred()) { Py_DECREF(t); return -1; }
+        if (!(v == -1 || (allow_n1 && v == -2) || (v >= 1 && v <= MAX_FIXED))) {
+            PyErr_Format(PyExc_ValueError, "%s: entries are -1 (n)%s or 1..%d; got %ld", what,
+                         allow_n1 ? ", -2 (n + 1)" : "", MAX_FIXED, v);
+            Py_DECREF(t);
+            return -1;
+        }
+        dst[i] = v;
+    }
+    Py_DECREF(t);
+    return (int)k;
 }
 
-/* call(kernel, model, kind, a[, b[, c]]) -> a new result array, or None when an input
-   does not fit or the kernel returns nonzero (the caller then takes its general path). */
-static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    if (nargs < 4 || nargs > 6) Py_RETURN_NONE;
-    kernel_t kernel = (kernel_t)PyLong_AsVoidPtr(args[0]);
-    if (kernel == NULL) { PyErr_Clear(); Py_RETURN_NONE; }
-    PyObject *m = args[1];
-    if (Py_TYPE(m) != &PyArray_Type) Py_RETURN_NONE;
-    PyArrayObject *ma = (PyArrayObject *)m;
-    if (PyArray_NDIM(ma) != 1 || PyArray_TYPE(ma) != NPY_DOUBLE || !PyArray_ISCARRAY(ma))
-        Py_RETURN_NONE;
-    double *model = (double *)PyArray_DATA(ma);
-    npy_intp size = PyArray_DIM(ma, 0);
-    npy_intp n = (npy_intp)model[size - 1];
-    long kind = PyLong_AsLong(args[2]);
-    double *in[3] = {NULL, NULL, NULL};
-    for (Py_ssize_t i = 3; i < nargs; i++) {
-        in[i - 3] = vector_data(args[i], n);
-        if (in[i - 3] == NULL) Py_RETURN_NONE;
+static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
+    static char *names[] = {"loader", "inputs", "out", NULL};
+    PyObject *loader, *inputs, *out;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO", names, &loader, &inputs, &out))
+        return NULL;
+    if (!PyCallable_Check(loader)) {
+        PyErr_SetString(PyExc_TypeError, "Kernel: loader must be callable");
+        return NULL;
     }
-    npy_intp dims[3] = {n, n, n};
-    int ndim = 1;
-    if (kind == 1) ndim = 2;
-    else if (kind == 2) ndim = 3;
-    else if (kind == 3) { ndim = 2; dims[0] = 4; dims[1] = 4; }
-    else if (kind == 4) { ndim = 2; dims[0] = 6; }
-    PyObject *out = PyArray_EMPTY(ndim, dims, NPY_DOUBLE, 0);
-    if (out == NULL) return NULL;
-    long long status = kernel(model, (double *)PyArray_DATA((PyArrayObject *)out), in[0], in[1], in[2], (long long)n);
-    if (status != 0) { Py_DECREF(out); Py_RETURN_NONE; }
+    Kernel *self = (Kernel *)type->tp_alloc(type, 0);
+    if (self == NULL) return NULL;
+    self->n_inputs = spec(inputs, self->in_len, MAX_INPUTS, 0, "Kernel inputs");
+    self->out_ndim = self->n_inputs < 0 ? -1 : spec(out, self->out_dims, MAX_DIMS, 1, "Kernel out");
+    if (self->n_inputs < 0 || self->out_ndim < 0) {
+        Py_DECREF(self);
+        return NULL;
+    }
+    Py_INCREF(loader);
+    self->loader = loader;
+    return (PyObject *)self;
+}
+
+static void Kernel_dealloc(Kernel *self) {
+    Py_XDECREF(self->loader);
+    Py_XDECREF(self->cfunc);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+/* Get the cfunc from the loader and check it: its type is numba's CFunc and its signature
+   is SIGNATURE. 0 on success, -1 with an exception set. */
+static int bind(Kernel *self) {
+    if (cfunc_type == NULL) {
+        PyObject *mod = PyImport_ImportModule("numba.core.ccallback");
+        if (mod == NULL) return -1;
+        cfunc_type = PyObject_GetAttrString(mod, "CFunc");
+        Py_DECREF(mod);
+        if (cfunc_type == NULL) return -1;
+    }
+    PyObject *cf = PyObject_CallNoArgs(self->loader);
+    if (cf == NULL) return -1;
+    if ((PyObject *)Py_TYPE(cf) != cfunc_type) {
+        PyErr_SetString(PyExc_TypeError, "Kernel: the loader must return a numba cfunc");
+        Py_DECREF(cf);
+        return -1;
+    }
+    PyObject *sig = PyObject_GetAttrString(cf, "_sig");
+    PyObject *text = sig ? PyObject_Str(sig) : NULL;
+    Py_XDECREF(sig);
+    const char *s = text ? PyUnicode_AsUTF8(text) : NULL;
+    if (s == NULL || strcmp(s, SIGNATURE) != 0) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_TypeError, "Kernel: the cfunc's signature must be %s; got %s",
+                         SIGNATURE, s ? s : "?");
+        Py_XDECREF(text);
+        Py_DECREF(cf);
+        return -1;
+    }
+    Py_DECREF(text);
+    PyObject *addr = PyObject_GetAttrString(cf, "address");
+    void *p = addr ? PyLong_AsVoidPtr(addr) : NULL;
+    Py_XDECREF(addr);
+    if (p == NULL) {
+        if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "Kernel: the cfunc has no address");
+        Py_DECREF(cf);
+        return -1;
+    }
+    self->cfunc = cf; /* keeps the compiled code alive */
+    self->fn = (kernel_t)p;
+    return 0;
+}
+
+/* A float64, C-contiguous, aligned ndarray (exactly, not a subclass) of ndim dimensions. */
+static PyArrayObject *plain_array(PyObject *o, int ndim) {
+    if (Py_TYPE(o) != &PyArray_Type) return NULL;
+    PyArrayObject *a = (PyArrayObject *)o;
+    if (PyArray_NDIM(a) != ndim || PyArray_TYPE(a) != NPY_DOUBLE) return NULL;
+    if (!PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISALIGNED(a)) return NULL;
+    return a;
+}
+
+static int all_finite(const double *x, npy_intp k) {
+    for (npy_intp i = 0; i < k; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
+    if (kwds != NULL && PyDict_GET_SIZE(kwds) != 0) Py_RETURN_NONE;
+    Py_ssize_t nargs = PyTuple_GET_SIZE(args);
+    if (nargs != 1 + self->n_inputs) Py_RETURN_NONE;
+    PyArrayObject *model = plain_array(PyTuple_GET_ITEM(args, 0), 2);
+    if (model == NULL) Py_RETURN_NONE;
+    npy_intp rows = PyArray_DIM(model, 0), cols = PyArray_DIM(model, 1);
+    npy_intp n = rows - 1;
+    if (n < 1 || n > MAX_JOINTS) Py_RETURN_NONE;
+    double *in[MAX_INPUTS] = {empty_slot, empty_slot, empty_slot};
+    long long in_rows[MAX_INPUTS] = {0, 0, 0}, in_cols[MAX_INPUTS] = {0, 0, 0};
+    for (int i = 0; i < self->n_inputs; i++) {
+        PyArrayObject *x = plain_array(PyTuple_GET_ITEM(args, 1 + i), 1);
+        npy_intp want = self->in_len[i] == -1 ? n : self->in_len[i];
+        if (x == NULL || PyArray_DIM(x, 0) != want) Py_RETURN_NONE;
+        if (!all_finite((const double *)PyArray_DATA(x), want)) Py_RETURN_NONE;
+        in[i] = (double *)PyArray_DATA(x);
+        in_rows[i] = 1;
+        in_cols[i] = want;
+    }
+    if (self->fn == NULL && bind(self) < 0) return NULL;
+    npy_intp dims[MAX_DIMS];
+    npy_intp size = 1;
+    for (int d = 0; d < self->out_ndim; d++) {
+        long v = self->out_dims[d];
+        dims[d] = v == -1 ? n : (v == -2 ? n + 1 : v);
+        size *= dims[d];
+    }
+    double scalar = 0.0;
+    PyObject *out = NULL;
+    double *data = &scalar;
+    if (self->out_ndim > 0) {
+        out = PyArray_EMPTY(self->out_ndim, dims, NPY_DOUBLE, 0);
+        if (out == NULL) return NULL;
+        data = (double *)PyArray_DATA((PyArrayObject *)out);
+    }
+    long long status = self->fn((double *)PyArray_DATA(model), rows, cols, in[0], in_rows[0],
+                                in_cols[0], in[1], in_rows[1], in_cols[1], in[2], in_rows[2],
+                                in_cols[2], data, 1, size);
+    if (status != 0 || !all_finite(data, size)) {
+        Py_XDECREF(out);
+        Py_RETURN_NONE;
+    }
+    if (out == NULL) return PyArray_Scalar(&scalar, PyArray_DescrFromType(NPY_DOUBLE), NULL);
     return out;
 }
 
-static PyMethodDef methods[] = {
-    {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "call(kernel, model, kind, *inputs)"},
-    {NULL, NULL, 0, NULL},
+static PyObject *Kernel_bound(Kernel *self, void *closure) {
+    return PyBool_FromLong(self->fn != NULL);
+}
+
+static PyGetSetDef Kernel_getset[] = {
+    {"bound", (getter)Kernel_bound, NULL, "True once the cfunc is loaded", NULL},
+    {NULL, NULL, NULL, NULL, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fastcall", NULL, -1, methods};
+static PyTypeObject KernelType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armkit._fastcall.Kernel",
+    .tp_basicsize = sizeof(Kernel),
+    .tp_dealloc = (destructor)Kernel_dealloc,
+    .tp_call = (ternaryfunc)Kernel_call,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "Kernel(loader, inputs, out): a compiled kernel called on one configuration.",
+    .tp_new = Kernel_new,
+    .tp_getset = Kernel_getset,
+};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fastcall", NULL, -1, NULL};
 
 PyMODINIT_FUNC PyInit__fastcall(void) {
     import_array();
-    return PyModule_Create(&module);
+    if (PyType_Ready(&KernelType) < 0) return NULL;
+    PyObject *m = PyModule_Create(&module);
+    if (m == NULL) return NULL;
+    Py_INCREF(&KernelType);
+    if (PyModule_AddObject(m, "Kernel", (PyObject *)&KernelType) < 0) {
+        Py_DECREF(&KernelType);
+        Py_DECREF(m);
+        return NULL;
+    }
+    if (PyModule_AddStringConstant(m, "SIGNATURE", SIGNATURE) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
 }

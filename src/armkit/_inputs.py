@@ -12,8 +12,42 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, ModelError
 from .model import Robot
+from .transforms import transform
+
+
+def check_robot(robot: Any) -> None:
+    """An InputError unless ``robot`` is a :class:`Robot` (the first thing every function
+    checks, before anything reads it)."""
+    if isinstance(robot, Robot):
+        return
+    hint = f"; use armkit.load({robot!r})" if isinstance(robot, str) else ""
+    raise InputError(f"robot must be an armkit.Robot, got {type(robot).__name__}{hint}")
+
+
+def require_masses(robot: Robot, what: str) -> None:
+    """A ModelError unless every link has inertial parameters."""
+    missing = [f"{i} ({lk.name!r})" for i, lk in enumerate(robot.links, 1) if not lk.has_inertia]
+    if missing:
+        raise ModelError(
+            f"{what} needs the inertial parameters of every link; robot {robot.name!r} has "
+            f"none for link(s) {', '.join(missing)} (give them mass, com and inertia)"
+        )
+
+
+def point_target(robot: Robot, link: Any, point: Any) -> tuple[int, np.ndarray]:
+    """``(k, X)``: the point ``T_world_k @ X`` that ``link`` and ``point`` name (as in
+    :func:`armkit.jacobian`); X ``(4, 4)`` is fixed to link k (the tool, moved by ``point``,
+    for the end effector)."""
+    if link is None:
+        k, X = robot.n, np.array(robot.tool)
+        if point is not None:
+            X = X @ transform(p=vector(point, 3, "point"))
+    else:
+        k = link_index(robot, link)
+        X = transform(p=np.zeros(3) if point is None else vector(point, 3, "point"))
+    return k, np.ascontiguousarray(X)
 
 
 def as_float_array(x: Any, name: str) -> np.ndarray:

@@ -46,12 +46,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _fast
-from ._inputs import broadcast_joint_arrays, joint_array, output, vector, writable
+from ._dispatch import call, fast, kernels
+from ._inputs import (
+    broadcast_joint_arrays,
+    check_robot,
+    joint_array,
+    output,
+    point_target,
+    require_masses,
+    vector,
+    writable,
+)
+from ._packed import link_inertial, with_changes
 from .errors import InputError, SingularityError
-from .kinematics import _target
 from .model import Robot
-from .statics import Wrench, _require_masses, _wrench_rows
+from .statics import Wrench, wrench_vectors
 
 __all__ = [
     "Payload",
@@ -66,37 +75,7 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-_kernels: Any = None
 _NO_WRENCH = np.zeros((1, 6))
-_call = _fast.call
-# The single-configuration kernels for ``_call``, each bound by its first call of one
-# configuration (``_first``); None until then (the call returns None or raises TypeError).
-_crba: Any = None
-_christoffel: Any = None
-_coriolis: Any = None
-_rnea: Any = None
-_fd: Any = None
-
-
-def kernels() -> Any:
-    """The compiled dynamics kernels, imported (and numba with them) on first use."""
-    global _kernels
-    if _kernels is None:
-        from ._kernels import dynamics as k
-
-        _kernels = k
-    return _kernels
-
-
-def _first(robot: Robot, what: str, name: str, q: Any) -> bool:
-    """``_fast.first_call`` for the kernel ``name`` of ``what``, which also packs a robot
-    met for the first time (``_checked``): True when the caller should take its fast path
-    again at once, instead of compiling the general path's batch kernels."""
-    single = isinstance(q, np.ndarray) and q.ndim == 1
-    fresh = single and robot.__dict__.get("_dynamics_pack") is None
-    if fresh:
-        _checked(robot, what)
-    return _fast.first_call(globals(), name, kernels, q) or fresh
 
 
 @dataclass(frozen=True)
@@ -128,64 +107,48 @@ class Payload:
             object.__setattr__(self, "point", p)
 
 
-def _checked(robot: Robot, what: str) -> None:
-    """ModelError unless every link has inertial parameters. Once checked, the robot keeps
-    its packed form for the single-configuration kernels (``_dynamics_pack``).
-
-    The fast path of each function below is ``_call(kernel, pack, kind, q, ...)``
-    (``armkit._fast``): it returns None when an input is not one float64 ``(n,)``
-    configuration or the kernel refuses it (a wrong length, a non-finite value), and fails
-    with AttributeError before the first check (or, without the C extension, with
-    TypeError for a list). Every failure goes on to the general path, which validates the
-    inputs and raises the error that names them.
-    """
-    if robot.__dict__.get("_dynamics_pack") is None:
-        _require_masses(robot, what)
-        k = _kernels or kernels()
-        pack = k.pack(robot._geom, robot._flags, robot._inertial, robot._gravity)  # type: ignore[attr-defined]
-        object.__setattr__(robot, "_dynamics_pack", pack)
-
-
-def _with_point_mass(robot: Robot, inertial: Array, payload: Payload) -> None:
-    """Add a point mass to the packed inertial row of the link that holds it (in place)."""
-    k, X = _target(robot, payload.link, payload.point)
-    if k == 0 or payload.mass == 0:  # held by the base: no joint feels it
-        return
-    row = inertial[k - 1]
-    m0, c0, mp, p = row[0], row[1:4].copy(), payload.mass, X[:3, 3]
-    m = m0 + mp
-    c = (m0 * c0 + mp * p) / m
-    I = np.array([[row[4], row[7], row[8]], [row[7], row[5], row[9]], [row[8], row[9], row[6]]])
-    for mass, r in ((m0, c0 - c), (mp, p - c)):  # parallel axes to the new centre of mass
-        I += mass * (r @ r * np.eye(3) - np.outer(r, r))
-    row[:10] = [m, *c, I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
-
-
-def _inertial(
+def _model(
     robot: Robot, what: str, payload: Any = None, friction: bool = True, armature: bool = True
 ) -> Array:
-    """The packed inertial parameters ``(n, 13)`` the kernels get, with the call's options."""
-    _checked(robot, what)
-    inertial = robot._inertial  # type: ignore[attr-defined]
+    """The packed robot for this call: the robot's own, or a copy with the call's options
+    (no friction, no armature, a payload joined to the link that holds it)."""
+    check_robot(robot)
+    require_masses(robot, what)
+    for name, flag in (("friction", friction), ("armature", armature)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InputError(f"{what}: {name} must be True or False; got {flag!r}")
     if payload is None and friction and armature:
-        return inertial
-    inertial = inertial.copy()
-    if not armature:
-        inertial[:, 10] = 0.0
-    if not friction:
-        inertial[:, 11:] = 0.0
+        return robot.packed
+    changed = None
     if payload is not None:
-        if not isinstance(payload, Payload):
-            if isinstance(payload, (int, float, np.floating, np.integer)) and not isinstance(
-                payload, (bool, np.bool_)
-            ):
-                payload = Payload(float(payload))
-            else:
-                raise InputError(
-                    f"payload must be a mass in kg or an armkit.Payload; got {payload!r}"
-                )
-        _with_point_mass(robot, inertial, payload)
-    return inertial
+        changed = _with_payload(robot, _payload(payload))
+    return with_changes(robot.packed, friction=bool(friction), armature=bool(armature),
+                        link_inertia=changed)  # fmt: skip
+
+
+def _payload(payload: Any) -> Payload:
+    if isinstance(payload, Payload):
+        return payload
+    if isinstance(payload, (int, float, np.floating, np.integer)) and not isinstance(
+        payload, (bool, np.bool_)
+    ):
+        return Payload(float(payload))
+    raise InputError(f"payload must be a mass in kg or an armkit.Payload; got {payload!r}")
+
+
+def _with_payload(robot: Robot, payload: Payload) -> Any:
+    """``(k, mass, com, inertia)`` of the link that holds the payload, with it; None when no
+    joint feels it (held by the base, or no mass)."""
+    k, X = point_target(robot, payload.link, payload.point)
+    if k == 0 or payload.mass == 0:
+        return None
+    m0, c0, I = link_inertial(robot.packed, k)
+    mp, p = payload.mass, X[:3, 3]
+    m = m0 + mp
+    c = (m0 * c0 + mp * p) / m
+    for mass, r in ((m0, c0 - c), (mp, p - c)):  # parallel axes to the new centre of mass
+        I = I + mass * (r @ r * np.eye(3) - np.outer(r, r))
+    return k, m, c, I
 
 
 def _joint_inputs(
@@ -193,29 +156,29 @@ def _joint_inputs(
 ) -> tuple[list[Array], tuple[int, ...], Array]:
     """Validate and broadcast the joint arrays (and the wrench): the ``(N, n)`` arrays, the
     batch shape, and the end-effector wrenches ``(N, 6)`` (or ``(1, 6)`` zeros)."""
+    if not isinstance(applied, (bool, np.bool_)):
+        raise InputError(f"applied must be True or False; got {applied!r}")
     flat, bshape = broadcast_joint_arrays(robot, **arrays)
     if wrench is None:
         return flat, bshape, _NO_WRENCH
-    Fw, _, shape = _wrench_rows(robot, flat[0], bshape, wrench, None, None)
+    Fw, _, shape = wrench_vectors(robot, flat[0], bshape, wrench, None, None)
     if shape != bshape:  # the wrench's batch shape widened the others'
         n = robot.n
         flat = [np.broadcast_to(a.reshape(*bshape, n), (*shape, n)).reshape(-1, n) for a in flat]
     return [writable(a) for a in flat], shape, writable(-Fw if applied else Fw)
 
 
-def _args(robot: Robot, inertial: Array) -> tuple:
-    return (robot._geom, robot._flags, inertial)  # type: ignore[attr-defined]
-
-
 # ------------------------------------------------------------------------------ energies
 def _energies(robot: Robot, q: Any, qd: Any, payload: Any, armature: bool, what: str) -> Array:
-    k = _kernels or kernels()
-    inertial = _inertial(robot, what, payload, True, armature)
+    model = _model(robot, what, payload, True, armature)
     (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
     out = np.empty((Q.shape[0], 2))
-    args = (*_args(robot, inertial), robot._gravity)  # type: ignore[attr-defined]
-    k.energy_batch(Q, QD, *args, out)
+    call(what, kernels().dynamics.energies, Q.shape[0], model, Q, QD, out)
     return out.reshape(*bshape, 2)
+
+
+_ENERGIES = fast["energies"]
+_ZERO_RATES: dict[int, Array] = {}
 
 
 def kinetic_energy(
@@ -223,6 +186,10 @@ def kinetic_energy(
 ) -> Array:
     """``K(q, qd) = 1/2 sum_i (m_i |v_ci|^2 + omega_i^T R_i I_i R_i^T omega_i)`` (+ the
     armature's ``1/2 I_a qd_i^2``) ``= 1/2 qd^T D(q) qd``, in J. Shape ``(...)``."""
+    if payload is None and armature is True and isinstance(robot, Robot):
+        E = _ENERGIES(robot.packed, q, qd)
+        if E is not None:
+            return E[0]
     return _energies(robot, q, qd, payload, armature, "kinetic_energy")[..., 0][()]
 
 
@@ -230,6 +197,14 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
     """``P(q) = -sum_i m_i g^T c_i`` (J): zero with every centre of mass at the world
     origin; ``g`` is ``robot.gravity``, ``c_i`` the world centre of mass of link i.
     Shape ``(...)``."""
+    if payload is None and isinstance(robot, Robot):
+        zero = _ZERO_RATES.get(robot.n)
+        if zero is None:
+            zero = _ZERO_RATES.setdefault(robot.n, np.zeros(robot.n))
+        E = _ENERGIES(robot.packed, q, zero)
+        if E is not None:
+            return E[1]
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     E = _energies(robot, Q, np.zeros(robot.n), payload, True, "potential_energy")
     return E[..., 1].reshape(bshape)[()]
@@ -244,6 +219,17 @@ def lagrangian(
 
 
 # --------------------------------------------------------------------------- D, c_ijk, C
+_MASS_MATRIX, _CHRISTOFFEL, _CORIOLIS = (
+    fast["mass_matrix"], fast["christoffel"], fast["coriolis_matrix"]
+)  # fmt: skip
+_INVERSE, _FORWARD = fast["inverse_dynamics"], fast["forward_dynamics"]
+
+
+def _plain_call(robot: Any, *options: Any) -> bool:
+    """The call asks for nothing beyond the robot's own model: the fast path may take it."""
+    return isinstance(robot, Robot) and all(o is None for o in options)
+
+
 def mass_matrix(
     robot: Robot,
     q: ArrayLike,
@@ -263,22 +249,15 @@ def mass_matrix(
     ``out``: an array of the result's shape (float64, C-contiguous) to write ``D`` into and
     return, instead of a new one (see "Writing into ``out``" in docs/kinematics.md).
     """
-    if payload is out is None and armature is True:
-        try:  # the fast path (see _checked)
-            D = _call(_crba, robot._dynamics_pack, 1, q)  # type: ignore[attr-defined]
-            if D is not None:
-                return D
-        except (AttributeError, TypeError):
-            pass
-        if _first(robot, "mass_matrix", "crba", q):
-            return mass_matrix(robot, q)
-    k = kernels()
-    inertial = _inertial(robot, "mass_matrix", payload, True, armature)
+    if _plain_call(robot, payload, out) and armature is True:
+        D = _MASS_MATRIX(robot.packed, q)
+        if D is not None:
+            return D
+    model = _model(robot, "mass_matrix", payload, True, armature)
     Q, bshape = joint_array(robot, q)
-    Q = writable(Q)
     n = robot.n
     D = output(out, (*bshape, n, n), "mass_matrix", Q)
-    k.crba_batch(Q, *_args(robot, inertial), D.reshape(-1, n, n))
+    call("mass_matrix", kernels().dynamics.mass_matrix, Q.shape[0], model, Q, D.reshape(-1, n, n))
     return D
 
 
@@ -290,25 +269,20 @@ def christoffel(
         c_ijk = 1/2 (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k)
 
     (Spong's indices: symmetric in i and j; the k-th equation of motion is
-    ``sum_j d_kj qdd_j + sum_ij c_ijk qd_i qd_j + g_k = tau_k``). The derivatives of D are
-    exact, not finite differences. ``out``: as in :func:`mass_matrix`.
+    ``sum_j d_kj qdd_j + sum_ij c_ijk qd_i qd_j + g_k = tau_k``). They are exact, not finite
+    differences: ``c_ijk`` is entry (k, j) of ``C(q, e_i)`` (:func:`coriolis_matrix`, which is
+    linear in qd). ``out``: as in :func:`mass_matrix`.
     """
-    if payload is out is None:
-        try:  # the fast path (see _checked)
-            c = _call(_christoffel, robot._dynamics_pack, 2, q)  # type: ignore[attr-defined]
-            if c is not None:
-                return c
-        except (AttributeError, TypeError):
-            pass
-        if _first(robot, "christoffel", "christoffel", q):
-            return christoffel(robot, q)
-    k = kernels()
-    inertial = _inertial(robot, "christoffel", payload)
+    if _plain_call(robot, payload, out):
+        c = _CHRISTOFFEL(robot.packed, q)
+        if c is not None:
+            return c
+    model = _model(robot, "christoffel", payload)
     Q, bshape = joint_array(robot, q)
-    Q = writable(Q)
     n = robot.n
     c = output(out, (*bshape, n, n, n), "christoffel", Q)
-    k.christoffel_batch(Q, *_args(robot, inertial), c.reshape(-1, n, n, n))
+    flat = c.reshape(-1, n, n, n)
+    call("christoffel", kernels().dynamics.christoffel, Q.shape[0], model, Q, flat)
     return c
 
 
@@ -319,21 +293,16 @@ def coriolis_matrix(
     ``C_kj = sum_i c_ijk(q) qd_i``, so that ``C qd`` holds the Coriolis and centrifugal
     torques and ``dD/dt - 2C`` is skew-symmetric (``dD/dt = C + C^T``). ``out``: as in
     :func:`mass_matrix`."""
-    if payload is out is None:
-        try:  # the fast path (see _checked)
-            C = _call(_coriolis, robot._dynamics_pack, 1, q, qd)  # type: ignore[attr-defined]
-            if C is not None:
-                return C
-        except (AttributeError, TypeError):
-            pass
-        if _first(robot, "coriolis_matrix", "coriolis", q):
-            return coriolis_matrix(robot, q, qd)
-    k = kernels()
-    inertial = _inertial(robot, "coriolis_matrix", payload)
+    if _plain_call(robot, payload, out):
+        C = _CORIOLIS(robot.packed, q, qd)
+        if C is not None:
+            return C
+    model = _model(robot, "coriolis_matrix", payload)
     (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
     n = robot.n
     C = output(out, (*bshape, n, n), "coriolis_matrix", Q, QD)
-    k.coriolis_batch(Q, QD, *_args(robot, inertial), C.reshape(-1, n, n))
+    flat = C.reshape(-1, n, n)
+    call("coriolis_matrix", kernels().dynamics.coriolis_matrix, Q.shape[0], model, Q, QD, flat)
     return C
 
 
@@ -372,15 +341,10 @@ def inverse_dynamics(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if wrench is payload is out is None and friction is armature is True:
-        try:  # the fast path (see _checked)
-            tau = _call(_rnea, robot._dynamics_pack, 0, q, qd, qdd)  # type: ignore[attr-defined]
-            if tau is not None:
-                return tau
-        except (AttributeError, TypeError):
-            pass
-        if _first(robot, "inverse_dynamics", "rnea", q):
-            return inverse_dynamics(robot, q, qd, qdd)
+    if _plain_call(robot, wrench, payload, out) and friction is True and armature is True:
+        tau = _INVERSE(robot.packed, q, qd, qdd)
+        if tau is not None:
+            return tau
     return _newton_euler(
         robot, "inverse_dynamics", q, qd, {"qdd": qdd}, wrench, applied, payload, friction,
         armature, out,
@@ -403,13 +367,13 @@ def forward_dynamics(
     """The joint accelerations under given torques:
     ``qdd = D(q)^-1 (tau - C qd - g - tau_f - J^T F)``.
 
-    One pass computes ``D`` (composite rigid bodies) and the bias ``C qd + g + tau_f +
-    J^T F`` (Newton-Euler with ``qdd = 0``); ``D = L L^T`` (Cholesky) then gives ``qdd``
-    by two triangular solves. For the arms armkit models (n <= 7 or so) this is as fast as
-    the articulated-body algorithm and it reuses the CRBA and RNEA (see docs/dynamics.md).
+    One pass computes the bias ``C qd + g + tau_f + J^T F`` (Newton-Euler with ``qdd = 0``)
+    and ``D`` (composite rigid bodies); ``D = L L^T`` (Cholesky) then gives ``qdd`` by two
+    triangular solves. For the arms armkit models (n <= 7 or so) this is as fast as the
+    articulated-body algorithm and it reuses the CRBA and RNEA (see docs/dynamics.md).
 
     Arguments as :func:`inverse_dynamics`, with ``tau (..., n)`` in place of ``qdd``. With
-    ``out``, a SingularityError leaves the rows before the singular configuration written.
+    ``out``, a SingularityError leaves the rows of the other configurations written.
 
     Returns:
         ``qdd``, shape ``(..., n)``.
@@ -418,15 +382,10 @@ def forward_dynamics(
         SingularityError: ``D(q)`` is not positive definite (a joint that moves no
             inertia: a massless link and no armature), so ``qdd`` is not determined.
     """
-    if wrench is payload is out is None and friction is armature is True:
-        try:  # the fast path (see _checked)
-            qdd = _call(_fd, robot._dynamics_pack, 0, q, qd, tau)  # type: ignore[attr-defined]
-            if qdd is not None:
-                return qdd
-        except (AttributeError, TypeError):
-            pass
-        if _first(robot, "forward_dynamics", "fd", q):
-            return forward_dynamics(robot, q, qd, tau)
+    if _plain_call(robot, wrench, payload, out) and friction is True and armature is True:
+        qdd = _FORWARD(robot.packed, q, qd, tau)
+        if qdd is not None:
+            return qdd
     return _newton_euler(
         robot, "forward_dynamics", q, qd, {"tau": tau}, wrench, applied, payload, friction,
         armature, out,
@@ -447,24 +406,22 @@ def _newton_euler(
     out: Any,
 ) -> Array:
     """The general path of inverse (``third = {"qdd": ...}``) and forward (``{"tau": ...}``)
-    dynamics: validate, broadcast, run the kernel for one row or a batch."""
-    k = kernels()
-    forward = "tau" in third
-    inertial = _inertial(robot, what, payload, friction, armature)
+    dynamics: validate, broadcast, run the kernel over the batch."""
+    dyn = kernels().dynamics
+    model = _model(robot, what, payload, friction, armature)
     (Q, QD, X), bshape, Fw = _joint_inputs(robot, wrench, applied, q=q, qd=qd, **third)
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)
-    args = (*_args(robot, inertial), robot._gravity)  # type: ignore[attr-defined]
-    bad = k.newton_euler_batch(forward, Q, QD, X, *args, Fw, result.reshape(-1, n))
-    if bad:  # the inputs were checked: only forward dynamics fails, where D is singular
-        _singular(robot, Q, bad - 1, bshape, inertial)
+    kernel = dyn.forward_dynamics if "tau" in third else dyn.inverse_dynamics
+    status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n))
+    if status:  # the inputs were checked: only forward dynamics fails, where D is singular
+        _singular(robot, model, Q, row + status - 1, bshape)
     return result
 
 
-def _singular(robot: Robot, Q: Array, b: int, bshape: tuple, inertial: Array) -> None:
-    k = kernels()
+def _singular(robot: Robot, model: Array, Q: Array, b: int, bshape: tuple) -> None:
     D = np.empty((1, robot.n, robot.n))
-    k.crba_batch(Q[b : b + 1], *_args(robot, inertial), D)
+    kernels().dynamics.mass_matrix(model, Q[b : b + 1], D)
     D = D[0]
     still = [i + 1 for i in range(robot.n) if not D[i, i] > 1e-12 * max(np.abs(D).max(), 1e-300)]
     where = (

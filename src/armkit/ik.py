@@ -17,26 +17,25 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_float_array, nonfinite_error, row_labels, task_rows
+from ._dispatch import call, kernels
+from ._inputs import (
+    as_float_array,
+    check_finite,
+    check_robot,
+    nonfinite_error,
+    row_labels,
+    task_rows,
+)
+from ._packed import with_changes
 from .errors import InputError
 from .model import Robot
 
 __all__ = ["IKResult", "ik", "pose_error"]
 
 Array = NDArray[np.float64]
-_ik: Any = None
 
 #: Defaults: stop at |e| < TOL; at most MAX_ITER steps per attempt, RESTARTS restarts.
 TOL, MAX_ITER, RESTARTS, LAMBDA0 = 1e-10, 50, 20, 1e-3
-
-
-def _kernels() -> Any:
-    global _ik
-    if _ik is None:
-        from ._kernels import ik as module
-
-        _ik = module
-    return _ik
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,26 +77,6 @@ class IKResult:
             f"(position {self.position_error:.2e} m, orientation {self.orientation_error:.2e} "
             f"rad) after {self.iterations} iterations, {self.attempts} attempt(s)"
         )
-
-
-def _setup(robot: Robot, restarts: int, seed: Any, joint_limits: bool) -> dict[str, Array]:
-    """Limits, the default start and the table of random restarts (cached per robot)."""
-    per = robot.__dict__.get("_ik_setup")
-    if per is None:
-        per = {}
-        object.__setattr__(robot, "_ik_setup", per)  # a private cache, as _geom is
-    key = (restarts, seed, joint_limits)
-    if key not in per:
-        lim = robot.qlim
-        lo = np.ascontiguousarray(lim[:, 0]) if joint_limits else np.full(robot.n, -np.inf)
-        hi = np.ascontiguousarray(lim[:, 1]) if joint_limits else np.full(robot.n, np.inf)
-        finite = np.isfinite(lim).all(axis=1)
-        mid = np.where(finite, lim.mean(axis=1), 0.0)
-        starts = np.ascontiguousarray(
-            robot.random_q(restarts, seed=seed).reshape(restarts, robot.n)
-        )
-        per[key] = {"lo": lo, "hi": hi, "mid": mid, "starts": starts}
-    return per[key]
 
 
 def _weights(rows: Any) -> tuple[Array, tuple[str, ...]]:
@@ -145,18 +124,20 @@ def ik(
         steps per target; random reachable targets of the PUMA 560 and the Panda take a
         median of about 15, and more than 99.5% are solved (see the README).
     """
-    k = _kernels()
-    if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+    check_robot(robot)
+    if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, (int, np.integer)):
         raise InputError(f"max_iter must be a positive integer; got {max_iter!r}")
-    if not isinstance(restarts, (int, np.integer)) or restarts < 0:
+    if max_iter < 1:
+        raise InputError(f"max_iter must be a positive integer; got {max_iter!r}")
+    if isinstance(restarts, (bool, np.bool_)) or not isinstance(restarts, (int, np.integer)):
         raise InputError(f"restarts must be an integer >= 0; got {restarts!r}")
-    tol = float(tol)
-    if not (np.isfinite(tol) and tol > 0):
-        raise InputError(f"tol must be a positive number; got {tol}")
-    lam0 = float(damping)
-    if not (np.isfinite(lam0) and lam0 > 0):
-        raise InputError(f"damping must be a positive number; got {damping}")
-    s = _setup(robot, int(restarts), seed, bool(joint_limits))
+    if restarts < 0:
+        raise InputError(f"restarts must be an integer >= 0; got {restarts!r}")
+    tol = _positive(tol, "tol")
+    lam0 = _positive(damping, "damping")
+    if not isinstance(joint_limits, (bool, np.bool_)):
+        raise InputError(f"joint_limits must be True or False; got {joint_limits!r}")
+    seed = _seed(seed)
     w, labels = _FULL if rows is None else _weights(rows)
     n = robot.n
 
@@ -167,69 +148,37 @@ def ik(
             f"got shape {T.shape}"
         )
     if q0 is None:
-        Q0 = s["mid"]
+        Q0 = _MIDDLE.get(n)
+        if Q0 is None:
+            Q0 = _MIDDLE.setdefault(n, np.full(n, np.nan))  # the kernel starts mid-range
     else:
         Q0 = as_float_array(q0, "q0")
         if Q0.ndim == 0 or Q0.shape[-1] != n:
             raise InputError(
                 f"q0 must have shape ({n},) or (..., {n}) for robot {robot.name!r}; "
                 f"got shape {Q0.shape}"
-            )  # (the kernel checks that q0 is finite)
-    if T.ndim == 2 and Q0.ndim == 1:
-        batch: tuple[int, ...] = ()  # the common case, without broadcast_shapes' cost
-    else:
-        batch = _broadcast(T, Q0)
-    args = (s["starts"], robot._geom, robot._flags, s["lo"], s["hi"], w, tol, int(max_iter), lam0)  # type: ignore[attr-defined]
-    if not batch:
-        q = np.empty(n)
-        info = np.empty(6)
-        Td = T if T.flags.c_contiguous and T.flags.writeable else np.array(T, order="C")
-        status = k.ik_into(Td, Q0 if Q0.flags.c_contiguous else np.array(Q0), *args, q, info)
-        if status:
-            raise _status_error(status, T, Q0, ())
-        return IKResult(
-            q=q,
-            success=bool(info[5]),
-            error=float(info[0]),
-            position_error=float(info[1]),
-            orientation_error=float(info[2]),
-            iterations=int(info[3]),
-            attempts=int(info[4]),
-            rows=labels,
-            tol=tol,
-        )
-    return _ik_batch(k, robot, T, Q0, batch, args, labels, tol)
-
-
-def _broadcast(T: Array, Q0: Array) -> tuple[int, ...]:
-    try:
-        return np.broadcast_shapes(T.shape[:-2], Q0.shape[:-1])
-    except ValueError:
-        raise InputError(
-            f"batch shapes do not broadcast (T_target: {T.shape}, q0: {Q0.shape})"
-        ) from None
-
-
-def _ik_batch(
-    k: Any,
-    robot: Robot,
-    T: Array,
-    Q0: Array,
-    batch: tuple[int, ...],
-    args: tuple,
-    labels: tuple[str, ...],
-    tol: float,
-) -> IKResult:
-    n = robot.n
-    Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(-1, 4, 4))
+            )
+        check_finite(Q0, "q0")
+    batch = _broadcast(T, Q0)
+    model = robot.packed if joint_limits else with_changes(robot.packed, joint_limits=False)
+    N = int(np.prod(batch)) if batch else 1
+    Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
     Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, n)).reshape(-1, n))
-    Q = np.empty_like(Qb)
-    info = np.empty((Tb.shape[0], 6))
-    status = k.ik_batch(Tb, Qb, *args, Q, info)
-    bad = np.flatnonzero(status)
-    if bad.size:
-        b = int(bad[0])
-        raise _status_error(int(status[b]), Tb[b], Qb[b], np.unravel_index(b, batch))
+    Q = np.empty((N, n))
+    info = np.empty((N, 6))
+    args = (Tb, Qb, int(restarts), seed, w, tol, int(max_iter), lam0, Q, info)
+    status, lo = call("ik", kernels().ik.ik, N, model, *args)
+    if status:
+        b = lo + status // 10 - 1
+        raise _status_error(status % 10, Tb[b], Qb[min(b, Qb.shape[0] - 1)],
+                            np.unravel_index(b, batch) if batch else ())  # fmt: skip
+    if not batch:
+        i = info[0]
+        return IKResult(
+            q=Q[0], success=bool(i[5]), error=float(i[0]), position_error=float(i[1]),
+            orientation_error=float(i[2]), iterations=int(i[3]), attempts=int(i[4]),
+            rows=labels, tol=tol,
+        )  # fmt: skip
     info = info.reshape(*batch, 6)
     return IKResult(
         q=Q.reshape(*batch, n),
@@ -242,6 +191,41 @@ def _ik_batch(
         rows=labels,
         tol=tol,
     )
+
+
+_MIDDLE: dict[int, Array] = {}
+
+
+def _positive(x: Any, name: str) -> float:
+    if isinstance(x, (bool, np.bool_)):
+        raise InputError(f"{name} must be a positive number; got {x!r}")
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a positive number; got {x!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise InputError(f"{name} must be a positive number; got {x!r}")
+    return v
+
+
+def _seed(seed: Any) -> int:
+    """The restarts' seed: an integer 0 .. 2**32 - 1, or None for a fresh random one."""
+    if seed is None:
+        return int(np.random.default_rng().integers(2**32))
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise InputError(f"seed must be an integer >= 0 or None; got {seed!r}")
+    if not 0 <= int(seed) < 2**32:
+        raise InputError(f"seed must be between 0 and 2**32 - 1; got {seed}")
+    return int(seed)
+
+
+def _broadcast(T: Array, Q0: Array) -> tuple[int, ...]:
+    try:
+        return np.broadcast_shapes(T.shape[:-2], Q0.shape[:-1])
+    except ValueError:
+        raise InputError(
+            f"batch shapes do not broadcast (T_target: {T.shape}, q0: {Q0.shape})"
+        ) from None
 
 
 def _status_error(status: int, T: Array, q0: Array, where: tuple) -> InputError:
@@ -277,5 +261,5 @@ def pose_error(T_target: ArrayLike, T: ArrayLike) -> Array:
     A = np.ascontiguousarray(np.broadcast_to(Td, (*batch, 4, 4)).reshape(-1, 4, 4))
     B = np.ascontiguousarray(np.broadcast_to(Tc, (*batch, 4, 4)).reshape(-1, 4, 4))
     e = np.empty((A.shape[0], 6))
-    _kernels().pose_error_batch(A, B, e)
+    kernels().ik.pose_error_batch(A, B, e)
     return e.reshape(*batch, 6)

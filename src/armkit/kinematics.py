@@ -15,24 +15,23 @@ shape in front.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _fast
+from ._dispatch import call, fast, kernels
 from ._inputs import (
     as_float_array,
     check_finite,
+    check_robot,
     joint_array,
-    link_index,
-    nonfinite_error,
     output,
-    vector,
+    point_target,
 )
 from .errors import InputError, SingularityError
 from .model import Robot
-from .transforms import rpy_from_matrix, transform, vee, zyz_from_matrix
+from .transforms import rpy_from_matrix, vee, zyz_from_matrix
 
 __all__ = [
     "analytic_jacobian",
@@ -46,49 +45,7 @@ __all__ = [
 
 Array = NDArray[np.float64]
 Frame = Literal["world", "ee", "local"]
-_kernels: Any = None
-
-
-_call = _fast.call
-# The single-configuration kernels for ``_call``, bound by the first call of one
-# configuration (``_fast.first_call``), which then takes them; None until then (the call
-# returns None or raises TypeError, which sends it to the slow path).
-_fk: Any = None
-_jacobian: Any = None
-
-
-def kernels() -> Any:
-    """The compiled chain kernels, imported (and numba with them) on first use."""
-    global _kernels
-    if _kernels is None:
-        from ._kernels import chain
-
-        _kernels = chain
-    return _kernels
-
-
-def _run(
-    robot: Robot,
-    q: Any,
-    single: Callable,
-    batch: Callable,
-    shape: tuple,
-    *args: Any,
-    out: Any = None,
-    what: str,
-):
-    """Validate q, run the one-configuration kernel or the batch kernel into a new array
-    or the caller's ``out`` (checked by ``output``), in the batch shape."""
-    Q, bshape = joint_array(robot, q)
-    result = output(out, (*bshape, *shape), what, Q)
-    flat = result.reshape(-1, *shape)
-    if Q.shape[0] == 1:
-        bad = single(Q[0], robot._geom, robot._flags, *args, flat[0])  # type: ignore[attr-defined]
-    else:
-        bad = batch(Q, robot._geom, robot._flags, *args, flat)  # type: ignore[attr-defined]
-    if bad:  # cannot happen after joint_array's check; kept as the kernels' contract
-        raise nonfinite_error(Q, "q")
-    return result
+_FK, _JACOBIAN = fast["fk"], fast["jacobian"]
 
 
 def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
@@ -103,17 +60,15 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
+    check_robot(robot)
     if out is None:
-        try:  # the fast path for one configuration (see _one); anything else fails over
-            T = _call(_fk, robot._chain, 3, q)  # type: ignore[attr-defined]
-            if T is not None:
-                return T
-        except (AttributeError, TypeError):
-            pass
-        if _fast.first_call(globals(), "fk", kernels, q):
-            return fk(robot, q)
-    k = kernels()
-    return _run(robot, q, k.fk_into, k.fk_batch, (4, 4), out=out, what="fk")
+        T = _FK(robot.packed, q)  # one configuration (None for anything else)
+        if T is not None:
+            return T
+    Q, bshape = joint_array(robot, q)
+    result = output(out, (*bshape, 4, 4), "fk", Q)
+    call("fk", kernels().chain.fk, Q.shape[0], robot.packed, Q, result.reshape(-1, 4, 4))
+    return result
 
 
 def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
@@ -122,33 +77,24 @@ def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Frame {i} is fixed to link i; the tool transform is not applied (``fk`` applies it).
     ``out``: as in :func:`fk`.
     """
-    k = kernels()
+    check_robot(robot)
+    Q, bshape = joint_array(robot, q)
     shape = (robot.n + 1, 4, 4)
-    return _run(robot, q, k.fk_all_into, k.fk_all_batch, shape, out=out, what="fk_all")
+    result = output(out, (*bshape, *shape), "fk_all", Q)
+    flat = result.reshape(-1, *shape)
+    call("fk_all", kernels().chain.fk_all, Q.shape[0], robot.packed, Q, flat)
+    return result
 
 
 _AXES = {"world": 0, "local": 1, "ee": 2}
 
 
-def _target(robot: Robot, link: Any, point: Any) -> tuple[int, Array]:
-    """(k, X): the point is ``T_world_k @ X``; X is fixed to link k."""
-    if link is None:
-        k, X = robot.n, robot._tool  # type: ignore[attr-defined]
-        if point is not None:
-            X = X @ transform(p=vector(point, 3, "point"))
-    else:
-        k = link_index(robot, link)
-        X = transform(p=np.zeros(3) if point is None else vector(point, 3, "point"))
-    return k, np.ascontiguousarray(X)
-
-
 def _axes(frame: str) -> int:
-    try:
+    if isinstance(frame, str) and frame in _AXES:
         return _AXES[frame]
-    except (KeyError, TypeError):
-        raise InputError(
-            f"frame must be one of {sorted(_AXES)} (the axes J is expressed in); got {frame!r}"
-        ) from None
+    raise InputError(
+        f"frame must be one of {sorted(_AXES)} (the axes J is expressed in); got {frame!r}"
+    )
 
 
 def jacobian(
@@ -180,21 +126,20 @@ def jacobian(
             frame when ``link`` is None). ``J_ee = blockdiag(R^T, R^T) J_world``.
         out: as in :func:`fk`.
     """
-    if link is point is out is None and frame == "world":
-        try:  # the fast path for one configuration, as in fk
-            J = _call(_jacobian, robot._chain, 4, q)  # type: ignore[attr-defined]
-            if J is not None:
-                return J
-        except (AttributeError, TypeError):
-            pass
-        if _fast.first_call(globals(), "jacobian", kernels, q):
-            return jacobian(robot, q)
-    k = kernels()
-    kk, X = _target(robot, link, point)
-    return _run(
-        robot, q, k.jacobian_into, k.jacobian_batch, (6, robot.n), kk, X, _axes(frame),
-        out=out, what="jacobian",
-    )  # fmt: skip
+    check_robot(robot)
+    if link is None and point is None and out is None and frame == "world":
+        J = _JACOBIAN(robot.packed, q)
+        if J is not None:
+            return J
+    k, X = point_target(robot, link, point)
+    axes = _axes(frame)
+    Q, bshape = joint_array(robot, q)
+    n = robot.n
+    result = output(out, (*bshape, 6, n), "jacobian", Q)
+    X12 = np.ascontiguousarray(X[:3].reshape(1, 12))
+    flat = result.reshape(-1, 6, n)
+    call("jacobian", kernels().chain.jacobian, Q.shape[0], robot.packed, Q, k, X12, axes, flat)
+    return result
 
 
 def _point_pose(robot: Robot, Q: Array, k: int, X: Array) -> Array:
@@ -219,8 +164,9 @@ def jacobian_numeric(
     ``[omega_i]x = (dR/dq_i) R^T``. Same arguments and result as :func:`jacobian`; accurate
     to about ``1e-9``. Use it to check :func:`jacobian`, not in a loop.
     """
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
-    kk, X = _target(robot, link, point)
+    kk, X = point_target(robot, link, point)
     axes = _axes(frame)
     n, N = robot.n, Q.shape[0]
     E = np.eye(n) * step
@@ -333,7 +279,7 @@ def analytic_jacobian(
     """
     J = jacobian(robot, q, link=link, point=point)
     Q, bshape = joint_array(robot, q)
-    kk, X = _target(robot, link, point)
+    kk, X = point_target(robot, link, point)
     R = _point_pose(robot, Q, kk, X)[:, :3, :3]
     angles = rpy_from_matrix(R) if representation == "rpy" else zyz_from_matrix(R)
     B = euler_rate_matrix(angles, representation)

@@ -40,6 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._packed import pack
 from .errors import ModelError
 
 __all__ = ["Convention", "JointType", "Link", "Robot"]
@@ -50,11 +51,6 @@ JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified", "general")
 DH_FIELDS = ("a", "alpha", "d", "theta")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
-
-# Bit flags packed for the kernels (see armkit._kernels.chain): the joint type, which
-# factors are not the identity, and whether they are a standard or a modified DH row's
-# (then the kernels take a fused step that reads the DH numbers off the factors).
-PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
 
 
 def _readonly(a: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -214,7 +210,8 @@ class Robot:
         description: free text about the robot.
         sources: where the parameters come from (citations), one string each.
 
-    ``T_world_ee = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool``.
+    ``T_world_ee = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool``. ``packed`` is the robot as the
+    compiled kernels read it, a read-only ``(n + 1, WIDTH)`` array (armkit._packed).
     """
 
     links: tuple[Link, ...]
@@ -269,52 +266,18 @@ class Robot:
         self._pack()
 
     def _pack(self) -> None:
-        """Pack the chain into plain arrays for the kernels.
-
-        ``_geom`` has shape ``(2n + 2, 4, 4)``: ``[base, pre_1, post_1, ..., pre_n, post_n,
-        tool]``; ``_flags[i]`` holds PRISMATIC | HAS_PRE | HAS_POST bits for joint i+1, and
-        DH_STANDARD (``post = Rz(theta) Tz(d) Tx(a) Rx(alpha)``, ``pre = I``) or DH_MODIFIED
-        (``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)``, ``post = I``); a chain described otherwise
-        (pre and post any rigid transforms) leaves both DH bits unset. ``_tool`` and
-        ``_gravity`` are private (writable) copies for the kernels.
-        """
-        n = len(self.links)
-        geom = np.empty((2 * n + 2, 4, 4))
-        flags = np.zeros(n, dtype=np.int64)
-        geom[0] = self.base
-        geom[-1] = self.tool
-        eye = np.eye(4)
-        dh_bit = {"standard": DH_STANDARD, "modified": DH_MODIFIED, "general": 0}
-        for i, link in enumerate(self.links):
-            pre, post = joint_factors(self.convention, link)
-            geom[1 + 2 * i], geom[2 + 2 * i] = pre, post
-            flags[i] = (
-                dh_bit[self.convention]
-                | (PRISMATIC if link.joint == "prismatic" else 0)
-                | (HAS_PRE if not np.array_equal(pre, eye) else 0)
-                | (HAS_POST if not np.array_equal(post, eye) else 0)
-            )
-        # The packed arrays stay writable (but private): numba's fast argument dispatch
-        # skips read-only arrays, which would cost ~0.4 us per call.
+        """The joint factors ``(pre, post)`` and the one packed array the kernels read
+        (``packed``, armkit._packed), both read-only, made once."""
         set_ = object.__setattr__
-        set_(self, "_geom", geom)
-        set_(self, "_flags", flags)
-        set_(self, "_tool", np.array(self.tool))
-        # geom and flags in one array, [geom, flags (int64 bits), n], for the kernels of one
-        # configuration (fewer arguments to pass from Python; armkit._kernels.chain)
-        bits = flags.astype(np.int64).view(np.float64)
-        set_(self, "_chain", np.concatenate([geom.ravel(), bits, [n]]))
-        # Inertial parameters per link, for the kernels: [m, cx, cy, cz, Ixx, Iyy, Izz,
-        # Ixy, Ixz, Iyz] (centre of mass in frame {i}, tensor about it in frame {i} axes),
-        # then [armature, viscous, coulomb]; zeros for links without inertial parameters.
-        inertial = np.zeros((n, 13))
-        for i, lk in enumerate(self.links):
-            I = lk.inertia
-            inertial[i, :10] = [lk.mass or 0.0, *lk.com, I[0, 0], I[1, 1], I[2, 2],
-                                I[0, 1], I[0, 2], I[1, 2]]  # fmt: skip
-            inertial[i, 10:] = [lk.armature, lk.viscous, lk.coulomb]
-        set_(self, "_inertial", inertial)
-        set_(self, "_gravity", np.array(self.gravity))
+        factors = [joint_factors(self.convention, lk) for lk in self.links]
+        pre = np.array([f[0] for f in factors])
+        post = np.array([f[1] for f in factors])
+        pre.setflags(write=False)
+        post.setflags(write=False)
+        set_(self, "_factors", (pre, post))
+        packed = pack(self)
+        packed.setflags(write=False)
+        set_(self, "packed", packed)
 
     @classmethod
     def from_dh(
@@ -480,10 +443,8 @@ class Robot:
     @property
     def joint_placements(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The general-chain form: ``(pre, post)``, each ``(n, 4, 4)``, with
-        ``T_{i-1,i} = pre_i @ M_i(q_i) @ post_i``."""
-        g = self._geom.view()  # type: ignore[attr-defined]
-        g.setflags(write=False)
-        return g[1:-1:2], g[2:-1:2]
+        ``T_{i-1,i} = pre_i @ M_i(q_i) @ post_i`` (``M_i`` about or along z)."""
+        return self._factors  # type: ignore[attr-defined,no-any-return]
 
     def replace(self, **changes: Any) -> Robot:
         """A copy with some fields changed (validated again)."""

@@ -26,9 +26,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import joint_array, matrix_stack, row_labels, task_rows
+from ._linalg import CONDITION_CAP, condition, rcond_value
 from .errors import InputError
 from .model import Robot
-from .velocity import CONDITION_CAP, _condition, _rcond
 
 __all__ = [
     "PathScan",
@@ -108,7 +108,7 @@ def condition_number(
 ) -> Array:
     """``s_max / s_min`` of J, ``(...)``; capped at ``1/eps`` (about 4.5e15), its value at
     and numerically at a singularity."""
-    return _condition(singular_values(source, q, rows=rows, link=link, point=point))
+    return condition(singular_values(source, q, rows=rows, link=link, point=point))
 
 
 def is_singular(
@@ -124,7 +124,7 @@ def is_singular(
     zero (default ``rcond = max(m, n) * eps``). A bool, or a bool array ``(...)``."""
     J, _, _ = _matrix(source, q, rows, link, point)
     s = np.linalg.svd(J, compute_uv=False)
-    out = s[..., -1] <= _rcond(rcond, *J.shape[-2:]) * s[..., 0]
+    out = s[..., -1] <= rcond_value(rcond, *J.shape[-2:]) * s[..., 0]
     return bool(out) if out.ndim == 0 else out
 
 
@@ -211,7 +211,7 @@ def _report(
     m, n = J.shape
     U, s, Vt = np.linalg.svd(J, full_matrices=True)
     k = min(m, n)
-    tol = _rcond(rcond, m, n) * s[0]
+    tol = rcond_value(rcond, m, n) * s[0]
     rank = int(np.count_nonzero(s > tol))
     linear = angular = None
     if parts:
@@ -223,7 +223,7 @@ def _report(
         singular_values=s,
         tolerance=float(tol),
         manipulability=float(np.prod(s)),
-        condition=float(_condition(s)),
+        condition=float(condition(s)),
         lost_directions=_signed(U[:, rank:].copy()),
         null_motions=_signed(Vt[rank:].T.copy()),
         ellipsoid_axes=U[:, :k] * s,

@@ -24,9 +24,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_float_array, check_finite, joint_array, nonfinite_error, vector
+from ._dispatch import call, fast, kernels
+from ._inputs import (
+    as_float_array,
+    check_finite,
+    check_robot,
+    joint_array,
+    point_target,
+    require_masses,
+    task_rows,
+    vector,
+)
 from .errors import InputError, ModelError
-from .kinematics import _target, fk_all, jacobian
+from .kinematics import fk_all, jacobian
 from .model import Robot
 
 __all__ = [
@@ -44,16 +54,7 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-_kernels: Any = None
-
-
-def kernels() -> Any:
-    global _kernels
-    if _kernels is None:
-        from ._kernels import statics
-
-        _kernels = statics
-    return _kernels
+_JOINT_TORQUES, _GRAVITY = fast["joint_torques"], fast["gravity_torques"]
 
 
 def _rotation(R: Any, name: str) -> Array:
@@ -177,17 +178,21 @@ class Wrench:
         )
 
 
-def _wrench_rows(
+def wrench_vectors(
     robot: Robot, Q: Array, bshape: tuple, F: Any, link: Any, point: Any
 ) -> tuple[Array, Array, tuple]:
-    """The world-frame 6-vectors, one per configuration, about the Jacobian's point."""
+    """``(F_rows, Q_rows, shape)``: the world-frame 6-vectors ``[f; n]`` about the point that
+    ``link``/``point`` name (as in :func:`armkit.jacobian`), one per configuration of the
+    broadcast batch ``shape``, with the configurations broadcast to match. ``F`` is a
+    :class:`Wrench` (moved from its point) or 6-vectors ``(..., 6)``; ``Q (N, n)`` comes
+    from ``joint_array`` with batch shape ``bshape``."""
     if isinstance(F, Wrench):
         w = F.in_world()
         vec = w.vector
         if w.point is None:
             return np.broadcast_to(vec, (Q.shape[0], 6)), Q, bshape
         # Move the wrench from its point to the point the Jacobian is taken at.
-        k, X = _target(robot, link, point)
+        k, X = point_target(robot, link, point)
         frames = fk_all(robot, Q)[:, k] @ X  # (N, 4, 4)
         p_jac = frames[:, :3, 3]
         moments = vec[3:] + np.cross(w.point - p_jac, vec[:3])
@@ -239,22 +244,23 @@ def joint_torques(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
+    check_robot(robot)
+    if link is None and point is None and applied is False:
+        tau = _JOINT_TORQUES(robot.packed, q, F)
+        if tau is not None:
+            return tau
+    if not isinstance(applied, (bool, np.bool_)):
+        raise InputError(f"applied must be True or False; got {applied!r}")
     Q, bshape = joint_array(robot, q)
-    Fw, Qb, shape = _wrench_rows(robot, Q, bshape, F, link, point)
-    J = jacobian(robot, Qb, link=link, point=point)  # (N, 6, n)
-    tau = np.einsum("bij,bi->bj", J, Fw)  # J^T F for each configuration
-    if applied:
-        tau = -tau
+    Fw, Qb, shape = wrench_vectors(robot, Q, bshape, F, link, point)
+    k, X = point_target(robot, link, point)
+    X12 = np.ascontiguousarray(X[:3].reshape(1, 12))
+    Fw = np.ascontiguousarray(-Fw if applied else Fw)
+    tau = np.empty((Qb.shape[0], robot.n))
+    Qb = np.ascontiguousarray(Qb)
+    call("joint_torques", kernels().statics.joint_torques, Qb.shape[0], robot.packed, Qb, k,
+         X12, Fw, tau)  # fmt: skip
     return tau.reshape(*shape, robot.n)
-
-
-def _require_masses(robot: Robot, what: str) -> None:
-    missing = [f"{i} ({lk.name!r})" for i, lk in enumerate(robot.links, 1) if not lk.has_inertia]
-    if missing:
-        raise ModelError(
-            f"{what} needs the inertial parameters of every link; robot {robot.name!r} has "
-            f"none for link(s) {', '.join(missing)} (give them mass, com and inertia)"
-        )
 
 
 def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
@@ -270,17 +276,14 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     Raises:
         ModelError: a link has no inertial parameters.
     """
-    _require_masses(robot, "gravity_torques")
-    k = kernels()
+    check_robot(robot)
+    g = _GRAVITY(robot.packed, q)
+    if g is not None:
+        return g
+    require_masses(robot, "gravity_torques")
     Q, bshape = joint_array(robot, q)
     out = np.empty((Q.shape[0], robot.n))
-    args = (robot._geom, robot._flags, robot._inertial, robot._gravity)  # type: ignore[attr-defined]
-    if Q.shape[0] == 1:
-        bad = k.gravity_into(Q[0], *args, out[0])
-    else:
-        bad = k.gravity_batch(Q, *args, out)
-    if bad:
-        raise nonfinite_error(Q, "q")
+    call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out)
     return out.reshape(*bshape, robot.n)
 
 
@@ -401,7 +404,7 @@ def payload_capacity(
     """
     q1 = _single_q(robot, q)
     if include_gravity:
-        _require_masses(robot, "payload_capacity with include_gravity=True")
+        require_masses(robot, "payload_capacity with include_gravity=True")
     per_kg = payload_torques(robot, q1, 1.0, link=link, point=point)
     return _capacity(robot, q1, per_kg, tau_max, include_gravity)
 
@@ -429,7 +432,7 @@ def force_capacity(
     if norm == 0:
         raise InputError("direction must be a nonzero 3-vector")
     if include_gravity:
-        _require_masses(robot, "force_capacity with include_gravity=True")
+        require_masses(robot, "force_capacity with include_gravity=True")
     F = np.concatenate([u / norm, np.zeros(3)])
     per_newton = joint_torques(robot, q1, F, link=link, point=point)
     return _capacity(robot, q1, per_newton, tau_max, include_gravity)
@@ -555,6 +558,7 @@ def wrench_from_torques(
     """
     from .velocity import solve_velocity
 
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     T, tshape = joint_array(robot, tau, "tau")
     try:
@@ -563,8 +567,6 @@ def wrench_from_torques(
         raise InputError(
             f"the batch shapes of q {bshape} and tau {tshape} do not broadcast"
         ) from None
-    from ._inputs import task_rows
-
     sel = task_rows(rows, 6)
     J = jacobian(robot, Q.reshape(*bshape, robot.n), link=link, point=point)
     A = np.swapaxes(J[..., sel, :], -1, -2)  # (..., n, len(sel)): J^T restricted to rows

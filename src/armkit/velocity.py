@@ -32,6 +32,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._dispatch import kernels, run_batch
 from ._inputs import (
     as_float_array,
     joint_array,
@@ -40,6 +41,7 @@ from ._inputs import (
     row_labels,
     task_rows,
 )
+from ._linalg import EPS, rcond_value
 from .errors import InputError, SingularityError
 from .model import Robot
 
@@ -60,10 +62,6 @@ Array = NDArray[np.float64]
 Method = Literal["auto", "inverse", "left_pinv", "right_pinv", "svd", "damped"]
 METHODS = ("auto", "inverse", "left_pinv", "right_pinv", "svd", "damped")
 
-EPS = float(np.finfo(np.float64).eps)
-#: Condition numbers are reported up to this cap (1/eps, about 4.5e15): beyond it the
-#: smallest singular value is rounding noise and ``rank`` tells the truth.
-CONDITION_CAP = 1.0 / EPS
 #: ``method="auto"`` switches to damped least squares above this condition number, where
 #: the exact answer would amplify rounding errors and joint speeds by more than 1e8.
 COND_MAX = 1e8
@@ -171,40 +169,11 @@ class VelocitySolution:
 _CODES = {"auto": -1, "inverse": 0, "left_pinv": 1, "right_pinv": 2, "svd": 3, "damped": 4}
 _NAMES = ("inverse", "left_pinv", "right_pinv", "svd", "damped")
 _NO_Z = np.empty(0)
-_kernels: Any = None
-
-
-def _load_kernels() -> Any:
-    """The compiled solver, imported (and numba with it) on first use."""
-    global _kernels
-    if _kernels is None:
-        from ._kernels import velocity
-
-        _kernels = velocity
-    return _kernels
 
 
 def _svd(J: Array) -> tuple[Array, Array, Array]:
     """Thin SVD of a stack: ``U (..., m, k)``, ``s (..., k)``, ``Vt (..., k, n)``."""
     return np.linalg.svd(J, full_matrices=False)
-
-
-def _rcond(rcond: float | None, m: int, n: int) -> float:
-    if rcond is None:
-        return max(m, n) * EPS
-    r = float(rcond)
-    if not (0.0 <= r < 1.0):
-        raise InputError(
-            f"rcond must be in [0, 1) (relative to the largest singular value); got {rcond}"
-        )
-    return r
-
-
-def _condition(s: Array) -> Array:
-    """``s_max / s_min`` with the cap (``s`` descending, ``(..., k)``)."""
-    smax, smin = s[..., 0], s[..., -1]
-    ok = smin > smax * EPS
-    return np.where(ok, smax / np.where(ok, smin, 1.0), CONDITION_CAP)
 
 
 def solve_velocity(
@@ -261,7 +230,7 @@ def solve_velocity(
             raise InputError(
                 f"damping is used by method 'damped' (or 'auto'); got method {method!r}"
             )
-    rc = _rcond(rcond, m, n)
+    rc = rcond_value(rcond, m, n)
     if method in ("inverse", "left_pinv", "right_pinv"):
         _check_case(method, m, n, np.full(1, min(m, n)), ())  # the shape; rank comes later
     cm = float(cond_max)
@@ -286,7 +255,7 @@ def solve_velocity(
             + (f", z: {zz.shape})" if zz is not None else ")")
         ) from None
 
-    kern = _kernels or _load_kernels()
+    kern = kernels().velocity
     code = _CODES[method]
     lam_in = -1.0 if damping is None else damping
     k = min(m, n)
@@ -322,11 +291,15 @@ def solve_velocity(
     else:
         zb = np.ascontiguousarray(np.broadcast_to(zz, (*batch, n)).reshape(N, n))
     qd, qn, sv, info = np.empty((N, n)), np.empty((N, n)), np.empty((N, k)), np.empty((N, 7))
-    status = kern.solve_batch(
-        Jb, xb, zb, code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL, qd, qn, sv, info
-    )
-    if status.any():
-        raise _nonfinite(int(status[np.flatnonzero(status)[0]]), Jm, xd, zz)
+    args = (code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL)
+
+    def work(lo: int, hi: int) -> int:
+        return int(kern.solve_batch(Jb[lo:hi], xb[lo:hi], zb[lo:hi], *args, qd[lo:hi],
+                                    qn[lo:hi], sv[lo:hi], info[lo:hi]))  # fmt: skip
+
+    status, _ = run_batch("solve_velocity", work, N)
+    if status:
+        raise _nonfinite(status % 4, Jm, xd, zz)
     if code in (0, 1, 2):
         _check_case(method, m, n, info[:, 3].reshape(batch), batch)
     info = info.reshape(*batch, 7)
@@ -430,7 +403,7 @@ def null_space(J: ArrayLike, *, rcond: float | None = None) -> Array:
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
     _, s, Vt = np.linalg.svd(Jm, full_matrices=True)  # Vt (..., n, n)
-    tol = _rcond(rcond, m, n) * s[..., :1]
+    tol = rcond_value(rcond, m, n) * s[..., :1]
     rank = np.count_nonzero(s > tol, axis=-1)
     r = np.unique(rank)
     if r.size > 1:
@@ -447,7 +420,7 @@ def null_space_projector(J: ArrayLike, *, rcond: float | None = None) -> Array:
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
     _, s, Vt = _svd(Jm)
-    keep = s > _rcond(rcond, m, n) * s[..., :1]
+    keep = s > rcond_value(rcond, m, n) * s[..., :1]
     Vr = Vt * keep[..., None]
     return np.eye(n) - np.einsum("...kn,...kp->...np", Vr, Vr)
 

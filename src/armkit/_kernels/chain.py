@@ -1,20 +1,15 @@
-"""Compiled kinematics of a serial chain: forward kinematics and the geometric Jacobian.
+"""Compiled kinematics of a serial chain (notes §1-§3): forward kinematics and the
+geometric Jacobian, for a batch of configurations ``Q (N, n)``.
 
-Each joint of the packed chain is ``T_{i-1,i} = pre_i @ M_i(q_i) @ post_i`` (see
-:mod:`armkit.model`). ``geom`` has shape ``(2n + 2, 4, 4)``: ``[base, pre_1, post_1, ...,
-pre_n, post_n, tool]``; ``flags[i]`` holds the PRISMATIC, HAS_PRE and HAS_POST bits of
-joint i+1, and DH_STANDARD or DH_MODIFIED when its factors are a DH row's. A DH joint takes
-a fused step that reads its numbers off those factors (``leave_joint``): about half the
-arithmetic of two general 4x4 products. Any other joint takes the general step.
+Every joint is the same step (armkit.model): ``T_{i-1,i} = pre_i @ M_i(q_i) @ post_i``, with
+``M_i`` a turn about, or a slide along, the joint frame's z axis. ``enter_joint`` takes frame
+{i-1} to joint i's frame (``@ pre_i``), whose z axis and origin are the notes' ``z_{i-1}`` and
+``o_{i-1}``; ``leave_joint`` moves the joint and goes on to frame {i} (``@ M_i(q_i) @ post_i``).
 
-Inside the kernels a rigid transform is a tuple of its top three rows,
-``(r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)``: LLVM keeps it in registers,
-so walking the chain allocates nothing.
-
-Each quantity has one implementation, ``*_into(q, ..., out)`` for one configuration; the
-``*_batch`` kernels run it over the rows of a ``(N, n)`` batch, in parallel from
-``PARALLEL_FROM`` rows on. Every kernel returns a status: 0 when all joint values were
-finite, otherwise 1 + the index of the first configuration that was not.
+Kernels take the packed robot (armkit._packed) and return a status: 0, or ``BAD_SHAPE``
+when an array does not fit the robot (nothing is then written), or ``1 + b`` when row b
+has no answer (forward dynamics: a singular mass matrix). Inputs are checked finite
+before a kernel runs (by the API, or by the C caller).
 """
 
 from __future__ import annotations
@@ -22,487 +17,220 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import carray, njit, prange, types
-from numba.extending import intrinsic
 
-PRISMATIC, HAS_PRE, HAS_POST, DH_STANDARD, DH_MODIFIED = 1, 2, 4, 8, 16
-# A smaller batch runs on one thread: waking the thread pool costs about as much as 30-60
-# configurations, and on a busy machine a parallel launch can wait for a thread that the
-# system has descheduled. (A batch's status array is np.empty, not np.zeros: in a
-# parallel kernel np.zeros is one more parallel launch.)
-PARALLEL_FROM = 64
-# Axes in which a Jacobian is expressed.
+from .._packed import (
+    BASE,
+    DH,
+    DH_A,
+    DH_COS_ALPHA,
+    DH_D,
+    DH_SIN_ALPHA,
+    DH_THETA,
+    HAS_POST,
+    HAS_PRE,
+    INERTIAL,
+    KIND,
+    MODIFIED_DH,
+    N_JOINTS,
+    POST,
+    PRE,
+    PRISMATIC,
+    STANDARD_DH,
+    TOOL,
+    WIDTH,
+)
+from .compile import jit
+from .spatial import (
+    compose,
+    cross,
+    dh_step,
+    mdh_enter,
+    origin,
+    put,
+    rotate_back,
+    slide_along_z,
+    store,
+    sub,
+    transform,
+    turn_about_z,
+    vec3,
+    z_axis,
+)
+
+BAD_SHAPE = -1
+# The axes a Jacobian is expressed in.
 WORLD, LOCAL, EE = 0, 1, 2
-F64_PTR, I64_PTR = types.CPointer(types.float64), types.CPointer(types.int64)
 
 
-# ---------------------------------------------------------------- transform tuples
-@njit(cache=True, inline="always")
-def tf(A):
-    """The tuple of a 4x4 array."""
-    return (
-        A[0, 0], A[0, 1], A[0, 2], A[0, 3],
-        A[1, 0], A[1, 1], A[1, 2], A[1, 3],
-        A[2, 0], A[2, 1], A[2, 2], A[2, 3],
-    )  # fmt: skip
+@jit
+def joints(model):
+    """n, the number of joints of a packed robot, or -1 when the array is not one."""
+    n = model.shape[0] - 1
+    if model.shape[1] != WIDTH or n < 1 or model[0, N_JOINTS] != n:
+        return -1
+    return n
 
 
-@njit(cache=True, inline="always")
-def tf_store(T, out):
-    """Write a transform tuple into a 4x4 array."""
-    for r in range(3):
-        for c in range(4):
-            out[r, c] = T[4 * r + c]
-    out[3, 0] = 0.0
-    out[3, 1] = 0.0
-    out[3, 2] = 0.0
-    out[3, 3] = 1.0
+@jit
+def dynamic_joints(model):
+    """n, for a packed robot whose every link has inertial parameters; else -1."""
+    n = joints(model)
+    return n if n > 0 and model[0, INERTIAL] == 1.0 else -1
 
 
-@njit(cache=True, inline="always")
-def tf_mul_t(T, B):
-    """``T @ B`` for two transform tuples."""
-    r0 = (
-        T[0] * B[0] + T[1] * B[4] + T[2] * B[8],
-        T[0] * B[1] + T[1] * B[5] + T[2] * B[9],
-        T[0] * B[2] + T[1] * B[6] + T[2] * B[10],
-        T[0] * B[3] + T[1] * B[7] + T[2] * B[11] + T[3],
-    )
-    r1 = (
-        T[4] * B[0] + T[5] * B[4] + T[6] * B[8],
-        T[4] * B[1] + T[5] * B[5] + T[6] * B[9],
-        T[4] * B[2] + T[5] * B[6] + T[6] * B[10],
-        T[4] * B[3] + T[5] * B[7] + T[6] * B[11] + T[7],
-    )
-    r2 = (
-        T[8] * B[0] + T[9] * B[4] + T[10] * B[8],
-        T[8] * B[1] + T[9] * B[5] + T[10] * B[9],
-        T[8] * B[2] + T[9] * B[6] + T[10] * B[10],
-        T[8] * B[3] + T[9] * B[7] + T[10] * B[11] + T[11],
-    )
-    return r0 + r1 + r2
+@jit
+def rows_fit(X, N, width):
+    """X holds N rows (or 1, shared by all) of ``width`` numbers."""
+    return X.shape[1] == width and (X.shape[0] == N or X.shape[0] == 1)
 
 
-@njit(cache=True, inline="always")
-def tf_mul(T, B):
-    """``T @ B`` for a tuple T and a 4x4 array B."""
-    return tf_mul_t(T, tf(B))
+@jit
+def row(X, b):
+    """The index of row b of X: b, or 0 when X has one row for all."""
+    return b if X.shape[0] > 1 else 0
 
 
-# ------------------------------------------------------------------------ cos, sin
-# cos_sin(x) is the C library's cos and sin to within 1.5 units of 2^-52 |value| (tested),
-# without a function call: an inline polynomial keeps the chain walk in registers (a call
-# makes LLVM spill the transform around it) and costs half as much. x = k pi/2 + r with
-# |r| <= pi/4; pi/2 is split in three parts (33 + 33 + 53 bits), so k * PIO2_1 and
-# k * PIO2_2 are exact for |k| < 2^20; |x| >= REDUCE_BELOW goes to the C library.
-PIO2_1, PIO2_2, PIO2_3 = 1.5707963267341256, 6.077100506303966e-11, 2.0222662487959506e-21
-TWO_OVER_PI = 0.6366197723675814
-REDUCE_BELOW = 1e5
-# Taylor coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)!: on |r| <= pi/4 the first term
-# left out is below 1e-19.
-S1, S2, S3, S4, S5, S6, S7, S8 = ((-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9))
-C2, C3, C4, C5, C6, C7, C8 = ((-1) ** k / math.factorial(2 * k) for k in range(2, 9))
+@jit
+def base(model):
+    return transform(model, 0, BASE)
 
 
-@njit(cache=True, inline="always")
-def cos_sin(x):
-    """``(cos x, sin x)``."""
-    if not abs(x) < REDUCE_BELOW:
-        return math.cos(x), math.sin(x)
-    return cos_sin_near(x)
+@jit
+def tool(model):
+    return transform(model, 0, TOOL)
 
 
-@njit(cache=True, inline="always")
-def cos_sin_near(x):
-    """``(cos x, sin x)`` for ``|x| < REDUCE_BELOW``: no branch and no call, so a loop of
-    them over a block of configurations runs in SIMD lanes."""
-    k = math.floor(x * TWO_OVER_PI + 0.5)
-    r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
-    z = r * r
-    s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * (S6 + z * (S7 + z * S8)))))))
-    c = 1.0 - 0.5 * z + z * z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * (C6 + z * (C7 + z * C8))))))
-    j = int(k) & 3  # the quadrant: (cos, sin) of x = (c, s), (-s, c), (-c, -s), (s, -c)
-    ce, se = (s, c) if j & 1 else (c, s)
-    return ce * (1 - ((j + 1) & 2)), se * (1 - (j & 2))
+@jit
+def is_prismatic(model, i):
+    """Joint i+1 (row i+1 of the packed robot) slides."""
+    return model[1 + i, KIND] == PRISMATIC
 
 
-# ------------------------------------------------------------------ steps along the chain
-@njit(cache=True, inline="always")
-def tf_rotz(T, c, s):
-    """``T @ Rz``: rotate T about its own z axis by the angle with cosine c and sine s."""
-    return (
-        c * T[0] + s * T[1], c * T[1] - s * T[0], T[2], T[3],
-        c * T[4] + s * T[5], c * T[5] - s * T[4], T[6], T[7],
-        c * T[8] + s * T[9], c * T[9] - s * T[8], T[10], T[11],
-    )  # fmt: skip
+@jit(inline="always")
+def enter_joint(T, model, i):
+    """From frame {i} to joint i+1's frame before it moves: ``T @ pre_{i+1}``. Its z axis
+    and origin are the notes' ``z_i`` and ``o_i``.
+
+    A modified-DH joint (``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)``) gets ``T @ Rx(alpha)
+    Tx(a) Tz(d)``: the same z axis and origin; its turn by theta is left to ``leave_joint``
+    (``Rz(theta)`` commutes with ``Tz`` and with the joint's own motion)."""
+    j = 1 + i  # its row of the packed robot
+    if model[j, DH] == MODIFIED_DH:
+        ca, sa = model[j, DH_COS_ALPHA], model[j, DH_SIN_ALPHA]
+        return mdh_enter(T, model[j, DH_A], ca, sa, model[j, DH_D])
+    return compose(T, transform(model, j, PRE)) if model[j, HAS_PRE] else T
 
 
-@njit(cache=True, inline="always")
-def tf_slidez(T, d):
-    """``T @ Tz(d)``: translate T along its own z axis."""
-    return (
-        T[0], T[1], T[2], T[3] + d * T[2],
-        T[4], T[5], T[6], T[7] + d * T[6],
-        T[8], T[9], T[10], T[11] + d * T[10],
-    )  # fmt: skip
+@jit(inline="always")
+def leave_joint(T, model, i, q):
+    """Move joint i+1 by q and go on to frame {i+1}: ``T @ M(q) @ post_{i+1}``; a DH joint
+    takes its DH step: ``T @ Rz(q + theta) Tz(d) Tx(a) Rx(alpha)`` (standard, revolute),
+    ``T @ Rz(theta) Tz(q + d) ...`` (standard, prismatic), ``T @ Rz(q + theta)`` or ``T @
+    Tz(q) Rz(theta)`` (modified, after ``enter_joint``)."""
+    j = 1 + i
+    prismatic = model[j, KIND] == PRISMATIC
+    theta = model[j, DH_THETA] if prismatic else model[j, DH_THETA] + q
+    if model[j, DH] == STANDARD_DH:
+        d = model[j, DH_D] + q if prismatic else model[j, DH_D]
+        ca, sa = model[j, DH_COS_ALPHA], model[j, DH_SIN_ALPHA]
+        return dh_step(T, math.cos(theta), math.sin(theta), d, model[j, DH_A], ca, sa)
+    if model[j, DH] == MODIFIED_DH:
+        T = slide_along_z(T, q) if prismatic else T
+        return turn_about_z(T, math.cos(theta), math.sin(theta))
+    T = slide_along_z(T, q) if prismatic else turn_about_z(T, math.cos(q), math.sin(q))
+    return compose(T, transform(model, j, POST)) if model[j, HAS_POST] else T
 
 
-@njit(cache=True, inline="always")
-def dh_step(T, c, s, d, a, ca, sa):
-    """``T @ Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (``c, s`` of theta; ``ca, sa`` of alpha), row
-    by row: the new x axis is ``x' = c x + s y``; with ``u = c y - s x``, the new y and z axes
-    are ``ca u + sa z`` and ``ca z - sa u``; the origin moves by ``d z + a x'``."""
-    x0, u0 = c * T[0] + s * T[1], c * T[1] - s * T[0]
-    x1, u1 = c * T[4] + s * T[5], c * T[5] - s * T[4]
-    x2, u2 = c * T[8] + s * T[9], c * T[9] - s * T[8]
-    return (
-        x0, ca * u0 + sa * T[2], ca * T[2] - sa * u0, T[3] + d * T[2] + a * x0,
-        x1, ca * u1 + sa * T[6], ca * T[6] - sa * u1, T[7] + d * T[6] + a * x1,
-        x2, ca * u2 + sa * T[10], ca * T[10] - sa * u2, T[11] + d * T[10] + a * x2,
-    )  # fmt: skip
-
-
-@njit(cache=True, inline="always")
-def mdh_step(T, a, ca, sa, py, pz):
-    """``T @ Rx(alpha) Tx(a) Tz(d)`` (``ca, sa`` of alpha; ``(a, py, pz) = (a, -d sa, d ca)``
-    its translation), row by row: x stays, y and z turn about it, the origin moves."""
-    return (
-        T[0], ca * T[1] + sa * T[2], ca * T[2] - sa * T[1],
-        T[3] + a * T[0] + py * T[1] + pz * T[2],
-        T[4], ca * T[5] + sa * T[6], ca * T[6] - sa * T[5],
-        T[7] + a * T[4] + py * T[5] + pz * T[6],
-        T[8], ca * T[9] + sa * T[10], ca * T[10] - sa * T[9],
-        T[11] + a * T[8] + py * T[9] + pz * T[10],
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def general_factor(T, A):
-    """``T @ A`` for a joint's general factor A, compiled once rather than inlined into every
-    walk along the chain (DH robots never call it; it would only add compile time)."""
-    return tf_mul(T, A)
-
-
-@njit(cache=True, inline="always")
-def mdh_enter(A):
-    """A modified-DH joint's numbers for ``enter_joint``, read off ``pre = Rx(alpha) Tx(a)
-    Rz(theta) Tz(d)``: ``(a, cos alpha, sin alpha, -d sin alpha, d cos alpha)``."""
-    return A[0, 3], A[2, 2], -A[1, 2], A[1, 3], A[2, 3]
-
-
-@njit(cache=True, inline="always")
-def mdh_turn(A):
-    """``(cos theta, sin theta) = pre[0, 0], -pre[0, 1]`` of a modified-DH joint."""
-    return A[0, 0], -A[0, 1]
-
-
-@njit(cache=True, inline="always")
-def dh_numbers(A):
-    """A standard-DH joint's numbers, read off ``post = Rz(theta) Tz(d) Tx(a) Rx(alpha)``:
-    ``(cos theta, sin theta, d, a, cos alpha, sin alpha)`` with ``cos theta, sin theta =
-    post[0, 0], post[1, 0]``, ``a = post[0, 3] cos theta + post[1, 3] sin theta``, ``d =
-    post[2, 3]``, ``cos alpha, sin alpha = post[2, 2], post[2, 1]``."""
-    ct, st = A[0, 0], A[1, 0]
-    return ct, st, A[2, 3], A[0, 3] * ct + A[1, 3] * st, A[2, 2], A[2, 1]
-
-
-@njit(cache=True, inline="always")
-def dh_leave(T, p, prismatic, qi, c, s):
-    """The standard-DH step ``dh_step`` for the numbers ``p = dh_numbers(post)``, with the
-    angle ``q + theta`` (revolute; ``c, s`` of q) or the offset ``q + d`` (prismatic; ``c, s
-    = 1, 0``): the angle-sum formulas give the turn by q + theta."""
-    ct, st, d, a, ca, sa = p
-    d = d + qi if prismatic else d
-    return dh_step(T, c * ct - s * st, s * ct + c * st, d, a, ca, sa)
-
-
-@njit(cache=True, inline="always")
-def mdh_leave(T, p, prismatic, qi, c, s):
-    """The step left of a modified-DH joint after ``enter_joint``: a turn by ``q + theta``
-    (``p = (cos theta, sin theta)``), or a slide by q and a turn by theta."""
-    ct, st = p
-    T = tf_slidez(T, qi) if prismatic else T
-    return tf_rotz(T, c * ct - s * st, s * ct + c * st)
-
-
-@njit(cache=True, inline="always")
-def joint_move(T, prismatic, qi, c, s):
-    """``T @ M(q)``: a slide along z by q or a turn about z (``c, s`` of q)."""
-    return tf_slidez(T, qi) if prismatic else tf_rotz(T, c, s)
-
-
-@njit(cache=True, inline="always")
-def enter_joint(T, geom, flags, i):
-    """From frame {i} to joint i+1's frame, before it moves: ``T @ pre_{i+1}``. Its z axis
-    and origin are the notes' ``z_i`` and ``o_i`` (standard DH, where pre = I).
-
-    For a modified-DH joint, ``pre = Rx(alpha) Tx(a) Rz(theta) Tz(d)``, this is ``T @
-    Rx(alpha) Tx(a) Tz(d)``: the same z axis and origin, and ``leave_joint`` turns it by
-    ``theta`` together with the joint's own rotation (``Rz(theta)`` commutes with ``Tz`` and
-    with ``M(q)``)."""
-    f = flags[i]
-    if f & DH_MODIFIED:
-        a, ca, sa, py, pz = mdh_enter(geom[1 + 2 * i])
-        return mdh_step(T, a, ca, sa, py, pz)
-    if f & HAS_PRE:
-        return general_factor(T, geom[1 + 2 * i])
+@jit
+def frame(model, Q, b, k):
+    """``T_world_k``, the world pose of frame {k} (k = 0 .. n) at the configuration ``Q[b]``."""
+    T = base(model)
+    for i in range(k):
+        T = leave_joint(enter_joint(T, model, i), model, i, Q[b, i])
     return T
 
 
-@njit(cache=True, inline="always")
-def leave_joint(T, geom, flags, i, qi):
-    """Move joint i+1 and carry T (from ``enter_joint``) on to frame {i+1}: ``T @ M(q_{i+1})
-    @ post_{i+1}``. A DH joint's numbers are read off its factors (``dh_numbers``,
-    ``mdh_turn``) and it takes the fused step (``dh_leave``, ``mdh_leave``)."""
-    f = flags[i]
-    prismatic = f & PRISMATIC
-    c, s = (1.0, 0.0) if prismatic else cos_sin(qi)  # the joint's own turn
-    if f & DH_STANDARD:
-        return dh_leave(T, dh_numbers(geom[2 + 2 * i]), prismatic, qi, c, s)
-    if f & DH_MODIFIED:
-        return mdh_leave(T, mdh_turn(geom[1 + 2 * i]), prismatic, qi, c, s)
-    T = joint_move(T, prismatic, qi, c, s)
-    if f & HAS_POST:
-        return general_factor(T, geom[2 + 2 * i])
-    return T
-
-
-@njit(cache=True, inline="always")
-def z_axis(T):
-    return T[2], T[6], T[10]
-
-
-@njit(cache=True, inline="always")
-def origin(T):
-    return T[3], T[7], T[11]
-
-
-@njit(cache=True, inline="always")
-def finite(q):
-    for i in range(q.shape[0]):
-        if not math.isfinite(q[i]):
-            return False
-    return True
-
-
-@njit(cache=True)
-def first_bad(bad):
-    for b in range(bad.shape[0]):
-        if bad[b]:
-            return b + 1
-    return 0
-
-
-# ------------------------------------------- one configuration from Python: a packed chain
-# A call from Python pays numba's dispatcher per array argument (~0.05 us each), so the
-# ``*_one`` kernels take the chain packed in one array, ``[geom, flags (int64 bits), n]``
-# (``robot._chain``, made with the robot), and read views of it (``unpack_chain``). They
-# are compiled for exactly ``ONE_SIG`` (``armkit.kinematics`` does it on first use):
-# numba's dispatcher then rejects anything else (a list, float32, a read-only or strided
-# array) with a TypeError, and the API takes its general path, which validates the input
-# and says what is wrong.
-ONE_SIG = "int64(float64[::1], float64[::1], float64[:, ::1])"  # (q, packed chain, out)
-ONE_SIGS = {"fk": ONE_SIG, "jacobian": ONE_SIG}  # see armkit._fast.bind
-BAD_SHAPE = 3
-
-
-@intrinsic
-def f64_at(typingctx, address):
-    """A float64 pointer to a byte address (for ``carray``)."""
-    return F64_PTR(types.uintp), _pointer_to(F64_PTR)
-
-
-@intrinsic
-def i64_at(typingctx, address):
-    """An int64 pointer to a byte address (for ``carray``)."""
-    return I64_PTR(types.uintp), _pointer_to(I64_PTR)
-
-
-def _pointer_to(ptr_type):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(ptr_type))
-
-    return codegen
-
-
-@njit(cache=True, inline="always")
-def address(a, k):
-    """The byte address of ``a[k]`` (a contiguous float64 array), unsigned throughout (an
-    unsigned plus a signed integer is a float in numba)."""
-    return a.ctypes.data + np.uint64(8) * np.uint64(k)
-
-
-@njit(cache=True, inline="always")
-def unpack_chain(model):
-    """``(geom, flags)``: views of a packed chain, ``carray``s at addresses inside
-    ``model`` (which the caller holds for the call; a ``reshape`` costs ~20 ns a view)."""
-    n = int(model[model.shape[0] - 1])
-    geom = carray(f64_at(address(model, 0)), (2 * n + 2, 4, 4))
-    flags = carray(i64_at(address(model, 32 * (n + 1))), n)
-    return geom, flags
-
-
-def fk_one(q, model, out):
-    """``fk_into`` for a packed chain; ``out`` (4, 4). Compiled for ``ONE_SIG``."""
-    geom, flags = unpack_chain(model)
-    if q.shape[0] != flags.shape[0] or out.shape[0] != 4 or out.shape[1] != 4:
-        return BAD_SHAPE
-    return fk_into(q, geom, flags, out)
-
-
-def jacobian_one(q, model, out):
-    """``jacobian_ee_into`` for a packed chain; ``out`` (6, n). Compiled for ``ONE_SIG``."""
-    geom, flags = unpack_chain(model)
-    n = flags.shape[0]
-    if q.shape[0] != n or out.shape[0] != 6 or out.shape[1] != n:
-        return BAD_SHAPE
-    return jacobian_into(q, geom, flags, n, geom[2 * n + 1], WORLD, out)
-
-
-# The same two for the C caller (``armkit._fast``, compiled as cfuncs there): every array
-# comes as a data pointer, the chain's n as the last argument; the caller has checked that
-# each input holds n float64s and made the result.
-def fk_c(model, out, a, b, c, n):
-    geom, flags = unpack_chain(carray(model, 32 * (n + 1) + n + 1))
-    return fk_into(carray(a, n), geom, flags, carray(out, (4, 4)))
-
-
-def jacobian_c(model, out, a, b, c, n):
-    geom, flags = unpack_chain(carray(model, 32 * (n + 1) + n + 1))
-    return jacobian_into(carray(a, n), geom, flags, n, geom[2 * n + 1], WORLD, carray(out, (6, n)))
-
-
-# ----------------------------------------------------------------------------- FK
-@njit(cache=True)
-def fk_into(q, geom, flags, out):
-    """``out = T_world_ee = base @ A_1 ... A_n @ tool``, shape (4, 4)."""
-    if not finite(q):
-        return 1
-    n = q.shape[0]
-    T = tf(geom[0])
-    for i in range(n):
-        T = leave_joint(enter_joint(T, geom, flags, i), geom, flags, i, q[i])
-    tf_store(tf_mul(T, geom[2 * n + 1]), out)
-    return 0
-
-
-@njit(cache=True)
-def fk_all_into(q, geom, flags, out):
-    """``out[k] = T_world_k`` for frames {0} (the base) ... {n}; shape (n+1, 4, 4)."""
-    if not finite(q):
-        return 1
-    T = tf(geom[0])
-    tf_store(T, out[0])
-    for i in range(q.shape[0]):
-        T = leave_joint(enter_joint(T, geom, flags, i), geom, flags, i, q[i])
-        tf_store(T, out[i + 1])
-    return 0
-
-
-@njit(cache=True, parallel=True)
-def fk_batch(Q, geom, flags, out):
+# ----------------------------------------------------------------------------------- FK
+@jit(nogil=True)
+def fk(model, Q, out):
+    """``out[b] = T_world_ee = base @ A_1(q_1) ... A_n(q_n) @ tool`` for each row q of Q;
+    ``out (N, 4, 4)``."""
+    n = joints(model)
     N = Q.shape[0]
-    bad = np.empty(N, dtype=np.int64)
-    if N < PARALLEL_FROM:
-        for b in range(N):
-            bad[b] = fk_into(Q[b], geom, flags, out[b])
-    else:
-        for b in prange(N):
-            bad[b] = fk_into(Q[b], geom, flags, out[b])
-    return first_bad(bad)
+    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != 4 or out.shape[2] != 4:
+        return BAD_SHAPE
+    for b in range(N):
+        store(compose(frame(model, Q, b, n), tool(model)), out, b)
+    return 0
 
 
-@njit(cache=True, parallel=True)
-def fk_all_batch(Q, geom, flags, out):
+@jit(nogil=True)
+def fk_all(model, Q, out):
+    """``out[b, k] = T_world_k`` for the frames {0} (the base) ... {n}; ``out (N, n+1, 4, 4)``."""
+    n = joints(model)
     N = Q.shape[0]
-    bad = np.empty(N, dtype=np.int64)
-    if N < PARALLEL_FROM:
-        for b in range(N):
-            bad[b] = fk_all_into(Q[b], geom, flags, out[b])
-    else:
-        for b in prange(N):
-            bad[b] = fk_all_into(Q[b], geom, flags, out[b])
-    return first_bad(bad)
+    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != n + 1:
+        return BAD_SHAPE
+    if out.shape[2] != 4 or out.shape[3] != 4:
+        return BAD_SHAPE
+    for b in range(N):
+        frames = out[b]  # (n + 1, 4, 4)
+        T = base(model)
+        store(T, frames, 0)
+        for i in range(n):
+            T = leave_joint(enter_joint(T, model, i), model, i, Q[b, i])
+            store(T, frames, i + 1)
+    return 0
 
 
-# ----------------------------------------------------------------------- Jacobian
-@njit(cache=True)
-def jacobian_into(q, geom, flags, k, X, axes, J):
-    """The geometric Jacobian of the point ``P = T_world_k @ X`` (notes §3), ``J (6, n)``.
+# ------------------------------------------------------------------------------ Jacobian
+@jit(nogil=True)
+def jacobian(model, Q, k, X, axes, out):
+    """The geometric Jacobian (notes §3) of the point ``p = T_world_k @ X``, X a transform
+    fixed to link k (``X (12,)``, top rows; k = n and X = tool for the end effector), for
+    each row of Q; ``out (N, 6, n)``.
 
-    ``X`` is a transform fixed to link k (``k = n, X = tool`` for the end effector). Column
-    i is the velocity ``[v; omega]`` of P when joint i alone moves at unit speed:
+    Column i is the velocity ``[v; omega]`` of p when joint i alone moves at unit speed:
 
-    - revolute:  ``J_v_i = z_prev x (p - o_prev)``, ``J_w_i = z_prev``
-    - prismatic: ``J_v_i = z_prev``,                 ``J_w_i = 0``
+    - revolute:  ``J_v_i = z_prev x (p - o_prev)``,  ``J_w_i = z_prev``
+    - prismatic: ``J_v_i = z_prev``,                  ``J_w_i = 0``
 
-    where ``z_prev``, ``o_prev`` are joint i's axis and origin in the world frame
-    (``z_{i-1}``, ``o_{i-1}`` of the notes). Columns of joints beyond k are zero.
-    ``axes`` picks the frame J is expressed in: WORLD, LOCAL (the axes of P) or EE.
+    where ``z_prev`` and ``o_prev`` are joint i's axis and origin in the world frame (the
+    notes' ``z_{i-1}`` and ``o_{i-1}``). Columns of joints beyond link k are zero. ``axes``
+    is the frame J is expressed in: WORLD, LOCAL (the axes of X) or EE (the end effector's).
     """
-    if not finite(q):
-        return 1
-    n = q.shape[0]
-    T = tf(geom[0])
-    for i in range(k):
-        T = enter_joint(T, geom, flags, i)
-        z_prev, o_prev = z_axis(T), origin(T)
-        # Stash z_prev and o_prev in column i until the point p is known.
-        for r in range(3):
-            J[r, i] = o_prev[r]
-            J[3 + r, i] = z_prev[r]
-        T = leave_joint(T, geom, flags, i, q[i])
-    P = tf_mul(T, X)
-    p = origin(P)
-    for i in range(k):
-        z_prev = (J[3, i], J[4, i], J[5, i])
-        if flags[i] & PRISMATIC:
-            for r in range(3):
-                J[r, i] = z_prev[r]
-                J[3 + r, i] = 0.0
-        else:
-            d = (p[0] - J[0, i], p[1] - J[1, i], p[2] - J[2, i])  # o_n - o_prev
-            J[0, i] = z_prev[1] * d[2] - z_prev[2] * d[1]  # z_prev x (o_n - o_prev)
-            J[1, i] = z_prev[2] * d[0] - z_prev[0] * d[2]
-            J[2, i] = z_prev[0] * d[1] - z_prev[1] * d[0]
-    for i in range(k, n):
-        for r in range(6):
-            J[r, i] = 0.0
-    if axes == LOCAL:
-        rotate_into(J, P, k)
-    elif axes == EE:
-        for i in range(k, n):
-            T = leave_joint(enter_joint(T, geom, flags, i), geom, flags, i, q[i])
-        rotate_into(J, tf_mul(T, geom[2 * n + 1]), k)
-    return 0
-
-
-@njit(cache=True)
-def jacobian_ee_into(q, geom, flags, J):
-    """The end-effector Jacobian in world axes: ``jacobian_into`` with k = n, X = tool
-    (fewer arguments, so a faster call from Python)."""
-    n = q.shape[0]
-    return jacobian_into(q, geom, flags, n, geom[2 * n + 1], WORLD, J)
-
-
-@njit(cache=True, inline="always")
-def rotate_into(J, T, k):
-    """Express the first k columns in T's axes: ``J[:3] = R^T J[:3]``, ``J[3:] = R^T J[3:]``."""
-    for i in range(k):
-        for blk in range(0, 6, 3):
-            x, y, z = J[blk, i], J[blk + 1, i], J[blk + 2, i]
-            for r in range(3):
-                J[blk + r, i] = T[r] * x + T[4 + r] * y + T[8 + r] * z
-
-
-@njit(cache=True, parallel=True)
-def jacobian_batch(Q, geom, flags, k, X, axes, out):
+    n = joints(model)
     N = Q.shape[0]
-    bad = np.empty(N, dtype=np.int64)
-    if N < PARALLEL_FROM:
-        for b in range(N):
-            bad[b] = jacobian_into(Q[b], geom, flags, k, X, axes, out[b])
-    else:
-        for b in prange(N):
-            bad[b] = jacobian_into(Q[b], geom, flags, k, X, axes, out[b])
-    return first_bad(bad)
+    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != 6 or out.shape[2] != n:
+        return BAD_SHAPE
+    if not (0 <= k <= n) or X.shape[0] != 1 or X.shape[1] != 12:
+        return BAD_SHAPE
+    X_k = transform(X, 0, 0)
+    z_prev = np.empty((n, 3))
+    o_prev = np.empty((n, 3))
+    for b in range(N):
+        T = base(model)
+        for i in range(k):
+            T = enter_joint(T, model, i)
+            put(z_prev, i, 0, z_axis(T))
+            put(o_prev, i, 0, origin(T))
+            T = leave_joint(T, model, i, Q[b, i])
+        P = compose(T, X_k)  # the point's frame
+        p = origin(P)
+        # the axes J is expressed in (for LOCAL, the point's; for EE, the end effector's)
+        R = compose(frame(model, Q, b, n), tool(model)) if axes == EE else P
+        for i in range(n):
+            if i >= k:
+                v, w = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+            else:
+                z, o = vec3(z_prev, i, 0), vec3(o_prev, i, 0)
+                if is_prismatic(model, i):
+                    v, w = z, (0.0, 0.0, 0.0)
+                else:
+                    v, w = cross(z, sub(p, o)), z
+            if axes != WORLD:
+                v, w = rotate_back(R, v), rotate_back(R, w)
+            for r in range(3):
+                out[b, r, i] = v[r]
+                out[b, 3 + r, i] = w[r]
+    return 0

@@ -15,7 +15,8 @@ gradient step). Joints are clipped to their limits after every step. An attempt 
 ``|e| < tol``, after ``max_iter`` steps, or when ``lambda`` grows past 1e6 (stuck); the
 next attempt starts from the next row of ``starts``.
 
-Status codes: 0 ok, 1 a start is not finite, 2 the target is not a finite rigid transform.
+Status codes: 0 ok, 1 a start is not finite, 2 the target is not a finite rigid transform,
+-1 an array does not fit the robot.
 """
 
 from __future__ import annotations
@@ -23,18 +24,26 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
 
-from .chain import PRISMATIC, finite, fk_into, jacobian_ee_into
+from .._packed import QLIM, TOOL
+from .chain import WORLD, fk, is_prismatic, jacobian, joints, row, rows_fit
+from .compile import jit
+from .linalg import cholesky, cholesky_solve
 
 LAMBDA_MIN, LAMBDA_MAX = 1e-10, 1e6
 TWO_PI = 2.0 * math.pi
 STALL = 12
-# A batch of fewer targets runs on one thread (one solve costs tens of microseconds).
-PARALLEL_FROM = 4
 
 
-@njit(cache=True)
+@jit
+def finite(x):
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    return True
+
+
+@jit
 def rigid(T):
     """A finite 4x4 array whose rotation part is orthonormal (to 1e-6) with det +1 and
     whose last row is [0, 0, 0, 1]."""
@@ -57,7 +66,7 @@ def rigid(T):
     return det > 0.0
 
 
-@njit(cache=True)
+@jit
 def pose_error_into(Td, T, e):
     """``e = [p_d - p; log(R_d R^T)]``, the rotation as a rotation vector (axis * angle,
     angle in [0, pi]) about world axes; ``Td``, ``T`` (4, 4), ``e`` (6,). Allocates
@@ -100,7 +109,7 @@ def pose_error_into(Td, T, e):
     e[3], e[4], e[5] = f * ax, f * ay, f * az
 
 
-@njit(cache=True, inline="always")
+@jit
 def weighted_sq(e, w):
     out = 0.0
     for r in range(6):
@@ -108,38 +117,18 @@ def weighted_sq(e, w):
     return out
 
 
-@njit(cache=True)
-def cholesky_solve(A, b, k):
-    """Solve ``A x = b`` in place (A: k x k symmetric positive definite, overwritten by its
-    Cholesky factor; b by x). False if A is not positive definite."""
-    for j in range(k):
-        d = A[j, j]
-        for p in range(j):
-            d -= A[j, p] * A[j, p]
-        if d <= 0.0:
-            return False
-        d = math.sqrt(d)
-        A[j, j] = d
-        for i in range(j + 1, k):
-            s = A[i, j]
-            for p in range(j):
-                s -= A[i, p] * A[j, p]
-            A[i, j] = s / d
-    for i in range(k):  # L y = b
-        s = b[i]
-        for p in range(i):
-            s -= A[i, p] * b[p]
-        b[i] = s / A[i, i]
-    for i in range(k - 1, -1, -1):  # L^T x = y
-        s = b[i]
-        for p in range(i + 1, k):
-            s -= A[p, i] * b[p]
-        b[i] = s / A[i, i]
+@jit
+def solve_spd(A, b, k, L):
+    """Solve ``A x = b`` (A: k x k symmetric positive definite) into b; L is scratch for the
+    Cholesky factor. False if A is not positive definite."""
+    if not cholesky(A, k, L):
+        return False
+    cholesky_solve(L, k, b, b)
     return True
 
 
-@njit(cache=True)
-def lm_step(J, e, sw, rows, m, fm, lam, A, y, dq):
+@jit
+def lm_step(J, e, sw, rows, m, fm, lam, A, L, y, dq):
     """``dq = J^T (J J^T + lam I)^-1 e`` on the kept rows (scaled by ``sw = sqrt(w)``) and
     the free joints (``fm[c]`` 1.0, else 0.0: that column counts as zero), via the m x m
     system when m <= n, else ``(J^T J + lam I)^-1 J^T e`` (n x n): the same ``dq``."""
@@ -156,7 +145,7 @@ def lm_step(J, e, sw, rows, m, fm, lam, A, y, dq):
                 A[b, a] = A[a, b]
             A[a, a] += lam
             y[a] = sw[ra] * e[ra]
-        if not cholesky_solve(A, y, m):
+        if not solve_spd(A, y, m, L):
             return False
         for c in range(n):
             s = 0.0
@@ -178,11 +167,11 @@ def lm_step(J, e, sw, rows, m, fm, lam, A, y, dq):
             r = rows[i]
             s += J[r, a] * sw[r] * sw[r] * e[r]
         dq[a] = s * fm[a]
-    return cholesky_solve(A, dq, n)
+    return solve_spd(A, dq, n, L)
 
 
-@njit(cache=True)
-def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, flags, fm, e_eff, A, y, dq, q_try):
+@jit
+def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try):
     """One damped step from ``qc`` that respects the joint limits: ``q_try``.
 
     A revolute joint that would leave its range is first turned by -+2 pi if that lands
@@ -198,7 +187,7 @@ def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, flags, fm, e_eff, A, y, dq,
     for r in range(6):
         e_eff[r] = e[r]
     for _ in range(n + 1):
-        if not lm_step(J, e_eff, sw, rows, m, fm, lam, A, y, dq):
+        if not lm_step(J, e_eff, sw, rows, m, fm, lam, A, L, y, dq):
             return False
         hit = False
         for c in range(n):
@@ -208,7 +197,7 @@ def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, flags, fm, e_eff, A, y, dq,
             if lo[c] <= qt <= hi[c]:
                 q_try[c] = qt
                 continue
-            if not flags[c] & PRISMATIC:
+            if not is_prismatic(model, c):
                 turned = qt - TWO_PI if qt > hi[c] else qt + TWO_PI
                 if lo[c] <= turned <= hi[c]:
                     q_try[c] = turned
@@ -225,7 +214,7 @@ def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, flags, fm, e_eff, A, y, dq,
     return True
 
 
-@njit(cache=True, inline="always")
+@jit
 def clip_into(q, lo, hi):
     for i in range(q.shape[0]):
         if q[i] < lo[i]:
@@ -234,28 +223,52 @@ def clip_into(q, lo, hi):
             q[i] = hi[i]
 
 
-@njit(cache=True)
-def ik_into(Td, q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, q, info):
-    """Solve ``fk(q) = Td`` from ``q0``, then from each row of ``starts (R, n)``.
+@jit
+def random_start(model, lo, hi, q):
+    """A configuration drawn uniformly within the joint limits (``[-pi, pi]`` for a revolute
+    joint without limits, ``[-1, 1]`` m for a prismatic one), from numba's generator."""
+    for i in range(q.shape[0]):
+        a, b = lo[i], hi[i]
+        if not (math.isfinite(a) and math.isfinite(b)):
+            a, b = (-1.0, 1.0) if is_prismatic(model, i) else (-math.pi, math.pi)
+        q[i] = a + (b - a) * np.random.random()  # noqa: NPY002 (numba's per-thread generator)
 
-    ``w (6,)``: row weights (0 drops a row); ``lo, hi (n,)``: joint limits (+-inf for
-    none). Writes the best ``q (n,)`` found and ``info (6,)`` = [error, position error,
-    orientation error, iterations, attempts, success]; error = ``sqrt(sum w e^2)``.
+
+@jit
+def middle_start(lo, hi, q):
+    """The middle of each joint's range (0 for a joint without limits)."""
+    for i in range(q.shape[0]):
+        both = math.isfinite(lo[i]) and math.isfinite(hi[i])
+        q[i] = 0.5 * (lo[i] + hi[i]) if both else 0.0
+
+
+@jit
+def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
+    """Solve ``fk(q) = Td`` from ``q0`` (NaN in ``q0[0]``: the middle of the joint ranges),
+    then from up to ``restarts`` random configurations within the robot's joint limits
+    (drawn after ``np.random.seed(seed)``, so the same for every target).
+
+    ``w (6,)``: row weights (0 drops a row). Writes the best ``q (n,)`` found and ``info
+    (6,)`` = [error, position error, orientation error, iterations, attempts, success];
+    error = ``sqrt(sum w e^2)``.
     """
     n = q0.shape[0]
     if not rigid(Td):
         return 2
-    if not finite(q0):
+    lo, hi = model[1:, QLIM].copy(), model[1:, QLIM + 1].copy()
+    middle = math.isnan(q0[0])
+    if not middle and not finite(q0):
         return 1
-    for a in range(starts.shape[0]):
-        if not finite(starts[a]):
-            return 1
-    J = np.empty((6, n))
-    T = np.empty((4, 4))
+    tool = model[:1, TOOL : TOOL + 12].copy()
+    J = np.empty((1, 6, n))
+    T = np.empty((1, 4, 4))
+    qc2 = np.empty((1, n))  # the configuration as the chain kernels take it
+    qc = qc2[0]
     e = np.empty(6)
     e_try = np.empty(6)
-    qc = np.empty(n)
-    q_try = np.empty(n)
+    q_try2 = np.empty((1, n))
+    q_try = q_try2[0]
+    q2 = np.empty((1, n))
     dq = np.empty(n)
     fm = np.empty(n)
     e_eff = np.empty(6)
@@ -269,18 +282,26 @@ def ik_into(Td, q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, q, info
             m += 1
     size = m if m <= n else n
     A = np.empty((size, size))
+    L = np.empty((size, size))
     y = np.empty(size)
     tol2 = tol * tol
     best = np.inf
     iterations = 0
     attempts = 0
-    for attempt in range(starts.shape[0] + 1):
+    for attempt in range(restarts + 1):
         attempts += 1
-        for i in range(n):
-            qc[i] = q0[i] if attempt == 0 else starts[attempt - 1, i]
+        if attempt == 0:
+            if middle:
+                middle_start(lo, hi, qc)
+            else:
+                qc[:] = q0
+        else:
+            if attempt == 1:
+                np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator)
+            random_start(model, lo, hi, qc)
         clip_into(qc, lo, hi)
-        fk_into(qc, geom, flags, T)
-        pose_error_into(Td, T, e)
+        fk(model, qc2, T)
+        pose_error_into(Td, T[0], e)
         E = weighted_sq(e, w)
         lam = lam0
         fresh = False  # is J the Jacobian at qc?
@@ -293,11 +314,13 @@ def ik_into(Td, q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, q, info
             iterations += 1
             since += 1
             if not fresh:
-                jacobian_ee_into(qc, geom, flags, J)
+                jacobian(model, qc2, n, tool, WORLD, J)
                 fresh = True
-            if limited_step(J, e, sw, rows, m, lam, qc, lo, hi, flags, fm, e_eff, A, y, dq, q_try):
-                fk_into(q_try, geom, flags, T)
-                pose_error_into(Td, T, e_try)
+            if limited_step(
+                J[0], e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try
+            ):
+                fk(model, q_try2, T)
+                pose_error_into(Td, T[0], e_try)
                 E_try = weighted_sq(e_try, w)
             else:
                 E_try = np.inf
@@ -323,10 +346,11 @@ def ik_into(Td, q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, q, info
             break
     # Revolute joints without limits: report the angle in (-pi, pi].
     for i in range(n):
-        if not flags[i] & PRISMATIC and not (math.isfinite(lo[i]) or math.isfinite(hi[i])):
+        if not is_prismatic(model, i) and not (math.isfinite(lo[i]) or math.isfinite(hi[i])):
             q[i] = math.atan2(math.sin(q[i]), math.cos(q[i]))
-    fk_into(q, geom, flags, T)
-    pose_error_into(Td, T, e)
+    q2[0, :] = q
+    fk(model, q2, T)
+    pose_error_into(Td, T[0], e)
     info[0] = math.sqrt(weighted_sq(e, w))
     info[1] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     info[2] = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
@@ -336,25 +360,28 @@ def ik_into(Td, q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, q, info
     return 0
 
 
-@njit(cache=True, parallel=True)
-def ik_batch(Td, Q0, starts, geom, flags, lo, hi, w, tol, max_iter, lam0, Q, info):
-    """``ik_into`` for every target ``Td[b] (4, 4)`` from ``Q0[b]``; status per target."""
+@jit(nogil=True)
+def ik(model, Td, Q0, restarts, seed, w, tol, max_iter, lam0, Q, info):
+    """``ik_one`` for every target ``Td[b] (4, 4)`` from ``Q0[b]`` (or Q0's one row): writes
+    ``Q (N, n)`` and ``info (N, 6)``; returns 0, -1 when an array does not fit, or
+    ``10 * (b + 1) + status`` for the first target b that ``ik_one`` refused."""
+    n = joints(model)
     N = Td.shape[0]
-    status = np.empty(N, dtype=np.int64)  # not np.zeros: that is one more parallel launch
-    if N < PARALLEL_FROM:  # too few to be worth waking the thread pool
-        for b in range(N):
-            status[b] = ik_into(
-                Td[b], Q0[b], starts, geom, flags, lo, hi, w, tol, max_iter, lam0, Q[b], info[b]
-            )
-    else:
-        for b in prange(N):
-            status[b] = ik_into(
-                Td[b], Q0[b], starts, geom, flags, lo, hi, w, tol, max_iter, lam0, Q[b], info[b]
-            )
-    return status
+    if n < 0 or not rows_fit(Q0, N, n) or Td.shape[1] != 4 or Td.shape[2] != 4:
+        return -1
+    if Q.shape[0] != N or Q.shape[1] != n or info.shape[0] != N or info.shape[1] != 6:
+        return -1
+    if w.shape[0] != 6:
+        return -1
+    for b in range(N):
+        q0 = Q0[row(Q0, b)]
+        status = ik_one(Td[b], q0, model, restarts, seed, w, tol, max_iter, lam0, Q[b], info[b])
+        if status:
+            return 10 * (b + 1) + status
+    return 0
 
 
-@njit(cache=True)
+@jit
 def pose_error_batch(Td, T, e):
     """``pose_error_into`` over stacks ``(N, 4, 4)`` -> ``e (N, 6)``."""
     for b in range(T.shape[0]):

@@ -1,83 +1,113 @@
-"""Compiled statics: the joint torques that hold the arm still under its own weight.
+"""Compiled statics (notes §4): joint torques for a wrench, and for the arm's own weight.
 
-``gravity_into`` is notes §4.2 applied joint by joint: with every other joint rigid, joint i
-carries the weight ``M_i g`` of everything beyond it (links i..n, total mass ``M_i``, centre
-of mass ``C_i``), applied to the robot at ``C_i``. Holding it still ("way two") takes
+``joint_torques`` is ``tau = J^T F`` row by row, as §4.2 derives it joint by joint: with the
+other joints rigid, joint i holds the wrench ``F = [f; n]`` acting at the point p by
 
-- revolute:  ``tau_i = z_prev^T ((C_i - o_prev) x (-M_i g))``
-- prismatic: ``tau_i = z_prev^T (-M_i g)``
+- revolute:  ``tau_i = z_prev^T (n + (p - o_prev) x f)``  (the moment about its axis)
+- prismatic: ``tau_i = z_prev^T f``                       (the force along it)
 
-which is ``g(q) = dP/dq`` of the equations of motion (notes §5). ``inertial[i]`` holds
-``[m, cx, cy, cz, ...]`` of link i+1, the centre of mass in frame {i+1}.
+``gravity_torques`` is the same balance for the weight of everything beyond each joint: links
+i..n, of total mass ``M_i`` and centre of mass ``C_i``, weigh ``M_i g``, which pulls on the
+robot at ``C_i``; holding it still takes ``tau_i = z_prev^T ((C_i - o_prev) x (-M_i g))``
+(revolute) or ``z_prev^T (-M_i g)`` (prismatic). This is ``g(q) = dP/dq`` of the equations of
+motion (notes §5).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
 
+from .._packed import COM, GRAVITY, MASS
 from .chain import (
-    PARALLEL_FROM,
-    PRISMATIC,
+    BAD_SHAPE,
+    base,
+    dynamic_joints,
     enter_joint,
-    finite,
-    first_bad,
+    is_prismatic,
+    joints,
     leave_joint,
+    row,
+    rows_fit,
+)
+from .compile import jit
+from .spatial import (
+    add,
+    apply,
+    compose,
+    cross,
+    dot,
     origin,
-    tf,
+    put,
+    scale,
+    sub,
+    transform,
+    vec3,
     z_axis,
 )
 
 
-@njit(cache=True)
-def gravity_into(q, geom, flags, inertial, g, out):
-    """``out[i] = g_i(q)``, shape (n,): torques (forces) holding the arm against gravity."""
-    if not finite(q):
-        return 1
-    n = q.shape[0]
-    axes = np.empty((n, 9))  # per joint: z_prev, o_prev, and m * (centre of mass of link i)
-    T = tf(geom[0])
-    for i in range(n):
-        T = enter_joint(T, geom, flags, i)
-        z_prev, o_prev = z_axis(T), origin(T)
-        T = leave_joint(T, geom, flags, i, q[i])
-        m, cx, cy, cz = inertial[i, 0], inertial[i, 1], inertial[i, 2], inertial[i, 3]
-        for r in range(3):
-            axes[i, r] = z_prev[r]
-            axes[i, 3 + r] = o_prev[r]
-            # world position of the centre of mass of link i+1, times its mass
-            axes[i, 6 + r] = m * (
-                T[4 * r] * cx + T[4 * r + 1] * cy + T[4 * r + 2] * cz + T[4 * r + 3]
-            )
-    M = 0.0  # mass beyond joint i
-    S = np.zeros(3)  # sum of m_j c_j beyond joint i (so C_i = S / M)
-    for i in range(n - 1, -1, -1):
-        M += inertial[i, 0]
-        for r in range(3):
-            S[r] += axes[i, 6 + r]
-        zx, zy, zz = axes[i, 0], axes[i, 1], axes[i, 2]
-        if flags[i] & PRISMATIC:
-            out[i] = -M * (zx * g[0] + zy * g[1] + zz * g[2])
-        else:
-            # M (C_i - o_prev) = S - M o_prev; tau_i = z . ((S - M o) x (-g))
-            dx = S[0] - M * axes[i, 3]
-            dy = S[1] - M * axes[i, 4]
-            dz = S[2] - M * axes[i, 5]
-            nx = -(dy * g[2] - dz * g[1])
-            ny = -(dz * g[0] - dx * g[2])
-            nz = -(dx * g[1] - dy * g[0])
-            out[i] = zx * nx + zy * ny + zz * nz
+@jit(nogil=True)
+def joint_torques(model, Q, k, X, F, out):
+    """``out[b] = J^T F`` for the point ``p = T_world_k @ X`` (as ``chain.jacobian``) and the
+    world wrench ``F (N or 1, 6)`` about p; joints beyond link k feel nothing."""
+    n = joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not rows_fit(F, N, 6) or out.shape[0] != N:
+        return BAD_SHAPE
+    if out.shape[1] != n or not (0 <= k <= n) or X.shape[0] != 1 or X.shape[1] != 12:
+        return BAD_SHAPE
+    X_k = transform(X, 0, 0)
+    axes = np.empty((n, 6))  # z_prev, o_prev of each joint
+    for b in range(N):
+        T = base(model)
+        for i in range(k):
+            T = enter_joint(T, model, i)
+            put(axes, i, 0, z_axis(T))
+            put(axes, i, 3, origin(T))
+            T = leave_joint(T, model, i, Q[b, i])
+        p = origin(compose(T, X_k))
+        r = row(F, b)
+        f, m = vec3(F, r, 0), vec3(F, r, 3)
+        for i in range(n):
+            if i >= k:
+                out[b, i] = 0.0
+                continue
+            z_prev, o_prev = vec3(axes, i, 0), vec3(axes, i, 3)
+            if is_prismatic(model, i):
+                out[b, i] = dot(z_prev, f)
+            else:
+                out[b, i] = dot(z_prev, add(m, cross(sub(p, o_prev), f)))
     return 0
 
 
-@njit(cache=True, parallel=True)
-def gravity_batch(Q, geom, flags, inertial, g, out):
+@jit(nogil=True)
+def gravity_torques(model, Q, out):
+    """``out[b] = g(q)`` (N, n): the torques (forces) that hold the arm against gravity."""
+    n = dynamic_joints(model)
     N = Q.shape[0]
-    bad = np.empty(N, dtype=np.int64)  # not np.zeros: that is one more parallel launch
-    if N < PARALLEL_FROM:
-        for b in range(N):
-            bad[b] = gravity_into(Q[b], geom, flags, inertial, g, out[b])
-    else:
-        for b in prange(N):
-            bad[b] = gravity_into(Q[b], geom, flags, inertial, g, out[b])
-    return first_bad(bad)
+    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != n:
+        return BAD_SHAPE
+    g = vec3(model, 0, GRAVITY)
+    axes = np.empty((n, 9))  # per joint: z_prev, o_prev and m c (its link's mass moment)
+    for b in range(N):
+        T = base(model)
+        for i in range(n):
+            T = enter_joint(T, model, i)
+            put(axes, i, 0, z_axis(T))
+            put(axes, i, 3, origin(T))
+            T = leave_joint(T, model, i, Q[b, i])
+            m = model[1 + i, MASS]
+            put(axes, i, 6, scale(m, apply(T, vec3(model, 1 + i, COM))))
+        M_i = 0.0  # the mass beyond joint i
+        S_i = (0.0, 0.0, 0.0)  # sum of m c beyond joint i, so C_i = S_i / M_i
+        for i in range(n - 1, -1, -1):
+            M_i += model[1 + i, MASS]
+            S_i = add(S_i, vec3(axes, i, 6))
+            z_prev, o_prev = vec3(axes, i, 0), vec3(axes, i, 3)
+            weight = scale(-M_i, g)  # -M_i g, what holds links i..n up
+            if is_prismatic(model, i):
+                out[b, i] = dot(z_prev, weight)
+            else:
+                arm = sub(S_i, scale(M_i, o_prev))  # M_i (C_i - o_prev)
+                out[b, i] = dot(z_prev, cross(arm, scale(-1.0, g)))
+    return 0

@@ -13,16 +13,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+
+from .compile import jit
 
 INVERSE, LEFT, RIGHT, SVD, DAMPED, AUTO = 0, 1, 2, 3, 4, -1
 EPS = float(np.finfo(np.float64).eps)
 CAP = 1.0 / EPS
-# A batch of fewer matrices runs on one thread (one SVD costs a few microseconds).
-PARALLEL_FROM = 16
 
 
-@njit(cache=True)
+@jit
 def solve_into(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
@@ -120,24 +119,17 @@ def solve_into(
     return 0
 
 
-@njit(cache=True, parallel=True)
+@jit(nogil=True)
 def solve_batch(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
-    """``solve_into`` over ``J (N, m, n)``, ``x (N, m)``, ``z (N, n)`` or ``(N, 0)``; the
-    status of each matrix."""
-    N = J.shape[0]
-    status = np.empty(N, dtype=np.int64)  # not np.zeros: that is one more parallel launch
-    if N < PARALLEL_FROM:  # too few to be worth waking the thread pool
-        for b in range(N):
-            status[b] = solve_into(
-                J[b], x[b], z[b], method, rcond, cond_max, damping, rel_damping, exact_rtol,
-                qd[b], qn[b], s_out[b], info[b],
-            )  # fmt: skip
-    else:
-        for b in prange(N):
-            status[b] = solve_into(
-                J[b], x[b], z[b], method, rcond, cond_max, damping, rel_damping, exact_rtol,
-                qd[b], qn[b], s_out[b], info[b],
-            )  # fmt: skip
-    return status
+    """``solve_into`` over ``J (N, m, n)``, ``x (N, m)``, ``z (N, n)`` or ``(N, 0)``: 0, or
+    ``4 * b + status`` for the first matrix b that ``solve_into`` refused."""
+    for b in range(J.shape[0]):
+        status = solve_into(
+            J[b], x[b], z[b], method, rcond, cond_max, damping, rel_damping, exact_rtol,
+            qd[b], qn[b], s_out[b], info[b],
+        )  # fmt: skip
+        if status:
+            return 4 * b + status
+    return 0

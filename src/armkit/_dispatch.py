@@ -1,0 +1,180 @@
+"""How the API reaches the compiled kernels: one fast path for single configurations, one
+batch path, and a word on stderr while a kernel compiles.
+
+- ``fast[name](robot.packed, q, ...)`` runs a kernel of :data:`TABLE` on one configuration
+  through the C caller ``armkit._fastcall.Kernel`` (compiled at install; a Python stand-in
+  with the same contract when it is missing): a new result, or None when an input is not
+  one float64 configuration of the right length, is not finite, or the result is not
+  finite. The API then takes its general path, which says what is wrong.
+- ``kernels()`` is the compiled kernel modules (numba imported on first use), and
+  ``run_batch(name, work, N)`` runs ``work(lo, hi)`` over a batch through the one batch
+  driver (armkit._batch), announcing a first compile.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from . import _batch
+
+# name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
+# function of armkit._kernels.entry.
+TABLE: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
+    "fk": ((-1,), (4, 4)),
+    "jacobian": ((-1,), (6, -1)),
+    "mass_matrix": ((-1,), (-1, -1)),
+    "christoffel": ((-1,), (-1, -1, -1)),
+    "coriolis_matrix": ((-1, -1), (-1, -1)),
+    "inverse_dynamics": ((-1, -1, -1), (-1,)),
+    "forward_dynamics": ((-1, -1, -1), (-1,)),
+    "gravity_torques": ((-1,), (-1,)),
+    "joint_torques": ((-1, 6), (-1,)),
+    "energies": ((-1, -1), (2,)),
+}
+ANNOUNCE_AFTER = 2.0  # seconds of compiling before armkit says so
+_compiled: set[str] = set()
+_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def announce(what: str) -> Iterator[None]:
+    """Say on stderr, once ``ANNOUNCE_AFTER`` seconds have passed, that ``what`` is being
+    compiled (the first use after an install; numba caches the result on disk)."""
+    if what in _compiled or os.environ.get("ARMKIT_QUIET"):
+        yield
+        return
+
+    def say() -> None:
+        print(
+            f"armkit: compiling {what} (only on first use after an install; cached after)...",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    timer = threading.Timer(ANNOUNCE_AFTER, say)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+        with _lock:
+            _compiled.add(what)
+
+
+_modules: Any = None
+
+
+def kernels() -> Any:
+    """The compiled kernel modules (``chain``, ``dynamics``, ``statics``, ``velocity``,
+    ``ik``, ``entry``), imported, and numba with them, on first use."""
+    global _modules
+    if _modules is None:
+        from ._kernels import chain, dynamics, entry, ik, statics, velocity
+
+        _modules = SimpleNamespace(
+            chain=chain, dynamics=dynamics, statics=statics, velocity=velocity, ik=ik, entry=entry
+        )
+    return _modules
+
+
+def run_batch(what: str, work: Callable[[int, int], int], N: int) -> tuple[int, int]:
+    """``armkit._batch.run(work, N)``, announcing the kernel's compile on its first use."""
+    with announce(what):
+        return _batch.run(work, N, what=what)
+
+
+def call(what: str, kernel: Any, N: int, model: np.ndarray, *args: Any) -> tuple[int, int]:
+    """Run ``kernel(model, *args)`` over a batch of N rows: every array argument of two or
+    more dimensions with N rows is cut into the driver's chunks; the others (scalars, 1-d
+    arrays, arrays of one row shared by all rows, such as a wrench or a point) are passed
+    whole. Returns ``(status, row)`` as :func:`armkit._batch.run`, the row
+    absolute; a status of -1 (an array that does not fit) is a bug in armkit and raises."""
+
+    def work(lo: int, hi: int) -> int:
+        cut = [a[lo:hi] if isinstance(a, np.ndarray) and a.ndim > 1 and a.shape[0] == N else a
+               for a in args]  # fmt: skip
+        return int(kernel(model, *cut))
+
+    status, lo = run_batch(what, work, N)
+    if status == -1:
+        raise RuntimeError(f"armkit bug: {what} got arrays that do not fit the robot")
+    return status, lo
+
+
+def _loader(name: str) -> Callable[[], Any]:
+    def load() -> Any:
+        with announce(name):
+            return kernels().entry.compiled(name)
+
+    return load
+
+
+class PythonKernel:
+    """The C caller's contract in Python, for an install without a C compiler: the same
+    checks, then the cfunc through ctypes (slower by a microsecond or two)."""
+
+    def __init__(self, loader: Callable[[], Any], inputs: tuple[int, ...], out: tuple[int, ...]):
+        self.loader, self.inputs, self.out = loader, inputs, out
+        self.fn: Any = None
+
+    @property
+    def bound(self) -> bool:
+        return self.fn is not None
+
+    def __call__(self, model: Any, *xs: Any) -> Any:
+        if len(xs) != len(self.inputs) or not _plain(model, 2) or model.shape[0] < 2:
+            return None
+        n = model.shape[0] - 1
+        for x, want in zip(xs, self.inputs, strict=True):
+            length = n if want == -1 else want
+            if not _plain(x, 1) or x.shape[0] != length or not np.isfinite(x).all():
+                return None
+        if self.fn is None:
+            self.fn = self.loader().ctypes
+        shape = tuple(n if d == -1 else n + 1 if d == -2 else d for d in self.out)
+        result = np.empty(shape)
+        import ctypes
+
+        def ptr(a: np.ndarray) -> Any:
+            return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+        slots: list[Any] = []
+        for i in range(3):
+            slots += [ptr(xs[i]), 1, xs[i].shape[0]] if i < len(xs) else [ptr(_EMPTY), 0, 0]
+        status = self.fn(ptr(model), *model.shape, *slots, ptr(result), 1, result.size)
+        if status != 0 or not np.isfinite(result).all():
+            return None
+        return result
+
+
+_EMPTY = np.zeros(1)
+
+
+def _plain(x: Any, ndim: int) -> bool:
+    return (
+        type(x) is np.ndarray
+        and x.ndim == ndim
+        and x.dtype == np.float64
+        and x.flags.c_contiguous
+        and x.flags.aligned
+    )
+
+
+try:
+    from ._fastcall import Kernel as _Caller
+except ImportError:  # pragma: no cover - installed without a C compiler
+    _Caller = PythonKernel
+COMPILED = _Caller is not PythonKernel
+
+fast: dict[str, Any] = {
+    name: _Caller(_loader(name), inputs, out) for name, (inputs, out) in TABLE.items()
+}
