@@ -109,7 +109,7 @@ def general_chain(seed: int, n: int = 6) -> armkit.Robot:
             inertia=random_inertia(rng),
             qlim=(-0.4, 0.6) if k == "P" else (-2.5, 2.5),
             armature=0.01 * i,
-        )  # fmt: skip
+        )
         for i, k in enumerate(kinds)
     ]
     return armkit.Robot.from_placements(
