@@ -31,16 +31,14 @@ INPUTS = {  # the inputs of each table entry
     "forward_dynamics": (Q, QD, X),
     "gravity_torques": (Q,),
     "joint_torques": (Q, F),
-    "energies": (Q, QD),
+    "kinetic_energy": (Q, QD),
+    "potential_energy": (Q,),
 }
 
 
 def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
     rows = [x[None] for x in inputs]
-    if name == "energies":
-        return np.array([armkit.kinetic_energy(ROBOT, *rows)[0],
-                         armkit.potential_energy(ROBOT, rows[0])[0]])  # fmt: skip
     return getattr(armkit, name)(ROBOT, *rows)[0]
 
 

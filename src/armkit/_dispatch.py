@@ -37,7 +37,8 @@ TABLE: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
     "forward_dynamics": ((-1, -1, -1), (-1,)),
     "gravity_torques": ((-1,), (-1,)),
     "joint_torques": ((-1, 6), (-1,)),
-    "energies": ((-1, -1), (2,)),
+    "kinetic_energy": ((-1, -1), ()),
+    "potential_energy": ((-1,), ()),
 }
 ANNOUNCE_AFTER = 2.0  # seconds of compiling before armkit says so
 _compiled: set[str] = set()

@@ -169,16 +169,24 @@ def _joint_inputs(
 
 
 # ------------------------------------------------------------------------------ energies
-def _energies(robot: Robot, q: Any, qd: Any, payload: Any, armature: bool, what: str) -> Array:
+def _energy(
+    robot: Robot, what: str, q: Any, qd: Any, payload: Any = None, armature: bool = True
+) -> Array:
+    """K (when ``qd`` is given) or P, through the batch path; shape ``(...)``."""
     model = _model(robot, what, payload, True, armature)
-    (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
-    out = np.empty((Q.shape[0], 2))
-    call(what, kernels().dynamics.energies, Q.shape[0], model, Q, QD, out)
-    return out.reshape(*bshape, 2)
+    dyn = kernels().dynamics
+    if qd is None:
+        Q, bshape = joint_array(robot, q)
+        out = np.empty((Q.shape[0], 1))
+        call(what, dyn.potential_energy, Q.shape[0], model, Q, out)
+    else:
+        (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
+        out = np.empty((Q.shape[0], 1))
+        call(what, dyn.kinetic_energy, Q.shape[0], model, Q, QD, out)
+    return out.reshape(bshape)[()]
 
 
-_ENERGIES = fast["energies"]
-_ZERO_RATES: dict[int, Array] = {}
+_KINETIC, _POTENTIAL = fast["kinetic_energy"], fast["potential_energy"]
 
 
 def kinetic_energy(
@@ -187,10 +195,10 @@ def kinetic_energy(
     """``K(q, qd) = 1/2 sum_i (m_i |v_ci|^2 + omega_i^T R_i I_i R_i^T omega_i)`` (+ the
     armature's ``1/2 I_a qd_i^2``) ``= 1/2 qd^T D(q) qd``, in J. Shape ``(...)``."""
     if payload is None and armature is True and isinstance(robot, Robot):
-        E = _ENERGIES(robot.packed, q, qd)
-        if E is not None:
-            return E[0]
-    return _energies(robot, q, qd, payload, armature, "kinetic_energy")[..., 0][()]
+        K = _KINETIC(robot.packed, q, qd)
+        if K is not None:
+            return K
+    return _energy(robot, "kinetic_energy", q, qd, payload, armature)
 
 
 def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Array:
@@ -198,24 +206,20 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
     origin; ``g`` is ``robot.gravity``, ``c_i`` the world centre of mass of link i.
     Shape ``(...)``."""
     if payload is None and isinstance(robot, Robot):
-        zero = _ZERO_RATES.get(robot.n)
-        if zero is None:
-            zero = _ZERO_RATES.setdefault(robot.n, np.zeros(robot.n))
-        E = _ENERGIES(robot.packed, q, zero)
-        if E is not None:
-            return E[1]
-    check_robot(robot)
-    Q, bshape = joint_array(robot, q)
-    E = _energies(robot, Q, np.zeros(robot.n), payload, True, "potential_energy")
-    return E[..., 1].reshape(bshape)[()]
+        P = _POTENTIAL(robot.packed, q)
+        if P is not None:
+            return P
+    return _energy(robot, "potential_energy", q, None, payload)
 
 
 def lagrangian(
     robot: Robot, q: ArrayLike, qd: ArrayLike, *, payload: Any = None, armature: bool = True
 ) -> Array:
     """``L(q, qd) = K(q, qd) - P(q)`` (J), shape ``(...)``."""
-    E = _energies(robot, q, qd, payload, armature, "lagrangian")
-    return (E[..., 0] - E[..., 1])[()]
+    K = kinetic_energy(robot, q, qd, payload=payload, armature=armature)
+    Q, bshape = joint_array(robot, q)
+    P = potential_energy(robot, Q.reshape(*bshape, robot.n), payload=payload)
+    return K - P
 
 
 # --------------------------------------------------------------------------- D, c_ijk, C
@@ -223,11 +227,6 @@ _MASS_MATRIX, _CHRISTOFFEL, _CORIOLIS = (
     fast["mass_matrix"], fast["christoffel"], fast["coriolis_matrix"]
 )  # fmt: skip
 _INVERSE, _FORWARD = fast["inverse_dynamics"], fast["forward_dynamics"]
-
-
-def _plain_call(robot: Any, *options: Any) -> bool:
-    """The call asks for nothing beyond the robot's own model: the fast path may take it."""
-    return isinstance(robot, Robot) and all(o is None for o in options)
 
 
 def mass_matrix(
@@ -249,7 +248,7 @@ def mass_matrix(
     ``out``: an array of the result's shape (float64, C-contiguous) to write ``D`` into and
     return, instead of a new one (see "Writing into ``out``" in docs/kinematics.md).
     """
-    if _plain_call(robot, payload, out) and armature is True:
+    if payload is None and out is None and armature is True and isinstance(robot, Robot):
         D = _MASS_MATRIX(robot.packed, q)
         if D is not None:
             return D
@@ -273,7 +272,7 @@ def christoffel(
     differences: ``c_ijk`` is entry (k, j) of ``C(q, e_i)`` (:func:`coriolis_matrix`, which is
     linear in qd). ``out``: as in :func:`mass_matrix`.
     """
-    if _plain_call(robot, payload, out):
+    if payload is None and out is None and isinstance(robot, Robot):
         c = _CHRISTOFFEL(robot.packed, q)
         if c is not None:
             return c
@@ -293,7 +292,7 @@ def coriolis_matrix(
     ``C_kj = sum_i c_ijk(q) qd_i``, so that ``C qd`` holds the Coriolis and centrifugal
     torques and ``dD/dt - 2C`` is skew-symmetric (``dD/dt = C + C^T``). ``out``: as in
     :func:`mass_matrix`."""
-    if _plain_call(robot, payload, out):
+    if payload is None and out is None and isinstance(robot, Robot):
         C = _CORIOLIS(robot.packed, q, qd)
         if C is not None:
             return C
@@ -341,10 +340,11 @@ def inverse_dynamics(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if _plain_call(robot, wrench, payload, out) and friction is True and armature is True:
-        tau = _INVERSE(robot.packed, q, qd, qdd)
-        if tau is not None:
-            return tau
+    if wrench is payload is out is None and friction is armature is True:
+        if isinstance(robot, Robot):
+            tau = _INVERSE(robot.packed, q, qd, qdd)
+            if tau is not None:
+                return tau
     return _newton_euler(
         robot, "inverse_dynamics", q, qd, {"qdd": qdd}, wrench, applied, payload, friction,
         armature, out,
@@ -382,10 +382,11 @@ def forward_dynamics(
         SingularityError: ``D(q)`` is not positive definite (a joint that moves no
             inertia: a massless link and no armature), so ``qdd`` is not determined.
     """
-    if _plain_call(robot, wrench, payload, out) and friction is True and armature is True:
-        qdd = _FORWARD(robot.packed, q, qd, tau)
-        if qdd is not None:
-            return qdd
+    if wrench is payload is out is None and friction is armature is True:
+        if isinstance(robot, Robot):
+            qdd = _FORWARD(robot.packed, q, qd, tau)
+            if qdd is not None:
+                return qdd
     return _newton_euler(
         robot, "forward_dynamics", q, qd, {"tau": tau}, wrench, applied, payload, friction,
         armature, out,

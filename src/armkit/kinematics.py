@@ -60,11 +60,11 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
-    check_robot(robot)
-    if out is None:
+    if out is None and isinstance(robot, Robot):
         T = _FK(robot.packed, q)  # one configuration (None for anything else)
         if T is not None:
             return T
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     result = output(out, (*bshape, 4, 4), "fk", Q)
     call("fk", kernels().chain.fk, Q.shape[0], robot.packed, Q, result.reshape(-1, 4, 4))
@@ -126,11 +126,12 @@ def jacobian(
             frame when ``link`` is None). ``J_ee = blockdiag(R^T, R^T) J_world``.
         out: as in :func:`fk`.
     """
-    check_robot(robot)
     if link is None and point is None and out is None and frame == "world":
-        J = _JACOBIAN(robot.packed, q)
-        if J is not None:
-            return J
+        if isinstance(robot, Robot):
+            J = _JACOBIAN(robot.packed, q)
+            if J is not None:
+                return J
+    check_robot(robot)
     k, X = point_target(robot, link, point)
     axes = _axes(frame)
     Q, bshape = joint_array(robot, q)

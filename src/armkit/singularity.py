@@ -19,7 +19,8 @@ point of a link, restricted to ``rows``) or a matrix ``J`` directly (then ``q`` 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -42,6 +43,8 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+ALL_ROWS = tuple(range(6))
+TWIST = tuple(row_labels(ALL_ROWS))
 #: A path "passes through" a singularity when its smallest singular value gets this close
 #: to zero, relative to the largest.
 PATH_RESOLUTION = 1e-9
@@ -61,8 +64,11 @@ def _matrix(
 
         if q is None:
             raise InputError("q is needed with a robot: singularity(robot, q, ...)")
+        J = jacobian(source, q, link=link, point=point)
+        if rows is None:
+            return J, ALL_ROWS, 6
         idx = task_rows(rows)
-        return jacobian(source, q, link=link, point=point)[..., list(idx), :], idx, 6
+        return J[..., list(idx), :], idx, 6
     if q is not None or link is not None or point is not None:
         raise InputError("q, link and point go with a robot; with a matrix J pass J alone")
     J = matrix_stack(source, "J")
@@ -147,7 +153,7 @@ class SingularityReport:
         ellipsoid_axes: ``(m, min(m, n))``: column i is ``s_i u_i``, a principal semi-axis
             of the velocity ellipsoid ``{J qdot : |qdot| <= 1}``.
         linear, angular: the same report for ``J_v`` (rows vx, vy, vz) and ``J_omega``
-            (wx, wy, wz) when J is a full twist Jacobian, else None.
+            (wx, wy, wz) when J is a full twist Jacobian, else None (made when first read).
 
     Singular vectors are signed so that their largest entry is positive.
     """
@@ -161,8 +167,22 @@ class SingularityReport:
     lost_directions: Array
     null_motions: Array
     ellipsoid_axes: Array
-    linear: SingularityReport | None = None
-    angular: SingularityReport | None = None
+    jacobian: Array = field(repr=False)
+    rcond: float | None = field(default=None, repr=False)
+
+    @cached_property
+    def linear(self) -> SingularityReport | None:
+        """The report of ``J_v`` (rows vx, vy, vz) of a full twist Jacobian."""
+        if self.rows != TWIST:
+            return None
+        return _report(self.jacobian[:3], self.rows[:3], self.rcond)
+
+    @cached_property
+    def angular(self) -> SingularityReport | None:
+        """The report of ``J_omega`` (rows wx, wy, wz) of a full twist Jacobian."""
+        if self.rows != TWIST:
+            return None
+        return _report(self.jacobian[3:], self.rows[3:], self.rcond)
 
     @property
     def is_singular(self) -> bool:
@@ -205,18 +225,12 @@ def _signed(M: Array) -> Array:
     return M * np.where(big < 0, -1.0, 1.0)
 
 
-def _report(
-    J: Array, labels: tuple[str, ...], rcond: float | None, parts: bool
-) -> SingularityReport:
+def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
     m, n = J.shape
     U, s, Vt = np.linalg.svd(J, full_matrices=True)
     k = min(m, n)
     tol = rcond_value(rcond, m, n) * s[0]
     rank = int(np.count_nonzero(s > tol))
-    linear = angular = None
-    if parts:
-        linear = _report(J[:3], labels[:3], rcond, False)
-        angular = _report(J[3:], labels[3:], rcond, False)
     return SingularityReport(
         rows=labels,
         rank=rank,
@@ -227,8 +241,8 @@ def _report(
         lost_directions=_signed(U[:, rank:].copy()),
         null_motions=_signed(Vt[rank:].T.copy()),
         ellipsoid_axes=U[:, :k] * s,
-        linear=linear,
-        angular=angular,
+        jacobian=J,
+        rcond=rcond,
     )
 
 
@@ -255,8 +269,8 @@ def singularity(
             f"singularity() reports on one configuration; got a batch of shape {J.shape[:-2]} "
             "(use manipulability, condition_number or is_singular on batches)"
         )
-    labels = tuple(row_labels(idx, m))
-    return _report(J, labels, rcond, parts=m == 6 and idx == tuple(range(6)))
+    labels = TWIST if idx == ALL_ROWS and m == 6 else tuple(row_labels(idx, m))
+    return _report(J, labels, rcond)
 
 
 @dataclass(frozen=True, eq=False)

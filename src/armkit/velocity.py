@@ -239,7 +239,9 @@ def solve_velocity(
     cond_max = cm
     arrays = [Jm.shape[:-2], xd.shape[:-1]]
     zz = None
-    if z is not None:
+    if z is None and Jm.ndim == 2 and xd.ndim == 1:
+        batch: tuple[int, ...] = ()  # the common case, without broadcast_shapes' cost
+    elif z is not None:
         zz = as_float_array(z, "z")
         if zz.ndim == 0 or zz.shape[-1] != n:
             raise InputError(
@@ -247,13 +249,14 @@ def solve_velocity(
                 f"got shape {zz.shape}"
             )
         arrays.append(zz.shape[:-1])
-    try:
-        batch = np.broadcast_shapes(*arrays)
-    except ValueError:
-        raise InputError(
-            f"batch shapes do not broadcast (J: {Jm.shape}, xdot: {xd.shape}"
-            + (f", z: {zz.shape})" if zz is not None else ")")
-        ) from None
+    if z is not None or Jm.ndim != 2 or xd.ndim != 1:
+        try:
+            batch = np.broadcast_shapes(*arrays)
+        except ValueError:
+            raise InputError(
+                f"batch shapes do not broadcast (J: {Jm.shape}, xdot: {xd.shape}"
+                + (f", z: {zz.shape})" if zz is not None else ")")
+            ) from None
 
     kern = kernels().velocity
     code = _CODES[method]

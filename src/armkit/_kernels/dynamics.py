@@ -307,37 +307,33 @@ def christoffel(model, Q, out):
 
 # ---------------------------------------------------------------------------- energies
 @jit(nogil=True)
-def energies(model, Q, QD, out):
-    """``out[b] = (K, P)``: ``K = 1/2 sum_i (m_i |v_ci|^2 + omega_i^T I_i omega_i) + 1/2 sum_j
+def kinetic_energy(model, Q, QD, out):
+    """``out[b, 0] = K = 1/2 sum_i (m_i |v_ci|^2 + omega_i^T I_i omega_i) + 1/2 sum_j
     armature_j qd_j^2`` (``v_ci`` the velocity of link i's centre of mass, ``omega_i`` its
-    angular velocity in frame {i}'s axes) and ``P = -sum_i m_i g^T c_i`` (``c_i`` the world
-    centre of mass); ``out (N, 2)``; QD may have one row for all."""
+    angular velocity in frame {i}'s axes, where ``I_i`` is given); QD may have one row."""
     n = dynamic_joints(model)
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n) or out.shape[0] != N:
         return BAD_SHAPE
-    if out.shape[1] != 2:
+    if out.shape[1] != 1:
         return BAD_SHAPE
-    g = vec3(model, 0, GRAVITY)
     for b in range(N):
         r = row(QD, b)
         T = base(model)
         V = ZERO6  # link twists about the world origin
-        K, P = 0.0, 0.0
+        K = 0.0
         for i in range(n):
             j = 1 + i
             T = enter_joint(T, model, i)
             S_i = joint_twist(z_axis(T), origin(T), (0.0, 0.0, 0.0), is_prismatic(model, i))
             V = axpy6(QD[r, i], S_i, V)
             T = leave_joint(T, model, i, Q[b, i])
-            m, c = model[j, MASS], apply(T, vec3(model, j, COM))  # c: world centre of mass
+            c = apply(T, vec3(model, j, COM))  # the world centre of mass
             w = (V[3], V[4], V[5])
             v_c = add((V[0], V[1], V[2]), cross(w, c))  # V is about the world origin
-            K += 0.5 * (m * dot(v_c, v_c) + quadratic(model, j, rotate_back(T, w)))
+            K += 0.5 * (model[j, MASS] * dot(v_c, v_c) + quadratic(model, j, rotate_back(T, w)))
             K += 0.5 * model[j, ARMATURE] * QD[r, i] * QD[r, i]
-            P -= m * dot(g, c)
         out[b, 0] = K
-        out[b, 1] = P
     return 0
 
 
@@ -350,3 +346,21 @@ def quadratic(model, j, w):
         xx * w[0] * w[0] + yy * w[1] * w[1] + zz * w[2] * w[2]
         + 2.0 * (xy * w[0] * w[1] + xz * w[0] * w[2] + yz * w[1] * w[2])
     )  # fmt: skip
+
+
+@jit(nogil=True)
+def potential_energy(model, Q, out):
+    """``out[b, 0] = P(q) = -sum_i m_i g^T c_i`` (``c_i`` link i's world centre of mass)."""
+    n = dynamic_joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != 1:
+        return BAD_SHAPE
+    g = vec3(model, 0, GRAVITY)
+    for b in range(N):
+        T = base(model)
+        P = 0.0
+        for i in range(n):
+            T = leave_joint(enter_joint(T, model, i), model, i, Q[b, i])
+            P -= model[1 + i, MASS] * dot(g, apply(T, vec3(model, 1 + i, COM)))
+        out[b, 0] = P
+    return 0

@@ -49,6 +49,12 @@ def packed(m, mr, mc):
 
 
 @jit
+def _rows(m, mr, mc, a, ar, ac):
+    """The packed robot and the joint values behind two pointers."""
+    return packed(m, mr, mc), carray(a, (ar, ac))
+
+
+@jit
 def _tool(model):
     """The tool transform's 12 numbers as the chain kernels take a point, ``(1, 12)``; the
     caller has checked that the model is a packed robot."""
@@ -121,9 +127,11 @@ def joint_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     return statics.joint_torques(model, Q, mr - 1, _tool(model), F, carray(o, (orr, oc)))
 
 
-def energies(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    Q, QD = carray(a, (ar, ac)), carray(b, (br, bc))
-    return dynamics.energies(packed(m, mr, mc), Q, QD, carray(o, (orr, oc)))
+def kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    if oc != 1:
+        return BAD_SHAPE
+    model, Q = _rows(m, mr, mc, a, ar, ac)
+    return dynamics.kinetic_energy(model, Q, carray(b, (br, bc)), carray(o, (orr, oc)))
 
 
 _compiled: dict[str, Any] = {}
@@ -134,3 +142,10 @@ def compiled(name: str) -> Any:
     if name not in _compiled:
         _compiled[name] = cfunc(SIGNATURE, **OPTIONS)(globals()[name])
     return _compiled[name]
+
+
+def potential_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    if oc != 1:
+        return BAD_SHAPE
+    model, Q = _rows(m, mr, mc, a, ar, ac)
+    return dynamics.potential_energy(model, Q, carray(o, (orr, oc)))
