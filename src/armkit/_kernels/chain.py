@@ -62,7 +62,7 @@ BAD_SHAPE = -1
 WORLD, LOCAL, EE = 0, 1, 2
 
 
-@jit
+@jit(inline="always")
 def joints(model):
     """n, the number of joints of a packed robot, or -1 when the array is not one."""
     n = model.shape[0] - 1
@@ -78,13 +78,13 @@ def dynamic_joints(model):
     return n if n > 0 and model[0, INERTIAL] == 1.0 else -1
 
 
-@jit
+@jit(inline="always")
 def rows_fit(X, N, width):
     """X holds N rows (or 1, shared by all) of ``width`` numbers."""
     return X.shape[1] == width and (X.shape[0] == N or X.shape[0] == 1)
 
 
-@jit
+@jit(inline="always")
 def row(X, b):
     """The index of row b of X: b, or 0 when X has one row for all."""
     return b if X.shape[0] > 1 else 0
@@ -100,7 +100,7 @@ def tool(model):
     return transform(model, 0, TOOL)
 
 
-@jit
+@jit(inline="always")
 def is_prismatic(model, i):
     """Joint i+1 (row i+1 of the packed robot) slides."""
     return model[1 + i, KIND] == PRISMATIC

@@ -5,10 +5,13 @@
   no kernel raises (an exception inside a cfunc would be printed and the call would seem
   to succeed; the kernels report bad cases by their status instead).
 
-Entry kernels add ``nogil=True`` (the batch driver runs them on several threads); the few
-steps that every walk along the chain takes add ``inline="always"`` (measured: fk 240 ->
-165 ns and the mass matrix 560 -> 320 ns per configuration on the PUMA 560, see
-docs/dev/performance.md).
+Entry kernels add ``nogil=True`` (the batch driver runs them on several threads). numba
+compiles every function on its own, about 0.1 s each, and a kernel's first call compiles
+all it calls; numba's own inlining (``inline="always"``) saves that for the small leaf
+helpers (vector arithmetic, reading an array), and for the chain step and a link's spatial
+inertia, which every kernel runs per joint, it also saves a call (fk 240 -> 175 ns per
+configuration on the PUMA 560). Inlining more makes the kernels slower to compile, not
+faster to run (docs/dev/performance.md).
 """
 
 from __future__ import annotations

@@ -81,7 +81,7 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 # ------------------------------------------------------------------ the pass along the chain
-@jit(inline="always")
+@jit
 def chain_at_point(model, Q, b, S, M, frames):
     """Walk the chain at the configuration ``Q[b]`` and take every joint's twist ``S[i]``
     (n, 6) and every link's spatial inertia ``M[i]`` (n, 10) about P, the origin of frame
@@ -104,7 +104,7 @@ def chain_at_point(model, Q, b, S, M, frames):
     return T, P
 
 
-@jit
+@jit(inline="always")
 def joint_friction(model, i, qd):
     """``viscous qd + coulomb sign(qd)`` of joint i+1 (``sign(0) = 0``: Coulomb friction holds
     nothing at rest)."""
@@ -227,7 +227,7 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
 
 
 # ----------------------------------------------------------------- Coriolis and Christoffel
-@jit(inline="always")
+@jit
 def coriolis_operator(M, V, h, X):
     """``B X = 1/2 (V x* (M X) - M (V x X) + X x* h)`` for a body of spatial inertia M moving
     with twist V and momentum ``h = M V``: with it ``B + B^T = dM/dt`` and ``B V = V x* h``."""

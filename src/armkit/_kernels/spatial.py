@@ -23,32 +23,32 @@ from .compile import jit
 # ----------------------------------------------------------------------------- 3-vectors
 
 
-@jit
+@jit(inline="always")
 def add(a, b):
     return a[0] + b[0], a[1] + b[1], a[2] + b[2]
 
 
-@jit
+@jit(inline="always")
 def sub(a, b):
     return a[0] - b[0], a[1] - b[1], a[2] - b[2]
 
 
-@jit
+@jit(inline="always")
 def scale(s, a):
     return s * a[0], s * a[1], s * a[2]
 
 
-@jit
+@jit(inline="always")
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@jit
+@jit(inline="always")
 def cross(a, b):
     return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
 
 
-@jit
+@jit(inline="always")
 def vec3(a, r, i):
     """``a[r, i:i + 3]``, as a 3-vector (reading a 2-d array by row and column, rather than
     through a view of the row: a view costs a reference count in and out)."""
@@ -58,7 +58,7 @@ def vec3(a, r, i):
 # ---------------------------------------------------------------------- rigid transforms
 
 
-@jit
+@jit(inline="always")
 def transform(a, r, i):
     """The transform stored in ``a[r, i:i + 12]`` (top three rows, row by row)."""
     return (
@@ -135,22 +135,22 @@ def mdh_enter(T, a, ca, sa, d):
     )  # fmt: skip
 
 
-@jit
+@jit(inline="always")
 def x_axis(T):
     return T[0], T[4], T[8]
 
 
-@jit
+@jit(inline="always")
 def y_axis(T):
     return T[1], T[5], T[9]
 
 
-@jit
+@jit(inline="always")
 def z_axis(T):
     return T[2], T[6], T[10]
 
 
-@jit
+@jit(inline="always")
 def origin(T):
     return T[3], T[7], T[11]
 
@@ -181,7 +181,7 @@ def apply(T, p):
     return add(rotate(T, p), origin(T))
 
 
-@jit
+@jit(inline="always")
 def store(T, out, b):
     """Write T into the 4x4 array ``out[b]`` (``out (N, 4, 4)``)."""
     for r in range(3):
@@ -196,33 +196,33 @@ def store(T, out, b):
 # -------------------------------------------------------------------- twists and wrenches
 
 
-@jit
+@jit(inline="always")
 def six(a, b):
     """``[a; b]`` from two 3-vectors."""
     return a[0], a[1], a[2], b[0], b[1], b[2]
 
 
-@jit
+@jit(inline="always")
 def linear(X):
     return X[0], X[1], X[2]
 
 
-@jit
+@jit(inline="always")
 def angular(X):
     return X[3], X[4], X[5]
 
 
-@jit
+@jit(inline="always")
 def add6(a, b):
     return a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4], a[5] + b[5]
 
 
-@jit
+@jit(inline="always")
 def neg6(a):
     return -a[0], -a[1], -a[2], -a[3], -a[4], -a[5]
 
 
-@jit
+@jit(inline="always")
 def axpy6(s, a, b):
     """``s a + b``."""
     return (
@@ -231,7 +231,7 @@ def axpy6(s, a, b):
     )  # fmt: skip
 
 
-@jit
+@jit(inline="always")
 def dot6(a, b):
     """``a^T b``: the power of a wrench on a twist, ``f . v + n . omega``."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
@@ -294,7 +294,7 @@ def spatial_inertia(T, m, c_local, I_local, P):
     )  # fmt: skip
 
 
-@jit
+@jit(inline="always")
 def add_inertia(A, B):
     return (
         A[0] + B[0], A[1] + B[1], A[2] + B[2], A[3] + B[3], A[4] + B[4],
@@ -316,7 +316,7 @@ def inertia_times(M, V):
     return six(sub(scale(m, v), cross(h, w)), add(cross(h, v), Iw))
 
 
-@jit
+@jit(inline="always")
 def inertia_row(a, r):
     """The spatial inertia stored in ``a[r, 0:10]``."""
     return (
@@ -325,14 +325,14 @@ def inertia_row(a, r):
     )  # fmt: skip
 
 
-@jit
+@jit(inline="always")
 def put(a, r, i, x):
     """``a[r, i:i + len(x)] = x`` for a tuple x."""
     for k in range(len(x)):
         a[r, i + k] = x[k]
 
 
-@jit
+@jit(inline="always")
 def vec6(a, r, i=0):
     """The twist or wrench stored in ``a[r, i:i + 6]``."""
     return a[r, i], a[r, i + 1], a[r, i + 2], a[r, i + 3], a[r, i + 4], a[r, i + 5]
