@@ -22,7 +22,7 @@ Conventions (the notes' own; every one is pinned by a test):
   ``(..., n, n)`` or ``(..., n)``. A batched call equals a loop of single calls.
 
 ``import armkit`` loads only NumPy; the compiled kernels (numba), SciPy and PyYAML load on
-first use.
+first use, and matplotlib with ``armkit.plot`` (pictures), on its first use.
 """
 
 from __future__ import annotations
@@ -96,6 +96,16 @@ from .velocity import (
 )
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> object:
+    """``armkit.plot`` is imported on first use, so that ``import armkit`` stays light."""
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "ArmkitError",

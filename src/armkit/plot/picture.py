@@ -1,0 +1,412 @@
+"""``armkit.plot.arm``: one configuration of an arm, its frames, ellipsoids and Jacobian.
+
+Overlays at the point of interest (the end effector, or ``point`` of ``link``):
+
+- the **velocity ellipsoid** of the position rows, ``{J_v qdot : |qdot| <= 1}``: semi-axes
+  ``sigma_i u_i`` (``armkit.singularity(robot, q, rows="position").ellipsoid_axes``);
+- the **force ellipsoid**, ``{f : |J_v^T f| <= 1}``: radii ``1 / sigma_i`` along the same
+  axes (``armkit.force_ellipsoid``), a dashed line where a radius is infinite (the
+  structure holds any force along it);
+- the **Jacobian columns**: column i's linear part as an arrow, the velocity of the point
+  when joint i alone moves at unit speed (notes §3). They end on or inside the velocity
+  ellipsoid, drawn with the same scale.
+
+Velocities are drawn ``velocity_scale`` metres per m/s (default 1: how far the point
+would go in one second, unless that is far too big or small for the picture), forces
+``force_scale`` metres per newton; the legend says the scale used.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..kinematics import jacobian
+from ..model import Robot
+from ..singularity import singularity
+from ..statics import force_ellipsoid
+from . import checks
+from .artists import ArmArtists, Flat, Space, add_axes, frame_choice, new_figure
+from .geometry import ArmScene, Array, Plane, plane_of, scene
+
+ELLIPSOID_COLORS = {"velocity": "#7b3294", "force": "#e66101"}
+COLUMN_COLOR = "#c51b7d"
+WHAT = "armkit.plot.arm"
+
+
+def arm(
+    robot: Robot,
+    q: Any,
+    *,
+    ax: Any = None,
+    frames: Any = True,
+    axes_length: float | None = None,
+    ellipsoid: str | None = None,
+    jacobian_columns: bool = False,
+    labels: bool = True,
+    point: Any = None,
+    link: int | str | None = None,
+    view: str = "auto",
+    velocity_scale: float | None = None,
+    force_scale: float | None = None,
+    title: str | bool | None = None,
+    size: tuple[int, int] = (480, 480),
+    dpi: float = 100,
+    out: Any = None,
+) -> Any:
+    """Draw ``robot`` at ``q``: links, joints, DH frames, base and tool.
+
+    Links are solid segments through the frame origins (and the corners of the DH
+    common normals); revolute joints are circles on a dashed axis, prismatic joints
+    squares on a grey guide spanning their travel; frames {0} ... {n} are x/y/z triads in
+    red, green and blue (in 2D an axis normal to the picture is a ring with a dot when it
+    points at you, a cross when away); the base is a grey disc (square in 2D), the end
+    effector a diamond, and a base or tool transform adds a ``world`` or ``ee`` triad.
+
+    A planar arm (all revolute axes parallel, prismatic ones perpendicular to them) is
+    drawn in 2D in its plane, any other in 3D with equal scales on x, y and z.
+
+    Args:
+        robot: the arm.
+        q: one configuration, ``(n,)``.
+        ax: draw into this matplotlib axes (2D, or 3D with ``projection="3d"``) instead of
+            a new figure.
+        frames: triads for every frame (True), none (False), or a list of frame indices.
+        axes_length: triad length in metres (default: 12% of the arm's length).
+        ellipsoid: ``None``, ``"velocity"`` or ``"force"``, at the point.
+        jacobian_columns: draw column i of ``J_v`` as an arrow at the point.
+        labels: write ``{i}`` beside each triad and ``J_i`` beside each column.
+        point, link: the point for the ellipsoid and columns, as in
+            :func:`armkit.jacobian` (a point fixed to ``link``, in frame {link}; the end
+            effector by default). Given alone it is marked.
+        view: ``"auto"``, ``"2d"`` (planar arms only) or ``"3d"``.
+        velocity_scale: metres drawn per m/s (velocity ellipsoid and columns).
+        force_scale: metres drawn per newton (force ellipsoid).
+        title: the title (default: robot name and q; False for none).
+        size: ``(width, height)`` of a new figure in pixels; ``dpi`` its resolution.
+        out: also save the picture to this file (.png, .svg, .pdf, .jpg), checked first.
+
+    Returns:
+        The matplotlib Figure (an :class:`~armkit.plot.artists.ArmkitFigure` when new).
+        Every input is checked before anything is drawn; a mistake raises
+        :class:`armkit.InputError`.
+    """
+    checks.check_robot(robot, WHAT)
+    q = checks.check_q(robot, q, WHAT)
+    checks.check_choice(ellipsoid, "ellipsoid", (None, *checks.ELLIPSOIDS), WHAT)
+    checks.check_choice(view, "view", checks.VIEWS, WHAT)
+    checks.check_positive(axes_length, "axes_length", WHAT)
+    checks.check_positive(velocity_scale, "velocity_scale", WHAT)
+    checks.check_positive(force_scale, "force_scale", WHAT)
+    checks.check_positive(dpi, "dpi", WHAT, allow_none=False)
+    size = checks.check_size(size, WHAT)
+    shown = check_frames(robot, frames, WHAT)
+    path = None if out is None else checks.output_path(out, "picture", WHAT)
+
+    at_point = point is not None or link is not None
+    J = jacobian(robot, q, link=link, point=point) if (at_point or jacobian_columns) else None
+    sc = scene(robot, q)
+    plane = choose_plane(robot, q, view, ax, WHAT)
+    p_world = point_world(robot, sc, link, point)
+
+    fig, v = make_view(ax, plane, size, dpi)
+    length = axes_length or 0.12 * sc.size()
+    drawn = ArmArtists(v, robot, sc, frames=shown[0], extras=shown[1], length=length, labels=labels)
+    points = [drawn.points(sc)]
+    handles = []
+    if ellipsoid is not None:
+        pts, handle = draw_ellipsoid(
+            v, robot, q, ellipsoid, p_world, link, point, sc.size(), velocity_scale, force_scale
+        )
+        points.append(pts)
+        handles.append(handle)
+    if jacobian_columns:
+        assert J is not None
+        scale = velocity_scale or auto_velocity_scale(J[:3], sc.size())
+        pts, handle = draw_columns(v, J[:3], p_world, scale, labels, head=0.6 * length)
+        points.append(pts)
+        handles.append(handle)
+    if at_point:
+        v.line(p_world, ls="none", marker="*", ms=11, color=COLUMN_COLOR, zorder=6, gid="point")
+    v.set_limits(np.concatenate(points), margin=0.5 * length)
+    if handles:
+        v.ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.8)
+    if title is not False:
+        qs = ", ".join(f"{x:.3g}" for x in q)
+        v.ax.set_title(title or f"{robot.name} at q = [{qs}]", fontsize=9)
+    if path is not None:
+        fig.savefig(path)
+    return fig
+
+
+def check_frames(robot: Robot, frames: Any, what: str) -> tuple[list[int], bool]:
+    if frames is True or frames is False or frames is None:
+        return frame_choice(robot, frames)
+    try:
+        items = list(frames)
+    except TypeError:
+        raise InputError(
+            f"{what}: frames must be True, False or a list of frame indices 0..{robot.n}; "
+            f"got {frames!r}"
+        ) from None
+    for k in items:
+        if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
+            raise InputError(f"{what}: frames must hold frame indices 0..{robot.n}; got {k!r}")
+        if not 0 <= int(k) <= robot.n:
+            raise InputError(
+                f"{what}: frame {k} does not exist; {robot.name!r} has frames 0..{robot.n}"
+            )
+    return frame_choice(robot, items)
+
+
+def choose_plane(robot: Robot, q: Array, view: str, ax: Any, what: str) -> Plane | None:
+    """The plane for a 2D picture, or None for 3D; checks a given ``ax`` fits."""
+    plane = plane_of(robot, q) if view != "3d" else None
+    if view == "2d" and plane is None:
+        raise InputError(
+            f"{what}: view='2d' needs a planar arm (all revolute axes parallel); "
+            f"{robot.name!r} is not planar; use view='3d' or 'auto'"
+        )
+    if ax is not None:
+        if not hasattr(ax, "figure") or not hasattr(ax, "plot"):
+            raise InputError(f"{what}: ax must be a matplotlib Axes; got {type(ax).__name__}")
+        if getattr(ax, "name", "") == "3d":
+            return None
+        if plane is None:
+            raise InputError(
+                f"{what}: {robot.name!r} is not planar and needs a 3D axes; pass "
+                "ax=fig.add_subplot(projection='3d') (or leave ax out)"
+            )
+    return plane
+
+
+def make_view(ax: Any, plane: Plane | None, size: tuple[int, int], dpi: float) -> tuple[Any, Any]:
+    """The figure and a :class:`Flat` or :class:`Space` wrapper (on ``ax`` if given)."""
+    if ax is None:
+        fig = new_figure(size, dpi)
+        ax = add_axes(fig, plane is None)
+        if plane is None:
+            fig.subplots_adjust(left=0.02, right=0.98, bottom=0.03, top=0.93)
+        else:
+            fig.subplots_adjust(left=0.15, right=0.96, bottom=0.1, top=0.92)
+    return ax.figure, (Flat(ax, plane) if plane is not None else Space(ax))
+
+
+def point_world(robot: Robot, sc: ArmScene, link: Any, point: Any) -> Array:
+    """The world position of ``point`` of ``link`` (validated by armkit.jacobian)."""
+    T = sc.ee if link is None else sc.frames[_link_number(robot, link)]
+    p = np.zeros(3) if point is None else np.asarray(point, dtype=float).reshape(3)
+    return T[:3, :3] @ p + T[:3, 3]
+
+
+def _link_number(robot: Robot, link: Any) -> int:
+    return robot.link_names.index(link) + 1 if isinstance(link, str) else int(link)
+
+
+def nice(x: float) -> float:
+    """``x`` rounded down to 1, 2 or 5 times a power of ten."""
+    e = np.floor(np.log10(x))
+    m = x / 10**e
+    return float((5 if m >= 5 else 2 if m >= 2 else 1) * 10**e)
+
+
+def auto_velocity_scale(J_v: Array, size: float) -> float:
+    """1 m per m/s unless the largest velocity would be under 10% or over 150% of the
+    arm's size; then a round number that draws it at 40%."""
+    s_max = float(np.linalg.norm(J_v, 2))
+    if s_max <= 0 or 0.1 * size <= s_max <= 1.5 * size:
+        return 1.0
+    return nice(0.4 * size / s_max)
+
+
+def draw_ellipsoid(
+    v: Flat | Space,
+    robot: Robot,
+    q: Array,
+    kind: str,
+    c: Array,
+    link: Any,
+    point: Any,
+    size: float,
+    velocity_scale: float | None,
+    force_scale: float | None,
+) -> tuple[Array, Any]:
+    """Draw the velocity or force ellipsoid at ``c``; returns its points and legend handle."""
+    from matplotlib.patches import Patch
+
+    color = ELLIPSOID_COLORS[kind]
+    if kind == "velocity":
+        rep = singularity(robot, q, rows="position", link=link, point=point)
+        s = rep.singular_values
+        U = rep.ellipsoid_axes / np.where(s > 0, s, 1.0)  # (3, k) unit axes
+        scale = velocity_scale or auto_velocity_scale(rep.ellipsoid_axes, size)
+        radii = scale * s
+        label = rf"velocity ellipsoid, $|\dot q| \leq 1$: 1 m/s drawn as {scale:g} m"
+    else:
+        fe = force_ellipsoid(robot, q, link=link, point=point)
+        U, r = fe.axes, fe.radii
+        finite = r[np.isfinite(r)]
+        scale = force_scale or (nice(0.4 * size / finite.max()) if finite.size else 1.0)
+        radii = scale * r
+        label = rf"force ellipsoid, $|\tau| \leq 1$: 1 N drawn as {scale:g} m"
+    pts = ellipsoid_artists(v, c, U, radii, color, reach=2.5 * size)
+    return pts, Patch(facecolor=color, alpha=0.35, edgecolor=color, label=label)
+
+
+def ellipsoid_artists(
+    v: Flat | Space, c: Array, U: Array, radii: Array, color: str, reach: float
+) -> Array:
+    """The ellipsoid ``c + sum_i r_i t_i u_i`` (``|t| <= 1``) drawn at ``c``: its principal
+    semi-axes as lines (gid ``ellipsoid-axis``, data ``[c - r u, c + r u]``), infinite ones
+    dashed (``ellipsoid-axis-unbounded``, ``reach`` long each way), and the surface (3D)
+    or outline (2D) of its finite part (gid ``ellipsoid``). Returns the points to keep in
+    view (the unbounded lines excluded)."""
+    finite = np.isfinite(radii) & (radii > 0)
+    unbounded = ~np.isfinite(radii)
+    if not v.three_d:  # keep the axes in the picture's plane (a planar arm's are)
+        inplane = np.linalg.norm(v.plane.project(U.T), axis=-1) > 0.5  # type: ignore[union-attr]
+        finite &= inplane
+        unbounded &= inplane
+    for i in np.flatnonzero(finite):
+        v.line(
+            np.stack([c - radii[i] * U[:, i], c + radii[i] * U[:, i]]),
+            color=color,
+            lw=1.4,
+            zorder=2.6,
+            gid="ellipsoid-axis",
+        )
+    for i in np.flatnonzero(unbounded):
+        v.line(
+            np.stack([c - reach * U[:, i], c + reach * U[:, i]]),
+            color=color,
+            lw=1.2,
+            ls="--",
+            zorder=2.6,
+            gid="ellipsoid-axis-unbounded",
+        )
+    E = U[:, finite] * radii[finite]  # (3, m) semi-axes of the finite part
+    m = E.shape[1]
+    if m == 0:
+        return c[None]
+    t = np.linspace(0, 2 * np.pi, 49)  # includes 0, pi/2, pi, 3pi/2: the axis ends
+    if not v.three_d:
+        M = v.plane.project(E.T).T  # type: ignore[union-attr]  # (2, m)
+        W, sv, _ = np.linalg.svd(M, full_matrices=False)
+        ring = (W @ (sv[:, None] * np.stack([np.cos(t), np.sin(t)])[: len(sv)])).T
+        basis = v.plane.basis  # type: ignore[union-attr]
+        P = c + ring @ basis  # back to world points in the plane through c
+        v.fill(P, color=color, alpha=0.18, zorder=2.4, gid="ellipsoid")
+        v.line(P, color=color, lw=1.2, zorder=2.5, gid="ellipsoid")
+        return P
+    if m == 1:
+        return np.stack([c - E[:, 0], c + E[:, 0]])
+    if m == 2:
+        P = c + (E @ np.stack([np.cos(t), np.sin(t)])).T
+        v.fill(P, color=color, alpha=0.18, zorder=2.4, gid="ellipsoid")
+        v.line(P, color=color, lw=1.0, zorder=2.5, gid="ellipsoid")
+        return P
+    u, w = np.meshgrid(t[::2], np.linspace(0, np.pi, 13))  # 25 x 13 points of a sphere
+    sphere = np.stack([np.cos(u) * np.sin(w), np.sin(u) * np.sin(w), np.cos(w)])
+    X = c[:, None, None] + np.einsum("im,mab->iab", E, sphere)  # (3, 13, 25)
+    v.ax.plot_surface(
+        X[0],
+        X[1],
+        X[2],
+        color=color,
+        alpha=0.16,
+        linewidth=0.3,
+        edgecolor=color,
+        shade=False,
+        zorder=2.4,
+        gid="ellipsoid",
+    )
+    return X.reshape(3, -1).T
+
+
+def draw_columns(
+    v: Flat | Space, J_v: Array, c: Array, scale: float, labels: bool, head: float
+) -> tuple[Array, Any]:
+    """Column i of ``J_v`` as an arrow from ``c`` (gid ``jacobian-column``; the line's
+    first two vertices are ``c`` and ``c + scale * J_v[:, i]``, then a head at most
+    ``head`` long)."""
+    from matplotlib.lines import Line2D
+
+    tips, zero = [], []
+    tiny = 1e-12 * max(1.0, float(np.abs(J_v).max()))
+    for i in range(J_v.shape[1]):
+        d = scale * J_v[:, i]
+        tip = c + d
+        tips.append(tip)
+        n = float(np.linalg.norm(d))
+        if np.abs(J_v[:, i]).max() <= tiny:  # joint i does not move the point: no arrow
+            v.line(np.stack([c, tip]), color=COLUMN_COLOR, lw=1.6, zorder=5, gid="jacobian-column")
+            zero.append(i)
+            continue
+        side = np.cross(d, v.eye() if v.three_d else v.plane.normal)  # type: ignore[union-attr]
+        h = min(0.25 * n, head)  # the head's length
+        side = side / max(float(np.linalg.norm(side)), 1e-300) * 0.35 * h
+        back = tip - h * d / n
+        v.line(
+            np.stack([c, tip, back + side, tip, back - side]),
+            color=COLUMN_COLOR,
+            lw=1.6,
+            solid_joinstyle="miter",
+            zorder=5,
+            gid="jacobian-column",
+        )
+        if labels:
+            v.text(
+                tip + 0.4 * h * d / n,
+                f"J{i + 1}",
+                fontsize=8,
+                color=COLUMN_COLOR,
+                ha="center",
+                va="center",
+                zorder=6,
+                gid="jacobian-label",
+            )
+    if labels and zero:  # one label for the joints that do not move the point
+        down = -v.plane.e2 if not v.three_d else np.array([0.0, 0.0, -1.0])  # type: ignore[union-attr]
+        text = ", ".join(f"J{i + 1}" for i in zero) + " = 0"
+        v.text(
+            c + 0.8 * head * down,
+            text,
+            fontsize=8,
+            color=COLUMN_COLOR,
+            ha="center",
+            va="center",
+            zorder=6,
+            gid="jacobian-label",
+        )
+    handle = Line2D(
+        [],
+        [],
+        color=COLUMN_COLOR,
+        lw=1.6,
+        label=f"Jacobian columns $J_{{v,i}}$: 1 m/s drawn as {scale:g} m",
+    )
+    return np.concatenate([c[None], np.array(tips)]), handle
+
+
+def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.save") -> Any:
+    """Save ``fig`` to ``path`` (.png, .svg, .pdf, .jpg; checked first) and, with ``close``
+    (the default), release it: a pyplot figure is closed, an armkit one cleared. Returns the
+    path written, a ``Path``."""
+    p = checks.output_path(path, "picture", what)
+    fig.savefig(p)
+    if close:
+        release(fig)
+    return p
+
+
+def release(fig: Any) -> None:
+    """Close a pyplot-managed figure; clear any other (its artists are freed)."""
+    import sys
+
+    manager = getattr(fig.canvas, "manager", None)
+    if manager is not None and "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close(fig)
+    else:
+        pass  # an ArmkitFigure is tracked by nothing: dropping it frees it
