@@ -42,6 +42,11 @@ def register(sub: Any) -> None:
         default="puma560",
         help="robot to tour (default puma560)",
     )
+    p.add_argument(
+        "--pictures",
+        metavar="DIR",
+        help="also write the tour's pictures (PNG, a GIF) into DIR (created if missing)",
+    )
     p.set_defaults(func=cmd_demo)
 
 
@@ -54,6 +59,11 @@ def tour_q(robot: Robot) -> np.ndarray:
 def cmd_demo(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     q = tour_q(robot)
+    folder = None
+    if args.pictures:
+        from .draw import pictures_folder
+
+        folder = pictures_folder(args.pictures)
     print(
         f"armkit tour of {robot.name}: the notes, section by section. (The first run on a "
         "machine compiles armkit's kernels, about two minutes; later runs load them from "
@@ -63,6 +73,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for spec in SECTIONS:
         mod, fn = spec.split(":")
         getattr(importlib.import_module(mod), fn)(robot, q, print)
+    if folder is not None:
+        from .draw import demo_pictures
+
+        demo_pictures(robot, q, folder, print)
     print(f"\n(tour done in {time.perf_counter() - t0:.2f} s)")
     return 0
 
