@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from io import BytesIO
 from typing import Any
 
+import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection)
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -52,8 +53,6 @@ def new_figure(size: tuple[int, int], dpi: float) -> ArmkitFigure:
 def add_axes(fig: Figure, three_d: bool, *args: Any) -> Any:
     """A 2D or 3D axes in ``fig`` (``fig.add_subplot(*args)``, default one panel)."""
     if three_d:
-        import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection)
-
         ax = fig.add_subplot(*(args or (1, 1, 1)), projection="3d")
         ax.set_proj_type("ortho")
         ax.computed_zorder = False  # draw by zorder: triads over links over ellipsoids

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..kinematics import fk, fk_all
+from ..kinematics import fk_all
 from ..model import Robot
 from . import checks
 
@@ -96,7 +96,7 @@ def scene(robot: Robot, q: Any) -> ArmScene:
         )
     checks.check_finite(q, "q", "armkit.plot.scene")
     F = fk_all(robot, q)  # (..., n+1, 4, 4): T_world_0 ... T_world_n
-    T_ee = fk(robot, q)  # (..., 4, 4)
+    T_ee = F[..., -1, :, :] @ robot.tool  # (..., 4, 4): T_world_ee = T_world_n T_n_ee
     pre, _ = robot.joint_placements  # (n, 4, 4)
     J = F[..., :-1, :, :] @ pre  # (..., n, 4, 4): joint i's frame, z = its axis
     prismatic = np.array([t == "prismatic" for t in robot.joint_types])
@@ -188,7 +188,18 @@ def plane_from_normal(k: Array) -> Plane:
     return Plane(k, e1, e2, (names[0], names[1]))
 
 
-def plane_of(robot: Robot, q: Array | None = None) -> Plane | None:
+def planarity_samples(robot: Robot, q: Any = None) -> Array:
+    """The configurations :func:`plane_of` looks at, ``(S, n)``: up to 8 of ``q`` (any
+    batch shape, evenly spread), then three fixed random ones within the joint limits."""
+    samples = []
+    if q is not None:
+        Q = np.asarray(q, dtype=float).reshape(-1, robot.n)
+        samples.append(Q[np.linspace(0, len(Q) - 1, min(len(Q), 8)).astype(int)])
+    samples.append(robot.random_q(3, seed=20260101))
+    return np.concatenate(samples)
+
+
+def plane_of(robot: Robot, q: Any = None) -> Plane | None:
     """The plane of a planar arm, or None.
 
     An arm is planar when, at ``q`` (any batch shape) and at three fixed random
@@ -196,12 +207,12 @@ def plane_of(robot: Robot, q: Array | None = None) -> Plane | None:
     every prismatic axis perpendicular to it (a chain of prismatic joints only: when their
     axes span at most a plane). Its links then move in parallel planes, drawn as one.
     """
-    samples = [robot.random_q(3, seed=20260101)]
-    if q is not None:
-        Q = np.asarray(q, dtype=float).reshape(-1, robot.n)
-        samples.append(Q[np.linspace(0, len(Q) - 1, min(len(Q), 8)).astype(int)])
-    Q = np.concatenate(samples)
-    z = scene(robot, Q).joints[..., :3, 2]  # (S, n, 3): joint axes in the world
+    return plane_from_scene(robot, scene(robot, planarity_samples(robot, q)))
+
+
+def plane_from_scene(robot: Robot, sc: ArmScene) -> Plane | None:
+    """:func:`plane_of` from the scene of :func:`planarity_samples` (or more)."""
+    z = sc.joints[..., :3, 2].reshape(-1, robot.n, 3)  # (S, n, 3): joint axes in the world
     revolute = np.array([t == "revolute" for t in robot.joint_types])
     if revolute.any():
         k = z[0, int(np.argmax(revolute))]

@@ -29,7 +29,15 @@ from ..singularity import singularity
 from ..statics import force_ellipsoid
 from . import checks
 from .artists import ArmArtists, Flat, Space, add_axes, frame_choice, new_figure
-from .geometry import ArmScene, Array, Plane, plane_of, scene
+from .geometry import (
+    ArmScene,
+    Array,
+    Plane,
+    planarity_samples,
+    plane_from_scene,
+    plane_of,
+    scene,
+)
 
 ELLIPSOID_COLORS = {"velocity": "#7b3294", "force": "#e66101"}
 COLUMN_COLOR = "#c51b7d"
@@ -107,8 +115,9 @@ def arm(
 
     at_point = point is not None or link is not None
     J = jacobian(robot, q, link=link, point=point) if (at_point or jacobian_columns) else None
-    sc = scene(robot, q)
-    plane = choose_plane(robot, q, view, ax, WHAT)
+    samples = scene(robot, planarity_samples(robot, q))  # one FK call: q first, then 3 more
+    sc = samples.at(0)
+    plane = choose_plane(robot, samples, view, ax, WHAT)
     p_world = point_world(robot, sc, link, point)
 
     fig, v = make_view(ax, plane, size, dpi)
@@ -161,9 +170,15 @@ def check_frames(robot: Robot, frames: Any, what: str) -> tuple[list[int], bool]
     return frame_choice(robot, items)
 
 
-def choose_plane(robot: Robot, q: Array, view: str, ax: Any, what: str) -> Plane | None:
-    """The plane for a 2D picture, or None for 3D; checks a given ``ax`` fits."""
-    plane = plane_of(robot, q) if view != "3d" else None
+def choose_plane(robot: Robot, q: Array | ArmScene, view: str, ax: Any, what: str) -> Plane | None:
+    """The plane for a 2D picture, or None for 3D; checks a given ``ax`` fits. ``q`` is
+    configurations or the scene of :func:`~armkit.plot.geometry.planarity_samples`."""
+    if view == "3d":
+        plane = None
+    elif isinstance(q, ArmScene):
+        plane = plane_from_scene(robot, q)
+    else:
+        plane = plane_of(robot, q)
     if view == "2d" and plane is None:
         raise InputError(
             f"{what}: view='2d' needs a planar arm (all revolute axes parallel); "
