@@ -32,6 +32,11 @@ EXPECTED = {
         "d/dt dL/dqd - dL/dq",
         "all agree with Spong's closed forms",
     ],
+    "pictures.py": [
+        "its semi-axes are the singular values of J_v",
+        "the velocity ellipse collapses to a segment, the force ellipse is unbounded",
+        "31 frames of the hand moving",
+    ],
     "s4_statics.py": [
         "sliding the force along its line of action changes no torque",
         "'way two': -F applied to the robot needs the same tau: True",

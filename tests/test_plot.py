@@ -270,6 +270,11 @@ def test_the_force_ellipse_has_inverse_radii_and_is_unbounded_along_a_stretched_
     assert abs(abs(d @ [np.cos(0.4), np.sin(0.4)]) / np.linalg.norm(d) - 1) < 1e-12
     assert unbounded.get_linestyle() == "--"
     assert len(gid_artists(fig, "ellipsoid-axis")) == 1
+    # there the velocity ellipse collapses to a segment: one axis (across the arm) drawn
+    fig = plot.arm(robot, q_stretched, ellipsoid="velocity", velocity_scale=scale)
+    (axis,) = gid_artists(fig, "ellipsoid-axis")
+    d = np.diff(line_points(axis), axis=0)[0]
+    assert abs(d @ [np.cos(0.4), np.sin(0.4)]) < 1e-12
 
 
 @pytest.mark.parametrize("name, q", [("stanford", Q_STANFORD), ("planar-3r", [0.4, 0.9, -0.7])])

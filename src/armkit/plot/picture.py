@@ -278,12 +278,15 @@ def ellipsoid_artists(
     dashed (``ellipsoid-axis-unbounded``, ``reach`` long each way), and the surface (3D)
     or outline (2D) of its finite part (gid ``ellipsoid``). Returns the points to keep in
     view (the unbounded lines excluded)."""
-    finite = np.isfinite(radii) & (radii > 0)
-    unbounded = ~np.isfinite(radii)
-    if not v.three_d:  # keep the axes in the picture's plane (a planar arm's are)
-        inplane = np.linalg.norm(v.plane.project(U.T), axis=-1) > 0.5  # type: ignore[union-attr]
-        finite &= inplane
-        unbounded &= inplane
+    big = float(np.max(radii, initial=0.0, where=np.isfinite(radii)))
+    finite = np.isfinite(radii) & (radii > 1e-10 * big)  # a collapsed axis is not drawn
+    unbounded = U[:, ~np.isfinite(radii)]  # (3, k): a basis of the directions of no bound
+    if not v.three_d:  # a planar arm's ellipsoid, in its plane
+        basis = v.plane.basis  # type: ignore[union-attr]  # (2, 3)
+        finite &= np.linalg.norm(basis @ U, axis=0) > 0.5  # not the normal's axis
+        if unbounded.size:  # the part of that subspace in the plane (its basis is any)
+            W, cosines, _ = np.linalg.svd(basis @ unbounded, full_matrices=False)
+            unbounded = basis.T @ W[:, cosines > 1 - 1e-9]
     for i in np.flatnonzero(finite):
         v.line(
             np.stack([c - radii[i] * U[:, i], c + radii[i] * U[:, i]]),
@@ -292,9 +295,9 @@ def ellipsoid_artists(
             zorder=2.6,
             gid="ellipsoid-axis",
         )
-    for i in np.flatnonzero(unbounded):
+    for u in unbounded.T:
         v.line(
-            np.stack([c - reach * U[:, i], c + reach * U[:, i]]),
+            np.stack([c - reach * u, c + reach * u]),
             color=color,
             lw=1.2,
             ls="--",
