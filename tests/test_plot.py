@@ -14,14 +14,19 @@ import sys
 import weakref
 
 import matplotlib
+
+matplotlib.use("Agg")  # pyplot in these tests: no window, wherever they run
+
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from matplotlib._pylab_helpers import Gcf
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 import armkit
 import armkit.plot as plot
-from conftest import random_chain
+from conftest import random_chain, random_transform
 from pixels import blue, dark, gid_artists, green, line_points, near, pixel_of, purple, red, render
 
 Q_PUMA = np.array([0.0, np.pi / 4, -np.pi, 0.0, np.pi / 4, 0.0])
@@ -317,8 +322,6 @@ def test_jacobian_arrows_of_a_point_on_a_link():
 
 
 def test_drawing_into_your_own_axes_and_closing_pyplot_figures(tmp_path):
-    import matplotlib.pyplot as plt
-
     robot = armkit.load("puma560")
     fig, ax = plt.subplots()
     with pytest.raises(armkit.InputError, match="needs a 3D axes"):
@@ -343,7 +346,7 @@ def test_no_figure_survives_a_loop_of_200_drawings(tmp_path):
         del fig
     gc.collect()
     assert sum(r() is not None for r in refs) == 0
-    assert Gcf.get_num_fig_managers() == 0
+    assert plt.get_fignums() == []  # pyplot never saw them
     assert Image.open(tmp_path / "loop.png").size == (64, 64)
 
 
@@ -356,7 +359,7 @@ def test_figures_show_inline_and_write_svg_with_named_parts(tmp_path):
     for gid in ("link", "frames", "joint-revolute", "ellipsoid-axis", "base", "ee"):
         assert f'id="{gid}' in svg, gid
     assert matplotlib.get_backend()  # nothing chose a backend for us...
-    assert Gcf.get_num_fig_managers() == 0  # ...nor registered the figure with pyplot
+    assert plt.get_fignums() == []  # ...nor registered the figure with pyplot
 
 
 def test_a_random_modified_chain_with_prismatic_joints_draws():
@@ -366,3 +369,45 @@ def test_a_random_modified_chain_with_prismatic_joints_draws():
     img = render(fig)
     assert dark(img).sum() > 100
     assert len(gid_artists(fig, "jacobian-column")) == robot.n
+
+
+def any_chain(seed: int, n: int, convention: str) -> armkit.Robot:
+    if convention != "general":
+        return random_chain(seed, n=n, convention=convention, inertia=False)
+    rng = np.random.default_rng(seed)
+    axes = rng.normal(size=(n, 3))
+    return armkit.Robot.from_placements(
+        [random_transform(rng) for _ in range(n)], axes=axes,
+        joints="".join(rng.choice(["R", "P"], n)), base=random_transform(rng),
+        tool=random_transform(rng),
+    )  # fmt: skip
+
+
+@settings(max_examples=12)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(1, 7),
+    convention=st.sampled_from(["standard", "modified", "general"]),
+)
+def test_any_chain_is_drawn_through_its_frames_with_its_columns(seed, n, convention):
+    robot = any_chain(seed, n, convention)
+    q = robot.random_q(seed=seed)
+    fig = plot.arm(robot, q, ellipsoid="force", jacobian_columns=True, velocity_scale=0.4)
+    three_d = fig.axes[0].name == "3d"
+    F = armkit.fk_all(robot, q)
+    plane = None if three_d else plot.plane_of(robot)
+
+    def drawn(p):  # a world point where the picture has it
+        return p if three_d else plane.project(p)
+
+    P = line_points(gid_artists(fig, "link")[0])
+    for k in range(robot.n + 1):
+        assert np.min(np.linalg.norm(P - drawn(F[k, :3, 3]), axis=1)) < 1e-9
+    p_ee = armkit.fk(robot, q)[:3, 3]
+    V = fd_velocities(robot, q)
+    arrows = gid_artists(fig, "jacobian-column")
+    assert len(arrows) == robot.n
+    for i, a in enumerate(arrows):
+        P = line_points(a)
+        np.testing.assert_allclose(P[1] - P[0], 0.4 * drawn(V[:, i]), atol=1e-6)
+    np.testing.assert_allclose(line_points(gid_artists(fig, "ee")[0])[0], drawn(p_ee), atol=1e-12)

@@ -2,26 +2,48 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from PIL import Image
 
-from clirun import assert_user_error, run, run_json
+from clirun import assert_user_error, run
 
 
 def test_draw_writes_the_picture_asked_for(tmp_path):
     out = tmp_path / "elbow.png"
-    data = run_json("draw", "planar-2r", "--q", "0.3,pi/4", "--ellipsoid", "velocity",
-                    "--jacobian", "--size", "320x240", "--out", str(out))  # fmt: skip
-    assert data["out"] == str(out) and data["view"] == "2d" and data["size"] == [320, 240]
-    assert data["q"] == pytest.approx([0.3, np.pi / 4]) and data["ellipsoid"] == "velocity"
+    text = run(
+        "draw",
+        "planar-2r",
+        "--q",
+        "20,45",
+        "--deg",
+        "--ellipsoid",
+        "velocity",
+        "--jacobian",
+        "--size",
+        "320x240",
+        "--out",
+        str(out),
+    ).stdout
+    assert text.startswith(f"wrote {out}: planar-2r at q = [20.0000, 45.0000], 2D, 320 x 240 px")
+    assert "velocity ellipsoid and Jacobian columns at the end effector" in text
     img = Image.open(out)
     assert img.format == "PNG" and img.size == (320, 240)
     assert np.any(np.asarray(img.convert("RGB")) < 100)  # something drawn
+
+
+def test_draw_json_and_svg(tmp_path, capsys):
+    """The same command in this process (its output is the subprocess's; see above)."""
+    from armkit.cli import main
+
     svg = tmp_path / "puma.svg"
-    text = run("draw", "puma560", "--q=0,45,-180,0,45,0", "--deg", "--out", str(svg)).stdout
-    assert text.startswith(f"wrote {svg}: puma560 at q = [0.0000, 45.0000, -180.0000")
-    assert "3D, 480 x 480 px" in text
+    assert main(["draw", "puma560", "--q=0,pi/4,-pi,0,pi/4,0", "--out", str(svg), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["out"] == str(svg) and data["view"] == "3d" and data["size"] == [480, 480]
+    assert data["q"] == pytest.approx([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0])
+    assert data["ellipsoid"] is None and data["jacobian_columns"] is False
     assert 'id="joint-revolute' in svg.read_text()
 
 
@@ -48,8 +70,15 @@ def test_demo_writes_the_tours_pictures(tmp_path):
     folder = tmp_path / "tour" / "pictures"  # created, parents too
     out = run("demo", "planar-2r", "--pictures", str(folder)).stdout
     assert "Pictures (armkit.plot)" in out
-    names = {"arm.png", "jacobian_columns.png", "force_ellipsoid.png", "singularities.png",
-             "workspace.png", "motion.gif", "motion_timeseries.png"}  # fmt: skip
+    names = {
+        "arm.png",
+        "jacobian_columns.png",
+        "force_ellipsoid.png",
+        "singularities.png",
+        "workspace.png",
+        "motion.gif",
+        "motion_timeseries.png",
+    }
     assert {p.name for p in folder.iterdir()} == names
     for name in names:
         assert name in out
