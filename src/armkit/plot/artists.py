@@ -175,6 +175,10 @@ class Space:
         self.ax.set_ylim(c[1] - half, c[1] + half)
         self.ax.set_zlim(c[2] - half, c[2] + half)
         self.ax.set_box_aspect((1, 1, 1))
+        from matplotlib.ticker import MaxNLocator
+
+        for axis in (self.ax.xaxis, self.ax.yaxis, self.ax.zaxis):
+            axis.set_major_locator(MaxNLocator(5))  # few ticks: legible, and quicker drawn
         for set_label, name in zip(
             (self.ax.set_xlabel, self.ax.set_ylabel, self.ax.set_zlabel), "xyz", strict=True
         ):
