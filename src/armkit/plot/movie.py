@@ -218,6 +218,14 @@ def animate(
     else:
         fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.88, wspace=0.25, hspace=0.3)
     clock = fig.text(0.02, 0.975, "", fontsize=9, va="top", family="monospace", gid="time-label")
+    if B > 1 and not side:  # overlaid: which colour is which member
+        from matplotlib.lines import Line2D
+
+        keys = [
+            Line2D([], [], color=MEMBER_COLORS[b % len(MEMBER_COLORS)], lw=3, label=f"[{b}]")
+            for b in range(min(B, 10))
+        ]
+        panels[0][1].ax.legend(handles=keys, loc="upper right", fontsize=7, ncol=min(B, 5))
 
     ee = sc.ee[..., :3, 3]  # (B, N, 3)
     writer = _GifWriter(out, fps) if out.suffix.lower() == ".gif" else _Mp4Writer(out, fps, w, h)

@@ -410,8 +410,8 @@ def draw_columns(
 
 def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.save") -> Any:
     """Save ``fig`` to ``path`` (.png, .svg, .pdf, .jpg; checked first) and, with ``close``
-    (the default), release it: a pyplot figure is closed, an armkit one cleared. Returns the
-    path written, a ``Path``."""
+    (the default), close it if pyplot manages it (an armkit figure needs no closing).
+    Returns the path written, a ``Path``."""
     p = checks.output_path(path, "picture", what)
     fig.savefig(p)
     if close:
@@ -420,11 +420,10 @@ def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.sa
 
 
 def release(fig: Any) -> None:
-    """Close a pyplot-managed figure; clear any other (its artists are freed)."""
+    """Close a figure pyplot manages. An :class:`ArmkitFigure` is tracked by nothing:
+    the last reference dropped frees it, so there is nothing to close."""
     import sys
 
     manager = getattr(fig.canvas, "manager", None)
     if manager is not None and "matplotlib.pyplot" in sys.modules:
         sys.modules["matplotlib.pyplot"].close(fig)
-    else:
-        pass  # an ArmkitFigure is tracked by nothing: dropping it frees it
