@@ -41,6 +41,7 @@ from .dynamics import (
 )
 from .errors import (
     ArmkitError,
+    ChainError,
     FileFormatError,
     InputError,
     ModelError,
@@ -83,6 +84,7 @@ from .statics import (
     payload_torques,
     wrench_from_torques,
 )
+from .urdf import UrdfChain, dumps_urdf, loads_urdf, read_urdf
 from .velocity import (
     VelocitySolution,
     joint_limit_gradient,
@@ -100,6 +102,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ArmkitError",
     "Capacity",
+    "ChainError",
     "FileFormatError",
     "ForceEllipsoid",
     "IKResult",
@@ -113,6 +116,7 @@ __all__ = [
     "RobotNotFoundError",
     "SingularityError",
     "SingularityReport",
+    "UrdfChain",
     "VelocitySolution",
     "Wrench",
     "WrenchSolution",
@@ -121,6 +125,7 @@ __all__ = [
     "condition_number",
     "coriolis_matrix",
     "dumps",
+    "dumps_urdf",
     "euler_rate_matrix",
     "fk",
     "fk_all",
@@ -142,6 +147,7 @@ __all__ = [
     "left_pinv",
     "load",
     "loads",
+    "loads_urdf",
     "manipulability",
     "manipulability_gradient",
     "mass_matrix",
@@ -152,6 +158,7 @@ __all__ = [
     "payload_torques",
     "pose_error",
     "potential_energy",
+    "read_urdf",
     "resolved_rate",
     "right_pinv",
     "robots",

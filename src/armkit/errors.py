@@ -19,6 +19,11 @@ class FileFormatError(ModelError):
     """A robot description file is malformed; the message names file, link and field."""
 
 
+class ChainError(ModelError):
+    """A URDF tree has no chain from ``base`` to ``tip`` as asked (a link that is not
+    there, a tip not below the base), or several leaves and no ``tip`` to choose one."""
+
+
 class InputError(ArmkitError):
     """A numeric argument (joint vector, point, wrench, ...) has the wrong shape or value."""
 

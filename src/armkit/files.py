@@ -1,4 +1,5 @@
-"""Robot description files (YAML): :func:`load` and :func:`save`, which round-trip.
+"""Robot description files (YAML): :func:`load` and :func:`save`, which round-trip; both
+also take URDF files (``.urdf``, see :mod:`armkit.urdf`).
 
 The format (radians unless the file says ``angles: degrees``)::
 
@@ -37,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from ._expr import parse_number
-from .errors import FileFormatError, ModelError, RobotNotFoundError
+from .errors import ChainError, FileFormatError, ModelError, RobotNotFoundError
 from .model import Link, Robot, validate_link
 from .transforms import transform_from_xyz_rpy
 
@@ -271,18 +272,39 @@ def loads(text: str, source: str = "<string>") -> Robot:
     return _from_mapping(data, source)
 
 
-def load(name_or_path: str | os.PathLike[str]) -> Robot:
-    """A built-in robot by name (see :func:`armkit.robots.names`) or a robot file by path.
+def load(
+    name_or_path: str | os.PathLike[str],
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+) -> Robot:
+    """A built-in robot by name (see :func:`armkit.robots.names`), a robot file (YAML) or a
+    URDF file (``.urdf``, or any file that starts like XML) by path.
+
+    Args:
+        name_or_path: the name or the path.
+        tip, base: URDF files only: the links the chain runs between (default: the root,
+            and the only leaf; see :func:`armkit.urdf.read_urdf`).
 
     Raises:
         RobotNotFoundError: neither a built-in name nor an existing file; the message
             lists the built-in robots.
-        FileFormatError: the file is malformed (names file, link and field).
+        FileFormatError: the file is malformed (names file, line, link and field).
+        ChainError: ``tip`` or ``base`` given for a robot that is not a URDF file, or
+            not naming a chain of the URDF tree.
     """
     from . import robots
+    from .urdf import is_urdf, load_urdf
 
     s = os.fspath(name_or_path)
     path = Path(s)
+    if path.is_file() and is_urdf(path):
+        return load_urdf(path, tip=tip, base=base)
+    if tip is not None or base is not None:
+        raise ChainError(
+            f"{s}: tip= and base= choose a chain in a URDF file; this is not one (a URDF "
+            "file's name ends in .urdf)"
+        )
     if not path.is_file():
         builtin = robots.path(s)
         if builtin is None:
@@ -381,7 +403,15 @@ def dumps(robot: Robot) -> str:
 
 
 def save(robot: Robot, path: str | os.PathLike[str]) -> Path:
-    """Write ``robot`` as a robot file; ``load(path)`` gives back an equal robot."""
+    """Write ``robot`` as a robot file, or as URDF when the name ends in ``.urdf``.
+
+    ``load(path)`` gives back an equal robot from a robot file; from URDF, a general chain
+    with the same kinematics and dynamics (see :func:`armkit.urdf.dumps_urdf`).
+    """
     p = Path(path)
+    if p.suffix.lower() == ".urdf":
+        from .urdf import save_urdf
+
+        return save_urdf(robot, p)
     p.write_text(dumps(robot), encoding="utf-8")
     return p

@@ -489,6 +489,19 @@ class Robot:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def to_dh(self) -> Robot:
+        """An equivalent standard DH table (the notes' convention): the same joints, FK,
+        Jacobians and dynamics, with base and tool taking up what the table's frames {0}
+        and {n} leave out. See :func:`armkit.dh.dh_from_chain`.
+
+        Raises:
+            ModelError: no table reproduces the chain to 1e-9 (two joint axes nearly, but
+                not exactly, parallel); the message says which.
+        """
+        from .dh import dh_from_chain
+
+        return dh_from_chain(self)
+
     def random_q(self, size: int | tuple[int, ...] | None = None, seed: Any = None) -> np.ndarray:
         """Random configurations within the joint limits, shape ``(*size, n)``.
 

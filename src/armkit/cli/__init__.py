@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from ..errors import ArmkitError
 from ._common import UsageError
 
-COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "demo")
+COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "convert", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -31,7 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="armkit",
         description="Velocity kinematics, statics and dynamics of robot manipulators, "
         "as the course notes teach them.",
-        epilog="ROBOT is a built-in name (armkit robots) or a robot file (YAML). "
+        epilog="ROBOT is a built-in name (armkit robots), a robot file (YAML) or a URDF "
+        "file (--tip LINK and --base LINK choose the chain of its tree). "
         "Joint values: --q=0,pi/2,... (radians, or degrees with --deg; metres for "
         "prismatic joints).",
     )

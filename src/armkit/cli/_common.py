@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .._expr import parse_vector
-from ..errors import InputError
+from ..errors import ChainError, InputError
 from ..model import Robot
 
 
@@ -19,8 +19,26 @@ class UsageError(Exception):
     """A mistake on the command line; printed as one line, exit status 2."""
 
 
-def add_robot(p: argparse.ArgumentParser) -> None:
-    p.add_argument("robot", metavar="ROBOT", help="a built-in robot name or a robot file")
+def add_robot(p: argparse.ArgumentParser, urdf: bool = True) -> None:
+    p.add_argument(
+        "robot", metavar="ROBOT", help="a built-in robot name, a robot file (YAML) or a URDF file"
+    )
+    if urdf:
+        add_chain(p)
+
+
+def add_chain(p: argparse.ArgumentParser) -> None:
+    """``--tip`` and ``--base``: which chain of a URDF tree to model."""
+    p.add_argument(
+        "--tip",
+        metavar="LINK",
+        help="URDF: the link the chain ends at (default: the tree's only leaf)",
+    )
+    p.add_argument(
+        "--base",
+        metavar="LINK",
+        help="URDF: the link the chain starts from, fixed in the world (default: the root)",
+    )
 
 
 def add_output(p: argparse.ArgumentParser, angles: bool = True) -> None:
@@ -60,6 +78,23 @@ def load_robot(name: str) -> Robot:
     from ..files import load
 
     return load(name)
+
+
+def robot_arg(args: argparse.Namespace) -> Robot:
+    """The robot of ``ROBOT`` (with ``--tip``/``--base`` for a URDF file)."""
+    from ..files import load
+    from ..urdf import is_urdf
+
+    tip, base = getattr(args, "tip", None), getattr(args, "base", None)
+    if (tip is not None or base is not None) and not is_urdf(args.robot):
+        raise UsageError(
+            f"--tip and --base choose a chain in a URDF file; {args.robot!r} is not one "
+            "(a URDF file's name ends in .urdf)"
+        )
+    try:
+        return load(args.robot, tip=tip, base=base)
+    except ChainError as e:  # the chain asked for on the command line: a usage mistake
+        raise UsageError(str(e)) from None
 
 
 def vector_arg(text: str, what: str, size: int | None = None) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..model import Robot
-from ._common import fmt_matrix, fmt_vec, load_robot
+from ._common import add_chain, fmt_matrix, fmt_vec, robot_arg
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -42,6 +42,7 @@ def register(sub: Any) -> None:
         default="puma560",
         help="robot to tour (default puma560)",
     )
+    add_chain(p)
     p.set_defaults(func=cmd_demo)
 
 
@@ -52,7 +53,7 @@ def tour_q(robot: Robot) -> np.ndarray:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = tour_q(robot)
     print(
         f"armkit tour of {robot.name}: the notes, section by section. (The first run on a "

@@ -30,7 +30,7 @@ from ._common import (
     fmt_vec,
     joint_arg,
     joint_out,
-    load_robot,
+    robot_arg,
     vector_arg,
 )
 
@@ -73,7 +73,7 @@ def _float(text: str, what: str) -> float:
 
 
 def cmd_dynamics(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     deg = args.deg
     q = joint_arg(robot, args.q, deg)
     qd = _rates(robot, args.qd, deg, "--qd")

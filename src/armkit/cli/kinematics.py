@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import robots as builtin
+from ..errors import ChainError
 from ..kinematics import fk, jacobian
 from ..model import Robot
 from ..transforms import rpy_from_matrix
 from ._common import (
+    UsageError,
     add_link_point,
     add_output,
     add_q,
@@ -24,6 +27,7 @@ from ._common import (
     joint_units,
     link_point,
     load_robot,
+    robot_arg,
 )
 
 TWIST_ROWS = ["vx", "vy", "vz", "wx", "wy", "wz"]
@@ -34,8 +38,19 @@ def register(sub: Any) -> None:
     add_output(p, angles=False)
     p.set_defaults(func=cmd_robots)
 
-    p = sub.add_parser("info", help="a robot's DH table, joints, limits and inertias")
+    p = sub.add_parser(
+        "info",
+        help="a robot's DH table, joints, limits and inertias",
+        description="The model: its DH table (or joint placements and axes), limits and "
+        "inertial parameters; for a URDF file also the chain read from its tree and the "
+        "links lumped into it.",
+    )
     add_robot(p)
+    p.add_argument(
+        "--dh",
+        action="store_true",
+        help="also print an equivalent standard DH table (the notes' convention)",
+    )
     add_output(p)
     p.set_defaults(func=cmd_info)
 
@@ -118,7 +133,17 @@ def robot_mapping(robot: Robot) -> dict[str, Any]:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    from ..urdf import is_urdf, read_urdf_file
+
+    chain = None
+    if is_urdf(args.robot) and Path(args.robot).is_file():
+        try:
+            chain = read_urdf_file(args.robot, tip=args.tip, base=args.base)
+        except ChainError as e:
+            raise UsageError(str(e)) from None
+        robot = chain.robot
+    else:
+        robot = robot_arg(args)
     lines = [repr(robot), "", "joint limits:"]
     for i, lk in enumerate(robot.links, start=1):
         unit = "m" if not lk.is_revolute else ("deg" if args.deg else "rad")
@@ -130,11 +155,32 @@ def cmd_info(args: argparse.Namespace) -> int:
         lines.append(f"  {i} {lk.name} ({lk.joint}): {lim}")
     lines += ["inertial parameters (com in frame {i}, I about the com in frame {i} axes):"]
     lines += _inertia_text(robot)
-    if robot.description:
+    if chain is not None:
+        lines += ["", *chain.explain()]
+    elif robot.description:
         lines += ["", robot.description]
     if robot.sources:
         lines += ["sources:"] + [f"  - {s}" for s in robot.sources]
-    emit(args, robot_mapping(robot), "\n".join(lines))
+    data = robot_mapping(robot)
+    if chain is not None:
+        data["urdf"] = {
+            "base": chain.base,
+            "tip": chain.tip,
+            "joints": list(chain.joints),
+            "leaves": list(chain.leaves),
+            "lumped": [
+                {"link": lp.link, "into": lp.into, "locked": list(lp.locked)} for lp in chain.lumped
+            ],
+            "outside": list(chain.outside),
+        }
+    if args.dh:
+        table = robot.to_dh()
+        lines += ["", "An equivalent standard DH table (the notes' convention; base and tool "
+                  "take up the rest):", repr(table)]  # fmt: skip
+        data["dh"] = robot_mapping(table)
+    elif robot.convention != "standard":
+        lines += ["", f"(an equivalent standard DH table: armkit info {args.robot} --dh)"]
+    emit(args, data, "\n".join(lines))
     return 0
 
 
@@ -144,7 +190,7 @@ def _q_header(robot: Robot, q: np.ndarray, deg: bool) -> str:
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = joint_arg(robot, args.q, args.deg)
     T = fk(robot, q)
     rpy = rpy_from_matrix(T[:3, :3])
@@ -175,7 +221,7 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_jacobian(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = joint_arg(robot, args.q, args.deg)
     link, point, where = link_point(args)
     J = jacobian(robot, q, link=link, point=point, frame=args.frame)

@@ -26,7 +26,7 @@ from ._common import (
     joint_out,
     joint_units,
     link_point,
-    load_robot,
+    robot_arg,
     vector_arg,
 )
 
@@ -65,7 +65,7 @@ def register(sub: Any) -> None:
 
 
 def cmd_statics(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = joint_arg(robot, args.q, args.deg)
     link, point, where = link_point(args)
     if not (args.force or args.moment or args.payload or args.gravity or args.capacity or args.tau):

@@ -20,7 +20,7 @@ from ._common import (
     joint_out,
     joint_units,
     link_point,
-    load_robot,
+    robot_arg,
     vector_arg,
 )
 
@@ -114,7 +114,7 @@ def _header(robot: Any, q: np.ndarray, deg: bool) -> str:
 def cmd_velocity(args: argparse.Namespace) -> int:
     from ..velocity import joint_velocity
 
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = joint_arg(robot, args.q, args.deg)
     idx = _rows(args.rows)
     xdot = vector_arg(args.xdot, "--xdot")
@@ -191,7 +191,7 @@ def _report_dict(rep: Any) -> dict[str, Any]:
 def cmd_singular(args: argparse.Namespace) -> int:
     from ..singularity import singularity
 
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = joint_arg(robot, args.q, args.deg)
     idx = _rows(args.rows)
     link, point, where = link_point(args)
@@ -216,7 +216,7 @@ def cmd_ik(args: argparse.Namespace) -> int:
     from ..kinematics import fk
     from ..transforms import transform_from_xyz_rpy
 
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     target = vector_arg(args.target, "--target")
     if len(target) not in (3, 6):
         raise UsageError(

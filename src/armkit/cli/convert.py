@@ -1,0 +1,59 @@
+"""``armkit convert IN OUT``: a robot as a robot file (YAML) or as URDF, by OUT's name."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ._common import UsageError, add_robot, robot_arg
+
+FORMATS = {".yaml": "robot file (YAML)", ".yml": "robot file (YAML)", ".urdf": "URDF"}
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "convert",
+        help="write a robot as a robot file (YAML) or as URDF",
+        description="Read IN (a built-in robot, a robot file or a URDF file) and write it "
+        "to OUT in the format its name says: .yaml or .yml (a robot file) or .urdf. A DH "
+        "table goes into URDF as its general chain (link frames on the joint axes); "
+        "gravity, description, sources and armature go into armkit's own URDF elements, "
+        "which other readers skip.",
+    )
+    add_robot(p)
+    p.add_argument("out", metavar="OUT", help="the file to write (.yaml, .yml or .urdf)")
+    p.add_argument(
+        "--dh",
+        action="store_true",
+        help="write the equivalent standard DH table instead (Robot.to_dh())",
+    )
+    p.set_defaults(func=cmd_convert)
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from ..files import save
+
+    out = Path(args.out)
+    kind = FORMATS.get(out.suffix.lower())
+    if kind is None:
+        raise UsageError(
+            f"OUT {args.out!r}: the name must end in .yaml, .yml or .urdf (the format to write)"
+        )
+    if Path(args.robot).is_file() and Path(args.robot).resolve() == out.resolve():
+        raise UsageError(f"OUT {args.out!r} is the file being read; write another file")
+    robot = robot_arg(args)
+    if args.dh:
+        robot = robot.to_dh()
+    try:
+        save(robot, out)
+    except OSError as e:
+        raise UsageError(f"cannot write {args.out!r}: {e.strerror or e}") from None
+    note = ""
+    if kind == "URDF" and robot.convention != "general":
+        note = f"; its {robot.convention} DH table written as the general chain"
+    print(
+        f"wrote {out}: {kind}, robot {robot.name!r}, {robot.n} joints ({robot.structure}), "
+        f"{robot.convention}{note}"
+    )
+    return 0

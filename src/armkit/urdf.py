@@ -1,0 +1,975 @@
+"""URDF robot descriptions, in and out: :func:`read_urdf`, :func:`loads_urdf`,
+:func:`load_urdf`, :func:`dumps_urdf`, :func:`save_urdf` (``armkit.load`` and
+``armkit.save`` call them for ``.urdf`` files).
+
+What is read, from the ``<link>`` and ``<joint>`` elements (everything else, meshes,
+visuals, collisions, materials, transmissions and plugins, is skipped unread):
+
+- joints ``revolute``, ``continuous`` (a revolute joint without position limits) and
+  ``prismatic``, with any ``origin`` (``xyz``, ``rpy``: ``Rz(yaw) Ry(pitch) Rx(roll)``)
+  and any ``axis`` (default ``1 0 0``, as URDF says; made unit length); ``fixed`` joints,
+  whose child is merged into its parent;
+- ``limit``: ``lower``/``upper`` -> ``qlim``, ``velocity`` -> ``qd_max``, ``effort`` ->
+  ``tau_max`` (a value of 0 means "not given");
+- ``dynamics``: ``damping`` -> ``viscous``, ``friction`` -> ``coulomb``;
+- ``inertial``: ``mass``, and ``inertia`` about the centre of mass in the axes of the
+  ``inertial/origin`` frame, moved and turned into the link's frame (armkit's convention:
+  centre of mass in frame {i}, tensor about it in frame {i} axes).
+
+A URDF is a tree; armkit models the chain from ``base`` (default: the root link) to
+``tip`` (default: the only leaf below the base; with several, an error lists them). Frame
+{0} is the link that the chain's first moving joint hangs from, placed in the base link's
+frame by ``Robot.base`` (the base link's frame is the world); frame {i} is the child link
+of the chain's i-th moving joint; ``Robot.tool`` places the tip link in frame {n}. Links
+joined to the chain by fixed joints are merged into the chain link they hang from, and so
+are the bodies off the chain (a hand's fingers, say), their joints locked at zero (a mimic
+joint at its offset): their masses and inertias are added to that link's. Links above the
+base are not part of the model. :class:`UrdfChain` says which link went where.
+
+Refused with a :class:`~armkit.FileFormatError` that names the file and the line: a
+DOCTYPE (so no entities, external or not, and no billion laughs), a file over
+:data:`MAX_BYTES` or with over :data:`MAX_ITEMS` XML elements and text pieces, XML that is
+not well formed (a truncated file, say), a joint whose parent or child is not a link, a
+link that is the child of two joints, a cycle, two roots, a negative or non-finite mass,
+an inertia tensor that is not that of a real body (symmetric positive semi-definite,
+triangle inequality), a mimic joint or a floating or planar joint on the chain, and
+anything else armkit cannot model. A file gives a whole robot or an error, never part of
+one.
+
+Written by :func:`dumps_urdf`: a general chain's joints as they are (URDF's link frame is
+armkit's frame {i}); a DH robot as the general chain it is (URDF link i's frame is joint
+i's frame, z along the joint axis; centres of mass and inertias are re-expressed in it),
+so reading the file back gives a general chain with the same kinematics and dynamics
+(``Robot.to_dh()`` gives a DH table again). What URDF has no element for, armkit writes in
+its own namespace (``xmlns:armkit="urn:armkit:urdf"``), which other readers skip: the
+gravity, the description, the sources and each joint's armature. The base becomes a fixed
+joint from a ``world`` link, the tool a fixed joint to an ``ee`` link.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ChainError, FileFormatError, ModelError
+from .model import DEFAULT_GRAVITY, Link, Robot, validate_link
+from .transforms import rpy_from_matrix
+
+__all__ = [
+    "MAX_BYTES",
+    "MAX_ITEMS",
+    "Lumped",
+    "UrdfChain",
+    "dumps_urdf",
+    "is_urdf",
+    "load_urdf",
+    "loads_urdf",
+    "read_urdf",
+    "save_urdf",
+]
+
+MAX_BYTES = 10 * 2**20
+"""Largest URDF file read (10 MiB; real robot descriptions are a few hundred kB at most)."""
+MAX_ITEMS = 400_000
+"""Most XML elements and text pieces read (parsing that many takes about 0.3 s)."""
+
+NAMESPACE = "urn:armkit:urdf"
+MOVING = ("revolute", "continuous", "prismatic")
+JOINT_TYPES = (*MOVING, "fixed", "floating", "planar")
+
+# The elements read, by parent; every other element (and all it holds) is skipped.
+_KEEP = {
+    "robot": {"link", "joint", "armkit:gravity", "armkit:description", "armkit:source"},
+    "link": {"inertial"},
+    "inertial": {"origin", "mass", "inertia"},
+    "joint": {"origin", "parent", "child", "axis", "limit", "dynamics", "mimic",
+              "armkit:armature"},
+}  # fmt: skip
+_TEXT = {"armkit:description", "armkit:source"}
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+# ---------------------------------------------------------------------------------- report
+@dataclass(frozen=True)
+class Lumped:
+    """A URDF link merged into a link of the chain.
+
+    Attributes:
+        link: the URDF link's name.
+        into: the index of the chain link it joined (1..n; 0 for frame {0}, fixed to the
+            world, whose inertia does not matter).
+        locked: the moving joints between the chain and it, locked at zero (empty when
+            only fixed joints join it to the chain).
+    """
+
+    link: str
+    into: int
+    locked: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class UrdfChain:
+    """A robot read from a URDF file, and how its tree became a chain.
+
+    Attributes:
+        robot: the model (``convention="general"``); its link i is the child link of
+            ``joints[i - 1]``.
+        source: the file (or ``"<string>"``).
+        base, tip: the links the chain runs between.
+        joints: the URDF names of the chain's moving joints, joint 1 first.
+        leaves: the leaf links below the base (the candidates for ``tip``).
+        lumped: the URDF links merged into a chain link (fixed joints, or off the chain).
+        outside: links not below the base, left out of the model.
+    """
+
+    robot: Robot
+    source: str
+    base: str
+    tip: str
+    joints: tuple[str, ...]
+    leaves: tuple[str, ...]
+    lumped: tuple[Lumped, ...]
+    outside: tuple[str, ...]
+
+    def explain(self) -> list[str]:
+        """The reading in words, one line each (``armkit info`` prints them)."""
+        r = self.robot
+        lines = [
+            f"URDF {self.source}: the chain from {self.base!r} to {self.tip!r}, "
+            f"{r.n} moving joints ({', '.join(self.joints)})"
+        ]
+        if len(self.leaves) > 1:
+            lines.append(f"  other leaves (tip= to choose): {_names(self.leaves, self.tip)}")
+        for k in range(r.n + 1):
+            into = [lp for lp in self.lumped if lp.into == k]
+            if not into:
+                continue
+            fixed = [lp.link for lp in into if not lp.locked]
+            locked = [lp for lp in into if lp.locked]
+            where = "frame {0} (fixed to the world)" if k == 0 else (
+                f"link {k} ({r.links[k - 1].name})")  # fmt: skip
+            parts = []
+            if fixed:
+                parts.append(f"{', '.join(fixed)} (fixed joints)")
+            if locked:
+                joints = sorted({j for lp in locked for j in lp.locked})
+                parts.append(
+                    f"{', '.join(lp.link for lp in locked)} (off the chain; joints "
+                    f"{', '.join(joints)} locked at 0)"
+                )
+            lines.append(f"  lumped into {where}: {'; '.join(parts)}")
+        if self.outside:
+            lines.append(f"  not below the base, left out: {', '.join(self.outside)}")
+        return lines
+
+
+def _names(names: Sequence[str], skip: str = "") -> str:
+    return ", ".join(n for n in names if n != skip)
+
+
+# ---------------------------------------------------------------------------------- XML
+class _El:
+    """An element kept from the file: tag, attributes, line, children, text."""
+
+    __slots__ = ("attrs", "children", "line", "tag", "text")
+
+    def __init__(self, tag: str, attrs: dict[str, str], line: int):
+        self.tag, self.attrs, self.line = tag, attrs, line
+        self.children: list[_El] = []
+        self.text: list[str] = []
+
+    def all(self, tag: str) -> list[_El]:
+        return [c for c in self.children if c.tag == tag]
+
+
+class _TooMuch(Exception):
+    pass
+
+
+def _parse_xml(data: bytes | str, source: str) -> _El:
+    """The kept elements of the document, with hardened parsing (defusedxml: no DTD, no
+    entities, no external references) and limits on size."""
+    from xml.sax import SAXException, SAXParseException
+    from xml.sax.handler import ContentHandler
+
+    import defusedxml.sax
+    from defusedxml import DefusedXmlException
+
+    class Builder(ContentHandler):
+        def __init__(self) -> None:
+            super().__init__()
+            self.root: _El | None = None
+            self.stack: list[_El | None] = []
+            self.items = 0
+            self.loc: Any = None
+
+        def setDocumentLocator(self, locator: Any) -> None:
+            self.loc = locator
+
+        def line(self) -> int:
+            return int(self.loc.getLineNumber()) if self.loc is not None else 0
+
+        def startElement(self, name: str, attrs: Any) -> None:
+            self.items += 1
+            if self.items > MAX_ITEMS:
+                raise _TooMuch
+            stack = self.stack
+            if not stack:
+                el: _El | None = _El(name, dict(attrs), self.line())
+                self.root = el
+            else:
+                parent = stack[-1]
+                if parent is not None and name in _KEEP.get(parent.tag, ()):
+                    el = _El(name, dict(attrs), self.line())
+                    parent.children.append(el)
+                else:
+                    el = None
+            stack.append(el)
+
+        def endElement(self, name: str) -> None:
+            self.stack.pop()
+
+        def characters(self, content: str) -> None:
+            self.items += 1
+            if self.items > MAX_ITEMS:
+                raise _TooMuch
+            el = self.stack[-1] if self.stack else None
+            if el is not None and el.tag in _TEXT:
+                el.text.append(content)
+
+    h = Builder()
+    try:
+        defusedxml.sax.parseString(
+            data, h, forbid_dtd=True, forbid_entities=True, forbid_external=True
+        )
+    except SAXParseException as e:
+        raise FileFormatError(
+            f"{source}, line {e.getLineNumber()}: not well-formed XML: {e.getMessage()}"
+        ) from None
+    except DefusedXmlException as e:
+        kind = type(e).__name__
+        what = {
+            "DTDForbidden": "a DOCTYPE (document type declaration)",
+            "EntitiesForbidden": "an ENTITY declaration",
+            "ExternalReferenceForbidden": "a reference to an external entity",
+        }.get(kind, kind)
+        raise FileFormatError(
+            f"{source}, line {h.line()}: {what} is refused: URDF needs none, and entities "
+            "can expand without bound or read other files"
+        ) from None
+    except _TooMuch:
+        raise FileFormatError(
+            f"{source}, line {h.line()}: more than {MAX_ITEMS:,} XML elements and text "
+            "pieces; not read (a robot description has a few thousand)"
+        ) from None
+    except (SAXException, UnicodeError, ValueError) as e:
+        raise FileFormatError(f"{source}: not readable as XML: {e}") from None
+    if h.root is None:
+        raise FileFormatError(f"{source}: no XML element in the file")
+    return h.root
+
+
+# ------------------------------------------------------------------------------ values
+class _Ctx:
+    """Messages that name the file, the line and the element."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, el: _El | int | None, problem: str) -> FileFormatError:
+        line = el.line if isinstance(el, _El) else el
+        at = f", line {line}" if line else ""
+        return FileFormatError(f"{self.source}{at}: {problem}")
+
+    def number(self, el: _El, attr: str, what: str, default: float | None = None) -> float:
+        raw = el.attrs.get(attr)
+        if raw is None:
+            if default is None:
+                raise self.error(el, f"{what}: <{el.tag}> needs the attribute {attr!r}")
+            return default
+        return self._number(el, raw.strip(), attr, what)
+
+    def _number(self, el: _El, s: str, attr: str, what: str) -> float:
+        if not _NUMBER.fullmatch(s):
+            raise self.error(el, f"{what}: {attr}={s[:40]!r} is not a number")
+        v = float(s)
+        if not math.isfinite(v):
+            raise self.error(el, f"{what}: {attr}={s[:40]!r} is not a finite number")
+        return v
+
+    def vector(self, el: _El, attr: str, what: str, default: Sequence[float]) -> np.ndarray:
+        raw = el.attrs.get(attr)
+        if raw is None:
+            return np.array(default, dtype=float)
+        parts = raw.split()
+        if len(parts) != 3:
+            raise self.error(
+                el, f"{what}: {attr}={raw[:60]!r} must be 3 numbers separated by spaces"
+            )
+        return np.array([self._number(el, p, attr, what) for p in parts])
+
+    def one(self, el: _El, tag: str, what: str) -> _El | None:
+        found = el.all(tag)
+        if len(found) > 1:
+            raise self.error(found[1], f"{what}: a second <{tag}> (the first is on line "
+                                       f"{found[0].line})")  # fmt: skip
+        return found[0] if found else None
+
+    def name(self, el: _El, what: str) -> str:
+        name = el.attrs.get("name", "")
+        if not name.strip():
+            raise self.error(el, f"<{el.tag}> {what}needs a non-empty name")
+        return name
+
+    def origin(self, el: _El, what: str) -> np.ndarray:
+        o = self.one(el, "origin", what)
+        if o is None:
+            return np.eye(4)
+        xyz = self.vector(o, "xyz", what, (0, 0, 0))
+        rpy = self.vector(o, "rpy", what, (0, 0, 0))
+        return _xyz_rpy(xyz, rpy)
+
+
+def _xyz_rpy(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
+    """``[Rz(yaw) Ry(pitch) Rx(roll), xyz; 0, 1]`` (URDF's origin), ``(4, 4)``."""
+    cr, sr = math.cos(rpy[0]), math.sin(rpy[0])
+    cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
+    cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, xyz[0]],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, xyz[1]],
+            [-sp, cp * sr, cp * cr, xyz[2]],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def _check_body_inertia(I: np.ndarray, where: str) -> None:
+    """A real body's tensor: positive semi-definite, principal moments obeying the triangle
+    inequality (the check of :func:`armkit.model.check_inertia`, for a tensor that is
+    symmetric by construction)."""
+    moments = np.linalg.eigvalsh(I)
+    tol = 1e-9 * max(float(np.abs(I).max()), 1e-300)
+    if moments[0] < -tol:
+        raise FileFormatError(
+            f"{where}: inertia must be positive semi-definite; principal moments {moments.tolist()}"
+        )
+    if moments[0] + moments[1] < moments[2] - tol:
+        raise FileFormatError(
+            f"{where}: inertia violates the triangle inequality (I1 + I2 >= I3) of a real "
+            f"body; principal moments {moments.tolist()}"
+        )
+
+
+class _Body:
+    """A URDF link: its inertial parameters in its own frame (mass None: no <inertial>)."""
+
+    __slots__ = ("com", "inertia", "line", "mass", "name")
+
+    def __init__(self, name: str, line: int):
+        self.name, self.line = name, line
+        self.mass: float | None = None
+        self.com: Any = None
+        self.inertia: Any = None
+
+
+class _Joint:
+    """A URDF joint: type, parent and child links, origin, unit axis, its element."""
+
+    __slots__ = ("axis", "child", "el", "line", "name", "origin", "parent", "type")
+
+    def __init__(self, name: str, line: int, type: str, parent: str, child: str,
+                 origin: np.ndarray, axis: np.ndarray, el: _El):  # fmt: skip
+        self.name, self.line, self.type, self.el = name, line, type, el
+        self.parent, self.child, self.origin, self.axis = parent, child, origin, axis
+
+
+def _body(el: _El, c: _Ctx) -> _Body:
+    name = c.name(el, "")
+    b = _Body(name, el.line)
+    inertial = c.one(el, "inertial", f"link {name!r}")
+    if inertial is None:
+        return b
+    what = f"link {name!r}: inertial"
+    T = c.origin(inertial, what)
+    m_el = c.one(inertial, "mass", what)
+    if m_el is None:
+        raise c.error(inertial, f"{what}: <inertial> needs a <mass value=...>")
+    mass = c.number(m_el, "value", what + " mass")
+    if mass < 0:
+        raise c.error(m_el, f"{what}: mass must be >= 0; got {mass}")
+    i_el = c.one(inertial, "inertia", what)
+    if i_el is None:
+        raise c.error(inertial, f"{what}: <inertial> needs an <inertia ixx=... .../>")
+    v = {k: c.number(i_el, k, what + " inertia", 0.0)
+         for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}  # fmt: skip
+    I = np.array([[v["ixx"], v["ixy"], v["ixz"]],
+                  [v["ixy"], v["iyy"], v["iyz"]],
+                  [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
+    _check_body_inertia(I, f"{c.source}, line {i_el.line}: {what}")
+    R = T[:3, :3]
+    b.mass, b.com, b.inertia = mass, T[:3, 3], R @ I @ R.T  # in the link's frame and axes
+    return b
+
+
+def _joint(el: _El, c: _Ctx) -> _Joint:
+    name = c.name(el, "")
+    what = f"joint {name!r}"
+    kind = el.attrs.get("type")
+    if kind not in JOINT_TYPES:
+        raise c.error(el, f"{what}: type must be one of {', '.join(JOINT_TYPES)}; got {kind!r}")
+    ends = []
+    for tag in ("parent", "child"):
+        e = c.one(el, tag, what)
+        if e is None or not e.attrs.get("link", "").strip():
+            raise c.error(e or el, f"{what}: needs <{tag} link=...>")
+        ends.append(e.attrs["link"])
+    axis = np.array([1.0, 0.0, 0.0])
+    a_el = c.one(el, "axis", what)
+    if a_el is not None:
+        axis = c.vector(a_el, "xyz", what + " axis", (1, 0, 0))
+    if kind in MOVING:
+        norm = float(np.linalg.norm(axis))
+        if not norm > 1e-12:
+            raise c.error(a_el or el, f"{what}: the axis must be a nonzero vector; got "
+                                      f"{axis.tolist()}")  # fmt: skip
+        axis = axis / norm
+    return _Joint(name, el.line, kind, ends[0], ends[1], c.origin(el, what), axis, el)
+
+
+def _link_fields(j: _Joint, c: _Ctx) -> dict[str, Any]:
+    """qlim, qd_max, tau_max, viscous, coulomb and armature of a chain joint."""
+    what = f"joint {j.name!r}"
+    out: dict[str, Any] = {}
+    lim = c.one(j.el, "limit", what)
+    if lim is not None:
+        if j.type != "continuous" and ("lower" in lim.attrs or "upper" in lim.attrs):
+            lo = c.number(lim, "lower", what + " limit", 0.0)
+            hi = c.number(lim, "upper", what + " limit", 0.0)
+            if not lo < hi:
+                raise c.error(lim, f"{what}: limit lower={lo} must be below upper={hi}")
+            out["qlim"] = (lo, hi)
+        for attr, f in (("velocity", "qd_max"), ("effort", "tau_max")):
+            v = c.number(lim, attr, what + " limit", 0.0)
+            if v < 0:
+                raise c.error(lim, f"{what}: limit {attr}={v} must be >= 0 (0: not given)")
+            if v > 0:
+                out[f] = v
+    dyn = c.one(j.el, "dynamics", what)
+    if dyn is not None:
+        for attr, f in (("damping", "viscous"), ("friction", "coulomb")):
+            v = c.number(dyn, attr, what + " dynamics", 0.0)
+            if v < 0:
+                raise c.error(dyn, f"{what}: dynamics {attr}={v} must be >= 0")
+            out[f] = v
+    arm = c.one(j.el, "armkit:armature", what)
+    if arm is not None:
+        v = c.number(arm, "value", what + " armature")
+        if v < 0:
+            raise c.error(arm, f"{what}: armature={v} must be >= 0")
+        out["armature"] = v
+    return out
+
+
+def _motion(j: _Joint, q: float) -> np.ndarray:
+    """The joint's motion ``M(q)`` in its own frame, ``(4, 4)``."""
+    M = np.eye(4)
+    if j.type == "prismatic":
+        M[:3, 3] = j.axis * q
+    elif j.type in ("revolute", "continuous") and q != 0.0:
+        k = j.axis
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        M[:3, :3] = np.eye(3) + math.sin(q) * K + (1 - math.cos(q)) * (K @ K)
+    return M
+
+
+def _lock_value(j: _Joint, c: _Ctx, chain_joints: set[str]) -> float:
+    """Where an off-chain joint is locked: 0, or a mimic joint's offset."""
+    m = c.one(j.el, "mimic", f"joint {j.name!r}")
+    if m is None or j.type not in MOVING:
+        return 0.0
+    master = m.attrs.get("joint", "")
+    if master in chain_joints:
+        raise c.error(
+            m,
+            f"joint {j.name!r} (off the chain) mimics {master!r}, a joint of the chain: "
+            "armkit cannot couple two joints; choose a tip beyond it or remove the mimic",
+        )
+    return c.number(m, "offset", f"joint {j.name!r} mimic", 0.0)
+
+
+# ---------------------------------------------------------------------------------- read
+def read_urdf(
+    data: bytes | str,
+    source: str = "<string>",
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+) -> UrdfChain:
+    """The chain of a URDF document (its text or bytes) and how it was read.
+
+    Args:
+        data: the URDF text (``str``) or the file's bytes (their XML declaration gives the
+            encoding; UTF-8 by default).
+        source: names the document in messages.
+        tip: the link the chain ends at (default: the only leaf below the base).
+        base: the link the chain starts from, fixed in the world (default: the root).
+
+    Raises:
+        FileFormatError: the document cannot be read or is not a robot armkit can model
+            (the message names the line).
+        ChainError: ``tip`` or ``base`` is not a link of it, ``tip`` is not below
+            ``base``, or ``tip`` is not given and there are several leaves.
+    """
+    if len(data) > MAX_BYTES:
+        raise FileFormatError(
+            f"{source}: {len(data) / 2**20:.1f} MiB; URDF files over {MAX_BYTES // 2**20} MiB "
+            "are not read"
+        )
+    c = _Ctx(source)
+    root = _parse_xml(data, source)
+    if root.tag != "robot":
+        raise c.error(root, f"the root element is <{root.tag}>; a URDF file's is <robot>")
+    name = root.attrs.get("name", "").strip() or (
+        Path(source).stem if source != "<string>" else "robot"
+    )
+    bodies: dict[str, _Body] = {}
+    for el in root.all("link"):
+        b = _body(el, c)
+        if b.name in bodies:
+            raise c.error(el, f"a second link named {b.name!r} (the first is on line "
+                              f"{bodies[b.name].line})")  # fmt: skip
+        bodies[b.name] = b
+    joints: dict[str, _Joint] = {}
+    parent_of: dict[str, _Joint] = {}  # child link -> its joint
+    children: dict[str, list[_Joint]] = {n: [] for n in bodies}
+    for el in root.all("joint"):
+        j = _joint(el, c)
+        if j.name in joints:
+            raise c.error(el, f"a second joint named {j.name!r} (the first is on line "
+                              f"{joints[j.name].line})")  # fmt: skip
+        for end, link in (("parent", j.parent), ("child", j.child)):
+            if link not in bodies:
+                raise c.error(el, f"joint {j.name!r}: its {end} link {link!r} is not a "
+                                  "link of this file")  # fmt: skip
+        if j.child in parent_of:
+            raise c.error(el, f"joint {j.name!r}: link {j.child!r} is already the child of "
+                              f"joint {parent_of[j.child].name!r} (line "
+                              f"{parent_of[j.child].line}); a link has one parent")  # fmt: skip
+        joints[j.name] = j
+        parent_of[j.child] = j
+        children[j.parent].append(j)
+    if not bodies:
+        raise c.error(root, "the file has no <link>")
+    roots = [n for n in bodies if n not in parent_of]
+    if len(roots) > 1:
+        where = ", ".join(f"{r!r} (line {bodies[r].line})" for r in roots)
+        raise c.error(bodies[roots[1]].line, f"{len(roots)} root links, {where}: a URDF "
+                                             "robot is one tree with one root")  # fmt: skip
+    if not roots:
+        j = next(iter(joints.values()))
+        raise c.error(j.line, "every link is the child of a joint: the joints form a cycle")
+    reach = _below(roots[0], children)
+    if len(reach) < len(bodies):
+        lost = [n for n in bodies if n not in reach]
+        j = parent_of[lost[0]]
+        raise c.error(j.line, f"the joints form a cycle: links {', '.join(lost)} are not "
+                              f"below the root {roots[0]!r} (joint {j.name!r})")  # fmt: skip
+    base_name = roots[0] if base is None else base
+    if base_name not in bodies:
+        raise ChainError(
+            f"{source}: base {base_name!r} is not a link of this file; its links: "
+            + ", ".join(bodies)
+        )
+    below = _below(base_name, children)  # document order
+    leaves = tuple(n for n in bodies if n in below and not children[n])
+    if tip is None:
+        if len(leaves) != 1:
+            raise ChainError(
+                f"{source}: the tree below {base_name!r} has {len(leaves)} leaves "
+                f"({', '.join(leaves)}); choose the end of the chain with tip= "
+                "(armkit: --tip LINK)"
+            )
+        tip = leaves[0]
+    if tip not in bodies:
+        raise ChainError(
+            f"{source}: tip {tip!r} is not a link of this file; its links: " + ", ".join(bodies)
+        )
+    if tip not in below:
+        raise ChainError(f"{source}: tip {tip!r} is not below base {base_name!r}")
+    path: list[_Joint] = []
+    link = tip
+    while link != base_name:
+        path.append(parent_of[link])
+        link = path[-1].parent
+    path.reverse()
+    chain = [j for j in path if j.type in MOVING]
+    for j in path:
+        if j.type in ("floating", "planar"):
+            raise c.error(j.line, f"joint {j.name!r} on the chain is {j.type}: armkit models "
+                                  "revolute and prismatic joints")  # fmt: skip
+        if j.type in MOVING and c.one(j.el, "mimic", f"joint {j.name!r}") is not None:
+            raise c.error(
+                j.line,
+                f"joint {j.name!r} on the chain from {base_name!r} to {tip!r} is a mimic "
+                "joint: armkit models independent joints only",
+            )
+    if not chain:
+        raise FileFormatError(
+            f"{source}: no moving joint between {base_name!r} and {tip!r}; nothing to model"
+        )
+    return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves)
+
+
+def _below(top: str, children: dict[str, list[_Joint]]) -> set[str]:
+    seen = {top}
+    todo = [top]
+    while todo:
+        for j in children[todo.pop()]:
+            if j.child not in seen:
+                seen.add(j.child)
+                todo.append(j.child)
+    return seen
+
+
+def _assemble(
+    c: _Ctx,
+    name: str,
+    root: _El,
+    bodies: dict[str, _Body],
+    children: dict[str, list[_Joint]],
+    base_name: str,
+    tip: str,
+    path: list[_Joint],
+    chain: list[_Joint],
+    leaves: tuple[str, ...],
+) -> UrdfChain:
+    n = len(chain)
+    number = {j.name: i for i, j in enumerate(chain, start=1)}
+    names = set(number)
+    # Every link below the base: (the chain link k it is part of, T_k_link, locked joints).
+    where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]] = {base_name: (0, np.eye(4), ())}
+    placements: list[np.ndarray] = [np.eye(4)] * n
+    todo = [base_name]
+    order = [base_name]
+    while todo:
+        link = todo.pop()
+        k, T_k_link, locked = where[link]
+        for j in children[link]:
+            if j.name in number:
+                m = number[j.name]
+                placements[m - 1] = T_k_link @ j.origin
+                where[j.child] = (m, np.eye(4), ())
+            else:
+                q = _lock_value(j, c, names)
+                lock = (*locked, j.name) if j.type != "fixed" else locked
+                where[j.child] = (k, T_k_link @ j.origin @ _motion(j, q), lock)
+            todo.append(j.child)
+            order.append(j.child)
+    # Frame {0} is the first moving joint's parent link; the base link's frame is the world.
+    first_parent = chain[0].parent
+    T_world_0 = where[first_parent][1]
+    placements[0] = chain[0].origin
+    frames = {base_name, first_parent} | {j.child for j in chain}
+    lumped = [Lumped(lk, where[lk][0], where[lk][2]) for lk in order if lk not in frames]
+    link_rows = []
+    with np.errstate(all="ignore"):
+        masses = _lump(bodies, where, n)
+    any_inertial = any(m is not None for m, _, _ in masses[1:])
+    for i, j in enumerate(chain, start=1):
+        row: dict[str, Any] = {"name": j.child}
+        row.update(_link_fields(j, c))
+        m, com, I = masses[i]
+        if any_inertial:
+            row.update(mass=m or 0.0, com=com, inertia=I)
+        if j.type == "continuous":
+            row.pop("qlim", None)
+        link_rows.append(row)
+    tool = where[tip][1]
+    gravity, description, sources = _armkit_extras(root, c)
+    if description is None:
+        description = " ".join(
+            line.strip() for line in _explain_text(c.source, base_name, tip, chain, lumped, n)
+        )
+    if sources is None:
+        sources = [f"URDF file {c.source}"] if c.source != "<string>" else []
+    try:
+        robot = Robot.from_placements(
+            placements,
+            [j.axis for j in chain],
+            ["P" if j.type == "prismatic" else "R" for j in chain],
+            links=link_rows,
+            name=name,
+            base=T_world_0,
+            tool=tool,
+            gravity=gravity,
+            description=description,
+            sources=sources,
+        )
+    except ModelError as e:  # say which line: check the links one by one
+        for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
+            kind = "prismatic" if j.type == "prismatic" else "revolute"
+            try:
+                validate_link(Link(joint=kind, **row), f"{c.source}, line "
+                              f"{bodies[j.child].line}: link {i} ({j.child!r}, the child "
+                              f"of joint {j.name!r})")  # fmt: skip
+            except ModelError as e2:
+                raise FileFormatError(str(e2)) from None
+        raise FileFormatError(f"{c.source}: {e}") from None
+    outside = tuple(b for b in bodies if b not in where)
+    return UrdfChain(
+        robot=robot,
+        source=c.source,
+        base=base_name,
+        tip=tip,
+        joints=tuple(j.name for j in chain),
+        leaves=leaves,
+        lumped=tuple(lumped),
+        outside=outside,
+    )
+
+
+def _explain_text(
+    source: str, base: str, tip: str, chain: list[_Joint], lumped: list[Lumped], n: int
+) -> list[str]:
+    lines = [f"Read from URDF {source}: the chain from {base} to {tip}."]
+    for k in range(1, n + 1):
+        into = [lp.link for lp in lumped if lp.into == k]
+        if into:
+            lines.append(f"Lumped into link {k} ({chain[k - 1].child}): {', '.join(into)}.")
+    return lines
+
+
+def _lump(
+    bodies: dict[str, _Body], where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]], n: int
+) -> list[tuple[float | None, np.ndarray, np.ndarray]]:
+    """Per chain link 0..n: total mass (None: no link of it has an <inertial>), centre of
+    mass in its frame and inertia about that centre in its axes."""
+    parts: list[list[tuple[float, np.ndarray, np.ndarray]]] = [[] for _ in range(n + 1)]
+    has = [False] * (n + 1)
+    for name, (k, T, _) in where.items():
+        b = bodies[name]
+        if b.mass is None:
+            continue
+        has[k] = True
+        R = T[:3, :3]
+        parts[k].append((b.mass, R @ b.com + T[:3, 3], R @ b.inertia @ R.T))
+    out: list[tuple[float | None, np.ndarray, np.ndarray]] = []
+    for k in range(n + 1):
+        if not has[k]:
+            out.append((None, np.zeros(3), np.zeros((3, 3))))
+            continue
+        m = sum(p[0] for p in parts[k])
+        if len(parts[k]) == 1:
+            out.append(parts[k][0])
+            continue
+        com = sum(p[0] * p[1] for p in parts[k]) / m if m > 0 else np.zeros(3)
+        I = np.zeros((3, 3))
+        for mi, ci, Ii in parts[k]:
+            r = ci - com  # parallel axes: I about com = I_i + m_i (|r|^2 E - r r^T)
+            I += Ii + mi * (float(r @ r) * np.eye(3) - np.outer(r, r))
+        out.append((m, com, I))
+    return out
+
+
+def _armkit_extras(root: _El, c: _Ctx) -> tuple[Any, str | None, list[str] | None]:
+    g_el = c.one(root, "armkit:gravity", "robot")
+    gravity = DEFAULT_GRAVITY if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
+    d_el = c.one(root, "armkit:description", "robot")
+    description = None if d_el is None else "".join(d_el.text).strip()
+    src = root.all("armkit:source")
+    sources = [" ".join("".join(s.text).split()) for s in src] if src else None
+    return gravity, description, sources
+
+
+def loads_urdf(
+    data: bytes | str,
+    source: str = "<string>",
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+) -> Robot:
+    """A robot from the text (or bytes) of a URDF file; see :func:`read_urdf`."""
+    return read_urdf(data, source, tip=tip, base=base).robot
+
+
+def _read_bytes(path: str | os.PathLike[str]) -> tuple[bytes, str]:
+    p = Path(path)
+    source = str(p)
+    try:
+        size = p.stat().st_size
+        if size > MAX_BYTES:
+            raise FileFormatError(
+                f"{source}: {size / 2**20:.1f} MiB; URDF files over {MAX_BYTES // 2**20} MiB "
+                "are not read"
+            )
+        with p.open("rb") as f:
+            data = f.read(MAX_BYTES + 1)  # the file may have grown since stat
+    except OSError as e:
+        raise FileFormatError(f"{source}: cannot read the file: {e.strerror or e}") from None
+    return data, source
+
+
+def load_urdf(
+    path: str | os.PathLike[str], *, tip: str | None = None, base: str | None = None
+) -> Robot:
+    """A robot from a URDF file; see :func:`read_urdf`."""
+    data, source = _read_bytes(path)
+    return read_urdf(data, source, tip=tip, base=base).robot
+
+
+def read_urdf_file(
+    path: str | os.PathLike[str], *, tip: str | None = None, base: str | None = None
+) -> UrdfChain:
+    """:func:`read_urdf` of a file."""
+    data, source = _read_bytes(path)
+    return read_urdf(data, source, tip=tip, base=base)
+
+
+def is_urdf(path: str | os.PathLike[str]) -> bool:
+    """True for a ``.urdf`` file name, or an existing file that starts like XML."""
+    p = Path(path)
+    if p.suffix.lower() == ".urdf":
+        return True
+    if p.suffix.lower() in (".yaml", ".yml") or not p.is_file():
+        return False
+    try:
+        with p.open("rb") as f:
+            head = f.read(256).lstrip(b"\xef\xbb\xbf \t\r\n")
+    except OSError:
+        return False
+    return head.startswith(b"<")
+
+
+# --------------------------------------------------------------------------------- write
+def escape(text: str) -> str:
+    """Text for XML character data."""
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def quoteattr(text: str) -> str:
+    """A double-quoted XML attribute value (tabs and newlines kept as references)."""
+    text = escape(text).replace('"', "&quot;")
+    return '"' + text.replace("\n", "&#10;").replace("\r", "&#13;").replace("\t", "&#9;") + '"'
+
+
+def _f(x: float) -> str:
+    return repr(float(x) + 0.0)  # shortest exact text; + 0.0: no "-0.0"
+
+
+def _v(v: Any) -> str:
+    return " ".join(_f(x) for x in np.ravel(v))
+
+
+def _origin(T: np.ndarray, pad: str) -> str:
+    if np.array_equal(T, np.eye(4)):
+        return ""
+    return f'{pad}<origin xyz="{_v(T[:3, 3])}" rpy="{_v(rpy_from_matrix(T[:3, :3]))}"/>\n'
+
+
+def _unique(want: str, taken: set[str]) -> str:
+    name = want
+    while name in taken:
+        name += "_"
+    taken.add(name)
+    return name
+
+
+def dumps_urdf(robot: Robot) -> str:
+    """The text of a URDF file for ``robot``; reading it back gives a general chain with the
+    same kinematics, dynamics, limits and friction (floats written exactly; rotations as
+    roll-pitch-yaw, so placements to rounding)."""
+    if not isinstance(robot, Robot):
+        raise ModelError(f"dumps_urdf needs a Robot; got {type(robot).__name__}")
+    general = robot.convention == "general"
+    pre, post = robot.joint_placements
+    taken = set(robot.link_names)
+    has_base = not np.array_equal(robot.base, np.eye(4))
+    world = _unique("world", taken) if has_base else ""
+    frame0 = _unique("base_link", taken)
+    out = [
+        '<?xml version="1.0"?>\n',
+        "<!-- written by armkit"
+        f"{'' if general else f' from a {robot.convention}-DH robot, as its general chain'}"
+        " -->\n",
+        f"<robot name={quoteattr(robot.name)} xmlns:armkit={quoteattr(NAMESPACE)}>\n",
+        f'  <armkit:gravity xyz="{_v(robot.gravity)}"/>\n',
+    ]
+    if robot.description:
+        out.append(f"  <armkit:description>{escape(robot.description)}</armkit:description>\n")
+    for s in robot.sources:
+        out.append(f"  <armkit:source>{escape(s)}</armkit:source>\n")
+    if has_base:
+        out.append(f"  <link name={quoteattr(world)}/>\n")
+        out.append(_fixed(f"{frame0}_fixed", world, frame0, robot.base))
+    out.append(f"  <link name={quoteattr(frame0)}/>\n")
+    prev = frame0
+    post_prev = np.eye(4)
+    for i, lk in enumerate(robot.links):
+        if general:
+            origin, axis, T_link = lk.placement, lk.axis, np.eye(4)
+        else:  # URDF link i = joint frame {i-1} @ pre_i @ M(q); frame {i} = it @ post_i
+            origin, axis, T_link = post_prev @ pre[i], np.array([0.0, 0.0, 1.0]), post[i]
+            post_prev = post[i]
+        kind = lk.joint if lk.joint == "prismatic" or lk.qlim else "continuous"
+        out.append(f"  <link name={quoteattr(lk.name)}>\n")
+        if lk.mass is not None:
+            R = T_link[:3, :3]
+            com = R @ lk.com + T_link[:3, 3]
+            I = R @ lk.inertia @ R.T
+            out.append(
+                "    <inertial>\n"
+                f'      <origin xyz="{_v(com)}" rpy="0 0 0"/>\n'
+                f'      <mass value="{_f(lk.mass)}"/>\n'
+                f'      <inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" '
+                f'iyy="{_f(I[1, 1])}" iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/>\n'
+                "    </inertial>\n"
+            )
+        out.append("  </link>\n")
+        jn = quoteattr(f"{lk.name}_joint")
+        out.append(f'  <joint name={jn} type="{kind}">\n')
+        out.append(_origin(origin, "    "))
+        out.append(
+            f"    <parent link={quoteattr(prev)}/>\n    <child link={quoteattr(lk.name)}/>\n"
+        )
+        out.append(f'    <axis xyz="{_v(axis)}"/>\n')
+        lim = "" if lk.qlim is None else f'lower="{_f(lk.qlim[0])}" upper="{_f(lk.qlim[1])}" '
+        out.append(
+            f'    <limit {lim}effort="{_f(lk.tau_max or 0)}" velocity="{_f(lk.qd_max or 0)}"/>\n'
+        )
+        if lk.viscous or lk.coulomb:
+            out.append(f'    <dynamics damping="{_f(lk.viscous)}" friction="{_f(lk.coulomb)}"/>\n')
+        if lk.armature:
+            out.append(f'    <armkit:armature value="{_f(lk.armature)}"/>\n')
+        out.append("  </joint>\n")
+        prev = lk.name
+    tool = robot.tool if general else post_prev @ robot.tool
+    if not np.array_equal(tool, np.eye(4)):
+        ee = _unique("ee", taken)
+        out.append(f"  <link name={quoteattr(ee)}/>\n")
+        out.append(_fixed(f"{ee}_fixed", prev, ee, tool))
+    out.append("</robot>\n")
+    return "".join(out)
+
+
+def _fixed(name: str, parent: str, child: str, T: np.ndarray) -> str:
+    return (
+        f'  <joint name={quoteattr(name)} type="fixed">\n{_origin(T, "    ")}'
+        f"    <parent link={quoteattr(parent)}/>\n    <child link={quoteattr(child)}/>\n"
+        "  </joint>\n"
+    )
+
+
+def save_urdf(robot: Robot, path: str | os.PathLike[str]) -> Path:
+    """Write ``robot`` as a URDF file (see :func:`dumps_urdf`)."""
+    p = Path(path)
+    p.write_text(dumps_urdf(robot), encoding="utf-8")
+    return p
