@@ -48,6 +48,7 @@ joint from a ``world`` link, the tool a fixed joint to an ``ee`` link.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
@@ -197,7 +198,8 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
     """The kept elements of the document, with hardened parsing (defusedxml: no DTD, no
     entities, no external references) and limits on size."""
     from xml.sax import SAXException, SAXParseException
-    from xml.sax.handler import ContentHandler
+    from xml.sax.handler import ContentHandler, ErrorHandler
+    from xml.sax.xmlreader import InputSource
 
     import defusedxml.sax
     from defusedxml import DefusedXmlException
@@ -245,10 +247,20 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
                 el.text.append(content)
 
     h = Builder()
+    src = InputSource()
+    if isinstance(data, str):  # already decoded: any encoding the declaration names is moot
+        try:
+            data = data.encode("utf-8")
+        except UnicodeError as e:
+            raise FileFormatError(f"{source}: not valid text: {e}") from None
+        src.setEncoding("utf-8")
+    src.setByteStream(io.BytesIO(data))
+    parser = defusedxml.sax.make_parser()
+    parser.setContentHandler(h)
+    parser.setErrorHandler(ErrorHandler())  # raises on errors
+    parser.forbid_dtd = parser.forbid_entities = parser.forbid_external = True
     try:
-        defusedxml.sax.parseString(
-            data, h, forbid_dtd=True, forbid_entities=True, forbid_external=True
-        )
+        parser.parse(src)
     except SAXParseException as e:
         raise FileFormatError(
             f"{source}, line {e.getLineNumber()}: not well-formed XML: {e.getMessage()}"
@@ -409,14 +421,17 @@ def _body(el: _El, c: _Ctx) -> _Body:
     i_el = c.one(inertial, "inertia", what)
     if i_el is None:
         raise c.error(inertial, f"{what}: <inertial> needs an <inertia ixx=... .../>")
-    v = {k: c.number(i_el, k, what + " inertia", 0.0)
-         for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}  # fmt: skip
+    # all six, as URDF says (urdfdom, Pinocchio's parser, drops an inertial missing one)
+    v = {
+        k: c.number(i_el, k, what + " inertia") for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    }
     I = np.array([[v["ixx"], v["ixy"], v["ixz"]],
                   [v["ixy"], v["iyy"], v["iyz"]],
                   [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
     _check_body_inertia(I, f"{c.source}, line {i_el.line}: {what}")
     R = T[:3, :3]
-    b.mass, b.com, b.inertia = mass, T[:3, 3], R @ I @ R.T  # in the link's frame and axes
+    I = R @ I @ R.T  # in the link's axes
+    b.mass, b.com, b.inertia = mass, T[:3, 3], (I + I.T) / 2  # symmetric to the last digit
     return b
 
 
@@ -761,7 +776,8 @@ def _lump(
             continue
         has[k] = True
         R = T[:3, :3]
-        parts[k].append((b.mass, R @ b.com + T[:3, 3], R @ b.inertia @ R.T))
+        I = R @ b.inertia @ R.T
+        parts[k].append((b.mass, R @ b.com + T[:3, 3], (I + I.T) / 2))
     out: list[tuple[float | None, np.ndarray, np.ndarray]] = []
     for k in range(n + 1):
         if not has[k]:
@@ -776,7 +792,7 @@ def _lump(
         for mi, ci, Ii in parts[k]:
             r = ci - com  # parallel axes: I about com = I_i + m_i (|r|^2 E - r r^T)
             I += Ii + mi * (float(r @ r) * np.eye(3) - np.outer(r, r))
-        out.append((m, com, I))
+        out.append((m, com, (I + I.T) / 2))
     return out
 
 
@@ -784,10 +800,10 @@ def _armkit_extras(root: _El, c: _Ctx) -> tuple[Any, str | None, list[str] | Non
     g_el = c.one(root, "armkit:gravity", "robot")
     gravity = DEFAULT_GRAVITY if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
     d_el = c.one(root, "armkit:description", "robot")
-    description = None if d_el is None else "".join(d_el.text).strip()
-    src = root.all("armkit:source")
-    sources = [" ".join("".join(s.text).split()) for s in src] if src else None
-    return gravity, description, sources
+    if d_el is None:  # not written by armkit: say where the robot comes from
+        return gravity, None, None
+    sources = ["".join(s.text) for s in root.all("armkit:source")]
+    return gravity, "".join(d_el.text), sources
 
 
 def loads_urdf(
@@ -903,8 +919,7 @@ def dumps_urdf(robot: Robot) -> str:
         f"<robot name={quoteattr(robot.name)} xmlns:armkit={quoteattr(NAMESPACE)}>\n",
         f'  <armkit:gravity xyz="{_v(robot.gravity)}"/>\n',
     ]
-    if robot.description:
-        out.append(f"  <armkit:description>{escape(robot.description)}</armkit:description>\n")
+    out.append(f"  <armkit:description>{escape(robot.description)}</armkit:description>\n")
     for s in robot.sources:
         out.append(f"  <armkit:source>{escape(s)}</armkit:source>\n")
     if has_base:
