@@ -179,11 +179,19 @@ def dh_from_chain(robot: Robot) -> Robot:
         X = np.linalg.inv(D[i]) @ F[i]  # frame {i} of the chain in the new frame {i}
         R = X[:3, :3]
         row = {
-            "joint": lk.joint, "name": lk.name, "a": a, "alpha": alpha,
-            "d": _snap(A[2, 3], size), "theta": theta, "qlim": lk.qlim,
-            "armature": lk.armature, "viscous": lk.viscous, "coulomb": lk.coulomb,
-            "qd_max": lk.qd_max, "tau_max": lk.tau_max,
-        }  # fmt: skip
+            "joint": lk.joint,
+            "name": lk.name,
+            "a": a,
+            "alpha": alpha,
+            "d": _snap(A[2, 3], size),
+            "theta": theta,
+            "qlim": lk.qlim,
+            "armature": lk.armature,
+            "viscous": lk.viscous,
+            "coulomb": lk.coulomb,
+            "qd_max": lk.qd_max,
+            "tau_max": lk.tau_max,
+        }
         if lk.mass is not None:
             row.update(mass=lk.mass, com=R @ lk.com + X[:3, 3], inertia=R @ lk.inertia @ R.T)
         rows.append(row)
@@ -213,8 +221,9 @@ def _snap_matrix(T: np.ndarray, size: float) -> np.ndarray:
     return T
 
 
-def _check(robot: Robot, table: Robot, D: list[np.ndarray], F0: list[np.ndarray],
-           size: float) -> None:  # fmt: skip
+def _check(
+    robot: Robot, table: Robot, D: list[np.ndarray], F0: list[np.ndarray], size: float
+) -> None:
     """Refuse a table whose frames do not follow the chain's (see the module docstring)."""
     rng = np.random.default_rng(0)
     worst = 0.0

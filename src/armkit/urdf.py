@@ -66,6 +66,8 @@ from .transforms import rpy_from_matrix
 __all__ = [
     "MAX_BYTES",
     "MAX_ITEMS",
+    "MAX_JOINTS",
+    "MAX_PARTS",
     "Lumped",
     "UrdfChain",
     "dumps_urdf",
@@ -78,8 +80,14 @@ __all__ = [
 
 MAX_BYTES = 10 * 2**20
 """Largest URDF file read (10 MiB; real robot descriptions are a few hundred kB at most)."""
-MAX_ITEMS = 400_000
-"""Most XML elements and text pieces read (parsing that many takes about 0.3 s)."""
+MAX_ITEMS = 200_000
+"""Most XML elements and text pieces read (a large robot has some 20,000; parsing 200,000
+takes about 0.3 s)."""
+
+MAX_PARTS = 10_000
+"""Most ``<link>`` and ``<joint>`` elements read (a humanoid has a few hundred)."""
+MAX_JOINTS = 500
+"""Most moving joints on the chain."""
 
 NAMESPACE = "urn:armkit:urdf"
 MOVING = ("revolute", "continuous", "prismatic")
@@ -90,9 +98,8 @@ _KEEP = {
     "robot": {"link", "joint", "armkit:gravity", "armkit:description", "armkit:source"},
     "link": {"inertial"},
     "inertial": {"origin", "mass", "inertia"},
-    "joint": {"origin", "parent", "child", "axis", "limit", "dynamics", "mimic",
-              "armkit:armature"},
-}  # fmt: skip
+    "joint": {"origin", "parent", "child", "axis", "limit", "dynamics", "mimic", "armkit:armature"},
+}
 _TEXT = {"armkit:description", "armkit:source"}
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
@@ -154,8 +161,11 @@ class UrdfChain:
                 continue
             fixed = [lp.link for lp in into if not lp.locked]
             locked = [lp for lp in into if lp.locked]
-            where = "frame {0} (fixed to the world)" if k == 0 else (
-                f"link {k} ({r.links[k - 1].name})")  # fmt: skip
+            where = (
+                "frame {0} (fixed to the world)"
+                if k == 0
+                else (f"link {k} ({r.links[k - 1].name})")
+            )
             parts = []
             if fixed:
                 parts.append(f"{', '.join(fixed)} (fixed joints)")
@@ -194,6 +204,10 @@ class _TooMuch(Exception):
     pass
 
 
+class _TooMany(Exception):
+    pass
+
+
 def _parse_xml(data: bytes | str, source: str) -> _El:
     """The kept elements of the document, with hardened parsing (defusedxml: no DTD, no
     entities, no external references) and limits on size."""
@@ -201,8 +215,8 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
     from xml.sax.handler import ContentHandler, ErrorHandler
     from xml.sax.xmlreader import InputSource
 
-    import defusedxml.sax
     from defusedxml import DefusedXmlException
+    from defusedxml.expatreader import DefusedExpatParser
 
     class Builder(ContentHandler):
         def __init__(self) -> None:
@@ -210,6 +224,7 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
             self.root: _El | None = None
             self.stack: list[_El | None] = []
             self.items = 0
+            self.parts = 0
             self.loc: Any = None
 
         def setDocumentLocator(self, locator: Any) -> None:
@@ -229,6 +244,10 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
             else:
                 parent = stack[-1]
                 if parent is not None and name in _KEEP.get(parent.tag, ()):
+                    if parent is self.root and name in ("link", "joint"):
+                        self.parts += 1
+                        if self.parts > MAX_PARTS:
+                            raise _TooMany
                     el = _El(name, dict(attrs), self.line())
                     parent.children.append(el)
                 else:
@@ -255,10 +274,13 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
             raise FileFormatError(f"{source}: not valid text: {e}") from None
         src.setEncoding("utf-8")
     src.setByteStream(io.BytesIO(data))
-    parser = defusedxml.sax.make_parser()
+    # One buffer for the whole document: expat (before 2.6) scans a token that spans
+    # buffers again with each new one, quadratic in the token's length.
+    parser = DefusedExpatParser(
+        bufsize=len(data) + 1, forbid_dtd=True, forbid_entities=True, forbid_external=True
+    )
     parser.setContentHandler(h)
     parser.setErrorHandler(ErrorHandler())  # raises on errors
-    parser.forbid_dtd = parser.forbid_entities = parser.forbid_external = True
     try:
         parser.parse(src)
     except SAXParseException as e:
@@ -280,6 +302,11 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
         raise FileFormatError(
             f"{source}, line {h.line()}: more than {MAX_ITEMS:,} XML elements and text "
             "pieces; not read (a robot description has a few thousand)"
+        ) from None
+    except _TooMany:
+        raise FileFormatError(
+            f"{source}, line {h.line()}: more than {MAX_PARTS:,} links and joints; not read "
+            "(a humanoid has a few hundred)"
         ) from None
     except (SAXException, UnicodeError, ValueError) as e:
         raise FileFormatError(f"{source}: not readable as XML: {e}") from None
@@ -320,7 +347,7 @@ class _Ctx:
         raw = el.attrs.get(attr)
         if raw is None:
             return np.array(default, dtype=float)
-        parts = raw.split()
+        parts = raw.split(maxsplit=3)
         if len(parts) != 3:
             raise self.error(
                 el, f"{what}: {attr}={raw[:60]!r} must be 3 numbers separated by spaces"
@@ -330,8 +357,9 @@ class _Ctx:
     def one(self, el: _El, tag: str, what: str) -> _El | None:
         found = el.all(tag)
         if len(found) > 1:
-            raise self.error(found[1], f"{what}: a second <{tag}> (the first is on line "
-                                       f"{found[0].line})")  # fmt: skip
+            raise self.error(
+                found[1], f"{what}: a second <{tag}> (the first is on line {found[0].line})"
+            )
         return found[0] if found else None
 
     def name(self, el: _El, what: str) -> str:
@@ -398,8 +426,17 @@ class _Joint:
 
     __slots__ = ("axis", "child", "el", "line", "name", "origin", "parent", "type")
 
-    def __init__(self, name: str, line: int, type: str, parent: str, child: str,
-                 origin: np.ndarray, axis: np.ndarray, el: _El):  # fmt: skip
+    def __init__(
+        self,
+        name: str,
+        line: int,
+        type: str,
+        parent: str,
+        child: str,
+        origin: np.ndarray,
+        axis: np.ndarray,
+        el: _El,
+    ):
         self.name, self.line, self.type, self.el = name, line, type, el
         self.parent, self.child, self.origin, self.axis = parent, child, origin, axis
 
@@ -425,9 +462,13 @@ def _body(el: _El, c: _Ctx) -> _Body:
     v = {
         k: c.number(i_el, k, what + " inertia") for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
     }
-    I = np.array([[v["ixx"], v["ixy"], v["ixz"]],
-                  [v["ixy"], v["iyy"], v["iyz"]],
-                  [v["ixz"], v["iyz"], v["izz"]]])  # fmt: skip
+    I = np.array(
+        [
+            [v["ixx"], v["ixy"], v["ixz"]],
+            [v["ixy"], v["iyy"], v["iyz"]],
+            [v["ixz"], v["iyz"], v["izz"]],
+        ]
+    )
     _check_body_inertia(I, f"{c.source}, line {i_el.line}: {what}")
     R = T[:3, :3]
     I = R @ I @ R.T  # in the link's axes
@@ -454,8 +495,9 @@ def _joint(el: _El, c: _Ctx) -> _Joint:
     if kind in MOVING:
         norm = float(np.linalg.norm(axis))
         if not norm > 1e-12:
-            raise c.error(a_el or el, f"{what}: the axis must be a nonzero vector; got "
-                                      f"{axis.tolist()}")  # fmt: skip
+            raise c.error(
+                a_el or el, f"{what}: the axis must be a nonzero vector; got {axis.tolist()}"
+            )
         axis = axis / norm
     return _Joint(name, el.line, kind, ends[0], ends[1], c.origin(el, what), axis, el)
 
@@ -560,8 +602,9 @@ def read_urdf(
     for el in root.all("link"):
         b = _body(el, c)
         if b.name in bodies:
-            raise c.error(el, f"a second link named {b.name!r} (the first is on line "
-                              f"{bodies[b.name].line})")  # fmt: skip
+            raise c.error(
+                el, f"a second link named {b.name!r} (the first is on line {bodies[b.name].line})"
+            )
         bodies[b.name] = b
     joints: dict[str, _Joint] = {}
     parent_of: dict[str, _Joint] = {}  # child link -> its joint
@@ -569,16 +612,21 @@ def read_urdf(
     for el in root.all("joint"):
         j = _joint(el, c)
         if j.name in joints:
-            raise c.error(el, f"a second joint named {j.name!r} (the first is on line "
-                              f"{joints[j.name].line})")  # fmt: skip
+            raise c.error(
+                el, f"a second joint named {j.name!r} (the first is on line {joints[j.name].line})"
+            )
         for end, link in (("parent", j.parent), ("child", j.child)):
             if link not in bodies:
-                raise c.error(el, f"joint {j.name!r}: its {end} link {link!r} is not a "
-                                  "link of this file")  # fmt: skip
+                raise c.error(
+                    el, f"joint {j.name!r}: its {end} link {link!r} is not a link of this file"
+                )
         if j.child in parent_of:
-            raise c.error(el, f"joint {j.name!r}: link {j.child!r} is already the child of "
-                              f"joint {parent_of[j.child].name!r} (line "
-                              f"{parent_of[j.child].line}); a link has one parent")  # fmt: skip
+            raise c.error(
+                el,
+                f"joint {j.name!r}: link {j.child!r} is already the child of "
+                f"joint {parent_of[j.child].name!r} (line "
+                f"{parent_of[j.child].line}); a link has one parent",
+            )
         joints[j.name] = j
         parent_of[j.child] = j
         children[j.parent].append(j)
@@ -587,8 +635,10 @@ def read_urdf(
     roots = [n for n in bodies if n not in parent_of]
     if len(roots) > 1:
         where = ", ".join(f"{r!r} (line {bodies[r].line})" for r in roots)
-        raise c.error(bodies[roots[1]].line, f"{len(roots)} root links, {where}: a URDF "
-                                             "robot is one tree with one root")  # fmt: skip
+        raise c.error(
+            bodies[roots[1]].line,
+            f"{len(roots)} root links, {where}: a URDF robot is one tree with one root",
+        )
     if not roots:
         j = next(iter(joints.values()))
         raise c.error(j.line, "every link is the child of a joint: the joints form a cycle")
@@ -596,8 +646,11 @@ def read_urdf(
     if len(reach) < len(bodies):
         lost = [n for n in bodies if n not in reach]
         j = parent_of[lost[0]]
-        raise c.error(j.line, f"the joints form a cycle: links {', '.join(lost)} are not "
-                              f"below the root {roots[0]!r} (joint {j.name!r})")  # fmt: skip
+        raise c.error(
+            j.line,
+            f"the joints form a cycle: links {', '.join(lost)} are not "
+            f"below the root {roots[0]!r} (joint {j.name!r})",
+        )
     base_name = roots[0] if base is None else base
     if base_name not in bodies:
         raise ChainError(
@@ -629,14 +682,23 @@ def read_urdf(
     chain = [j for j in path if j.type in MOVING]
     for j in path:
         if j.type in ("floating", "planar"):
-            raise c.error(j.line, f"joint {j.name!r} on the chain is {j.type}: armkit models "
-                                  "revolute and prismatic joints")  # fmt: skip
+            raise c.error(
+                j.line,
+                f"joint {j.name!r} on the chain is {j.type}: armkit models "
+                "revolute and prismatic joints",
+            )
         if j.type in MOVING and c.one(j.el, "mimic", f"joint {j.name!r}") is not None:
             raise c.error(
                 j.line,
                 f"joint {j.name!r} on the chain from {base_name!r} to {tip!r} is a mimic "
                 "joint: armkit models independent joints only",
             )
+    if len(chain) > MAX_JOINTS:
+        raise c.error(
+            chain[MAX_JOINTS].line,
+            f"the chain from {base_name!r} to {tip!r} has "
+            f"{len(chain)} moving joints; armkit reads at most {MAX_JOINTS:,}",
+        )
     if not chain:
         raise FileFormatError(
             f"{source}: no moving joint between {base_name!r} and {tip!r}; nothing to model"
@@ -733,9 +795,12 @@ def _assemble(
         for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
             kind = "prismatic" if j.type == "prismatic" else "revolute"
             try:
-                validate_link(Link(joint=kind, **row), f"{c.source}, line "
-                              f"{bodies[j.child].line}: link {i} ({j.child!r}, the child "
-                              f"of joint {j.name!r})")  # fmt: skip
+                validate_link(
+                    Link(joint=kind, **row),
+                    f"{c.source}, line "
+                    f"{bodies[j.child].line}: link {i} ({j.child!r}, the child "
+                    f"of joint {j.name!r})",
+                )
             except ModelError as e2:
                 raise FileFormatError(str(e2)) from None
         raise FileFormatError(f"{c.source}: {e}") from None
