@@ -76,7 +76,7 @@ def _next_frame(D_prev: np.ndarray, p: np.ndarray, u: np.ndarray, size: float) -
         r = p - o_prev
         c = float(z_prev @ u)
         d1, d2 = float(r @ z_prev), float(r @ u)
-        t = (c * d1 - d2) / (1 - c * c)
+        t = (c * d1 - d2) / (s * s)  # 1 - c^2, without its cancellation
         o = p + t * u
         return _frame(o, _sign(w / s, x_prev, o - o_prev), u)
     o = p + ((o_prev - p) @ u) * u  # parallel: the foot of the perpendicular from o_{i-1}
@@ -252,5 +252,5 @@ def _check(
     )
     raise ModelError(
         f"robot {robot.name!r}: no standard DH table reproduces this chain to "
-        f"{TOL:g} (the best is off by {worst:.1e}){why}"
+        f"{TOL:g} (the table built is off by {worst:.1e}){why}"
     )
