@@ -55,6 +55,20 @@ def test_refused_documents_name_the_line(case):
     assert words in str(e.value)
 
 
+def test_what_defusedxml_refuses_armkit_refuses():
+    """armkit sets defusedxml's guards on expat itself (docs/urdf.md says why): the same
+    documents are refused as by defusedxml's own parser."""
+    from defusedxml import DefusedXmlException
+    from defusedxml.ElementTree import fromstring
+
+    for case in ("doctype", "entity", "external dtd", "billion laughs"):
+        text = REFUSED[case][0]
+        with pytest.raises(DefusedXmlException):
+            fromstring(text, forbid_dtd=True)
+        with pytest.raises(FileFormatError, match="is refused: URDF needs none"):
+            read_urdf(text)
+
+
 def test_an_external_entity_reads_nothing(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("TOP-SECRET-VALUE")
@@ -272,9 +286,10 @@ def test_big_and_hostile_files_fail_fast_and_small(tmp_path):
         assert seconds <= 1.0, (path, seconds, result)
     said = [result for _, result in report.values()]
     assert "100.0 MiB; URDF files over 10 MiB are not read" in said[0]
-    for i in (1, 2, 4):  # elements, nesting, text pieces
+    for i in (1, 2):  # elements, nesting
         assert "more than 200,000 XML elements and text pieces" in said[i]
-    assert "no moving joint" in said[3] and "has no <link>" in said[5]
+    assert "no moving joint" in said[3] and "no moving joint" in said[4]  # attribute, text
+    assert "has no <link>" in said[5]
     assert "must be 3 numbers" in said[6] and "a DOCTYPE" in said[7]
 
 

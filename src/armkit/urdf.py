@@ -48,7 +48,6 @@ joint from a ``world`` link, the tool a fixed joint to an ``ee`` link.
 
 from __future__ import annotations
 
-import io
 import math
 import os
 import re
@@ -209,110 +208,117 @@ class _TooMany(Exception):
 
 
 def _parse_xml(data: bytes | str, source: str) -> _El:
-    """The kept elements of the document, with hardened parsing (defusedxml: no DTD, no
-    entities, no external references) and limits on size."""
-    from xml.sax import SAXException, SAXParseException
-    from xml.sax.handler import ContentHandler, ErrorHandler
-    from xml.sax.xmlreader import InputSource
+    """The kept elements of the document, parsed by expat with defusedxml's guards (no
+    DOCTYPE, so no entity of any kind; no external reference) and limits on size.
 
-    from defusedxml import DefusedXmlException
-    from defusedxml.expatreader import DefusedExpatParser
+    The guards are those defusedxml's parsers install (``DefusedExpatParser.reset``), set
+    on a ``pyexpat`` parser directly, with defusedxml's exceptions: its SAX and ElementTree
+    front ends import ``xml.sax.saxutils`` (which imports ``urllib.request``, ``http``,
+    ``ssl`` and ``email``: 25 ms) or a second, pure-Python ElementTree (10 ms), against a
+    whole URDF read of 3 ms.
+    """
+    import pyexpat
 
-    class Builder(ContentHandler):
-        def __init__(self) -> None:
-            super().__init__()
-            self.root: _El | None = None
-            self.stack: list[_El | None] = []
-            self.items = 0
-            self.parts = 0
-            self.loc: Any = None
+    from defusedxml import DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden
 
-        def setDocumentLocator(self, locator: Any) -> None:
-            self.loc = locator
-
-        def line(self) -> int:
-            return int(self.loc.getLineNumber()) if self.loc is not None else 0
-
-        def startElement(self, name: str, attrs: Any) -> None:
-            self.items += 1
-            if self.items > MAX_ITEMS:
-                raise _TooMuch
-            stack = self.stack
-            if not stack:
-                el: _El | None = _El(name, dict(attrs), self.line())
-                self.root = el
-            else:
-                parent = stack[-1]
-                if parent is not None and name in _KEEP.get(parent.tag, ()):
-                    if parent is self.root and name in ("link", "joint"):
-                        self.parts += 1
-                        if self.parts > MAX_PARTS:
-                            raise _TooMany
-                    el = _El(name, dict(attrs), self.line())
-                    parent.children.append(el)
-                else:
-                    el = None
-            stack.append(el)
-
-        def endElement(self, name: str) -> None:
-            self.stack.pop()
-
-        def characters(self, content: str) -> None:
-            self.items += 1
-            if self.items > MAX_ITEMS:
-                raise _TooMuch
-            el = self.stack[-1] if self.stack else None
-            if el is not None and el.tag in _TEXT:
-                el.text.append(content)
-
-    h = Builder()
-    src = InputSource()
-    if isinstance(data, str):  # already decoded: any encoding the declaration names is moot
+    # Without namespace processing (a URDF often uses an undeclared xacro: or gazebo:
+    # prefix); the encoding of text already decoded is UTF-8 whatever it declares.
+    if isinstance(data, str):
         try:
             data = data.encode("utf-8")
         except UnicodeError as e:
             raise FileFormatError(f"{source}: not valid text: {e}") from None
-        src.setEncoding("utf-8")
-    src.setByteStream(io.BytesIO(data))
-    # One buffer for the whole document: expat (before 2.6) scans a token that spans
-    # buffers again with each new one, quadratic in the token's length.
-    parser = DefusedExpatParser(
-        bufsize=len(data) + 1, forbid_dtd=True, forbid_entities=True, forbid_external=True
-    )
-    parser.setContentHandler(h)
-    parser.setErrorHandler(ErrorHandler())  # raises on errors
+        p = pyexpat.ParserCreate("utf-8")
+    else:
+        p = pyexpat.ParserCreate()
+
+    def doctype(name: str, sysid: Any, pubid: Any, internal: bool) -> None:
+        raise DTDForbidden(name, sysid, pubid)
+
+    def entity(name: str, *args: Any) -> None:
+        raise EntitiesForbidden(name, *([None] * 5))
+
+    def external(context: Any, base: Any, sysid: Any, pubid: Any) -> None:
+        raise ExternalReferenceForbidden(context, base, sysid, pubid)
+
+    p.StartDoctypeDeclHandler = doctype
+    p.EntityDeclHandler = entity
+    p.UnparsedEntityDeclHandler = entity
+    p.ExternalEntityRefHandler = external
+    p.SetParamEntityParsing(pyexpat.XML_PARAM_ENTITY_PARSING_NEVER)
+    p.buffer_text = True  # a text piece in one call, not split at each entity reference
+
+    root: list[_El] = []
+    stack: list[_El | None] = []
+    count = [0, 0]  # XML items (elements and text pieces), links and joints
+
+    def start(name: str, attrs: dict[str, str]) -> None:
+        count[0] += 1
+        if count[0] > MAX_ITEMS:
+            raise _TooMuch
+        el: _El | None = None
+        if not stack:
+            el = _El(name, attrs, p.CurrentLineNumber)
+            root.append(el)
+        else:
+            parent = stack[-1]
+            if parent is not None and name in _KEEP.get(parent.tag, ()):
+                if parent is root[0] and name in ("link", "joint"):
+                    count[1] += 1
+                    if count[1] > MAX_PARTS:
+                        raise _TooMany
+                el = _El(name, attrs, p.CurrentLineNumber)
+                parent.children.append(el)
+        stack.append(el)
+
+    def end(name: str) -> None:
+        stack.pop()
+
+    def text(content: str) -> None:
+        count[0] += 1
+        if count[0] > MAX_ITEMS:
+            raise _TooMuch
+        el = stack[-1] if stack else None
+        if el is not None and el.tag in _TEXT:
+            el.text.append(content)
+
+    p.StartElementHandler = start
+    p.EndElementHandler = end
+    p.CharacterDataHandler = text
     try:
-        parser.parse(src)
-    except SAXParseException as e:
+        p.Parse(data, True)  # one buffer: expat < 2.6 rescans long tokens split across two
+    except pyexpat.ExpatError as e:
+        problem = pyexpat.ErrorString(e.code)
         raise FileFormatError(
-            f"{source}, line {e.getLineNumber()}: not well-formed XML: {e.getMessage()}"
+            f"{source}, line {e.lineno}: not well-formed XML: {problem}"
         ) from None
-    except DefusedXmlException as e:
-        kind = type(e).__name__
+    except (DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden) as e:
         what = {
-            "DTDForbidden": "a DOCTYPE (document type declaration)",
-            "EntitiesForbidden": "an ENTITY declaration",
-            "ExternalReferenceForbidden": "a reference to an external entity",
-        }.get(kind, kind)
+            DTDForbidden: "a DOCTYPE (document type declaration)",
+            EntitiesForbidden: "an ENTITY declaration",
+            ExternalReferenceForbidden: "a reference to an external entity",
+        }[type(e)]
         raise FileFormatError(
-            f"{source}, line {h.line()}: {what} is refused: URDF needs none, and entities "
-            "can expand without bound or read other files"
+            f"{source}, line {p.CurrentLineNumber}: {what} is refused: URDF needs none, and "
+            "entities can expand without bound or read other files"
         ) from None
     except _TooMuch:
         raise FileFormatError(
-            f"{source}, line {h.line()}: more than {MAX_ITEMS:,} XML elements and text "
-            "pieces; not read (a robot description has a few thousand)"
+            f"{source}, line {p.CurrentLineNumber}: more than {MAX_ITEMS:,} XML elements and "
+            "text pieces; not read (a robot description has a few thousand)"
         ) from None
     except _TooMany:
         raise FileFormatError(
-            f"{source}, line {h.line()}: more than {MAX_PARTS:,} links and joints; not read "
-            "(a humanoid has a few hundred)"
+            f"{source}, line {p.CurrentLineNumber}: more than {MAX_PARTS:,} links and joints; "
+            "not read (a humanoid has a few hundred)"
         ) from None
-    except (SAXException, UnicodeError, ValueError) as e:
+    except (UnicodeError, ValueError) as e:
         raise FileFormatError(f"{source}: not readable as XML: {e}") from None
-    if h.root is None:
+    finally:  # the handlers hold the parser (for its line): free it now, not at a gc pass
+        p.StartElementHandler = p.EndElementHandler = p.CharacterDataHandler = None
+    if not root:
         raise FileFormatError(f"{source}: no XML element in the file")
-    return h.root
+    return root[0]
 
 
 # ------------------------------------------------------------------------------ values
