@@ -151,7 +151,7 @@ def test_tip_and_base_choose_the_chain():
         read_urdf(HAND, tip="tip", base="nope")
     with pytest.raises(ChainError, match="tip 'l1' is not below base 'l2'"):
         read_urdf(HAND, tip="l1", base="l2")
-    with pytest.raises(FileFormatError, match="no moving joint between 'l1' and 'l1b'"):
+    with pytest.raises(ChainError, match="no moving joint between 'l1' and 'l1b'"):
         read_urdf(HAND, tip="l1b", base="l1")
 
 

@@ -402,8 +402,9 @@ def _check_body_inertia(I: np.ndarray, where: str) -> None:
     """A real body's tensor: positive semi-definite, principal moments obeying the triangle
     inequality (the check of :func:`armkit.model.check_inertia`, for a tensor that is
     symmetric by construction)."""
-    moments = np.linalg.eigvalsh(I)
-    tol = 1e-9 * max(float(np.abs(I).max()), 1e-300)
+    scale = float(np.abs(I).max())
+    moments = np.linalg.eigvalsh(I / scale) * scale if scale > 0 else np.zeros(3)
+    tol = 1e-9 * scale
     if moments[0] < -tol:
         raise FileFormatError(
             f"{where}: inertia must be positive semi-definite; principal moments {moments.tolist()}"
@@ -658,6 +659,7 @@ def read_urdf(
             f"below the root {roots[0]!r} (joint {j.name!r})",
         )
     base_name = roots[0] if base is None else base
+    tip_given = tip
     if base_name not in bodies:
         raise ChainError(
             f"{source}: base {base_name!r} is not a link of this file; its links: "
@@ -706,7 +708,8 @@ def read_urdf(
             f"{len(chain)} moving joints; armkit reads at most {MAX_JOINTS:,}",
         )
     if not chain:
-        raise FileFormatError(
+        error = FileFormatError if tip_given is None and base is None else ChainError
+        raise error(
             f"{source}: no moving joint between {base_name!r} and {tip!r}; nothing to model"
         )
     return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves)
