@@ -55,13 +55,15 @@ def _unit_perp(v: np.ndarray, z: np.ndarray) -> np.ndarray | None:
     return w / n if n > 1e-9 else None
 
 
-def _obeys(D_prev: np.ndarray, F: np.ndarray, p: np.ndarray, u: np.ndarray, size: float) -> bool:
+def _obeys(
+    D_prev: np.ndarray, F: np.ndarray, p: np.ndarray | None, u: np.ndarray | None, size: float
+) -> bool:
     """Whether frame ``F`` can be DH frame {i} after ``D_prev``: z along the next axis
     (through ``p`` along ``u``; None for the last frame), x perpendicular to ``z_{i-1}``,
     and ``o_i - o_{i-1}`` in the plane of ``z_{i-1}`` and ``x_i``."""
     z_prev, o_prev = D_prev[:3, 2], D_prev[:3, 3]
     x, z, o = F[:3, 0], F[:3, 2], F[:3, 3]
-    if u is not None:
+    if u is not None and p is not None:
         if z @ u < 1 - 1e-12 or np.linalg.norm(np.cross(o - p, u)) > 1e-12 * size:
             return False
     return abs(x @ z_prev) < 1e-12 and abs((o - o_prev) @ np.cross(z_prev, x)) < 1e-12 * size
@@ -111,18 +113,6 @@ def _chain_frames(robot: Robot, q: np.ndarray) -> list[np.ndarray]:
         T = T @ pre[i] @ M @ post[i]
         out.append(T)
     return out
-
-
-def _dh_step(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
-    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
 
 
 def dh_from_chain(robot: Robot) -> Robot:

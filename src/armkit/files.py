@@ -300,11 +300,6 @@ def load(
     path = Path(s)
     if path.is_file() and is_urdf(path):
         return load_urdf(path, tip=tip, base=base)
-    if tip is not None or base is not None:
-        raise ChainError(
-            f"{s}: tip= and base= choose a chain in a URDF file; this is not one (a URDF "
-            "file's name ends in .urdf)"
-        )
     if not path.is_file():
         builtin = robots.path(s)
         if builtin is None:
@@ -316,6 +311,11 @@ def load(
         source = f"built-in robot {path.stem!r} ({path.name})"
     else:
         source = str(path)
+    if tip is not None or base is not None:
+        raise ChainError(
+            f"{s}: tip= and base= choose a chain in a URDF file; this is not one (a URDF "
+            "file's name ends in .urdf)"
+        )
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:

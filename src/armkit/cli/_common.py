@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -82,11 +83,16 @@ def load_robot(name: str) -> Robot:
 
 def robot_arg(args: argparse.Namespace) -> Robot:
     """The robot of ``ROBOT`` (with ``--tip``/``--base`` for a URDF file)."""
+    from .. import robots
     from ..files import load
     from ..urdf import is_urdf
 
     tip, base = getattr(args, "tip", None), getattr(args, "base", None)
-    if (tip is not None or base is not None) and not is_urdf(args.robot):
+    if (
+        (tip is not None or base is not None)
+        and not is_urdf(args.robot)
+        and (Path(args.robot).is_file() or robots.path(args.robot) is not None)
+    ):
         raise UsageError(
             f"--tip and --base choose a chain in a URDF file; {args.robot!r} is not one "
             "(a URDF file's name ends in .urdf)"
