@@ -324,3 +324,19 @@ def test_save_refuses_what_is_not_a_robot(tmp_path):
         dumps_urdf("puma560")  # type: ignore[arg-type]
     with pytest.raises(ChainError, match="choose a chain in a URDF file"):
         armkit.load("puma560", tip="flange")
+
+
+def test_what_is_skipped_and_how_files_are_recognised(tmp_path):
+    extra = (
+        '<gazebo reference="l1"><xacro:if value="1"><sensor:camera name="c"/></xacro:if>'
+        '</gazebo>\n<transmission name="t"><joint name="j1"/></transmission>\n'
+        '<material name="m"><color rgba="1 0 0 1"/></material>\n<!-- <joint name="x"/> -->\n'
+    )
+    text = with_lines(HAND, '<link name="tip"/>', '<link name="tip"/>\n' + extra)
+    a, b = read_urdf(text, tip="tip").robot, read_urdf(HAND, tip="tip").robot
+    assert a == b  # undeclared prefixes, <gazebo>, <transmission>, comments: no difference
+    # armkit.load knows a URDF by its extension, or by a first "<" under another name
+    for name in ("hand.xml", "hand.URDF"):
+        (tmp_path / name).write_text(HAND)
+        r = armkit.load(tmp_path / name, tip="tip")
+        assert r.links == b.links and r.sources == (f"URDF file {tmp_path / name}",)
