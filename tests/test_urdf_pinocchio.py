@@ -11,6 +11,7 @@ branching hand are locked at zero with ``buildReducedModel``, as armkit lumps th
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -98,4 +99,4 @@ def test_pinocchio_reads_what_armkit_writes(tmp_path):
         chain = read_urdf_file(path)
         assert chain.robot.n == r.n
         # compare Pinocchio's reading of the file with the robot armkit wrote (not read)
-        _compare(chain.__class__(**{**chain.__dict__, "robot": r}), model, samples=4)
+        _compare(dataclasses.replace(chain, robot=r), model, samples=4)
