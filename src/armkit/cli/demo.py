@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..model import Robot
-from ._common import fmt_matrix, fmt_vec, load_robot
+from ._common import add_chain, fmt_matrix, fmt_vec, robot_arg
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -47,6 +47,7 @@ def register(sub: Any) -> None:
         metavar="DIR",
         help="also write the tour's pictures (PNG, a GIF) into DIR (created if missing)",
     )
+    add_chain(p)
     p.set_defaults(func=cmd_demo)
 
 
@@ -57,7 +58,7 @@ def tour_q(robot: Robot) -> np.ndarray:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_arg(args)
     q = tour_q(robot)
     folder = None
     if args.pictures:
