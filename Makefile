@@ -2,28 +2,37 @@
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
-STAMP  := $(VENV)/.armkit-installed
+# make demo installs what armkit needs; make test adds the development tools (pytest,
+# hypothesis, Pinocchio, ruff). Each reinstalls when the build files change.
+RUNTIME := $(VENV)/.armkit-runtime
+DEV     := $(VENV)/.armkit-dev
+BUILD   := pyproject.toml setup.py src/armkit/_fastcall.c
 
 .PHONY: demo test bench lint clean
 
-$(STAMP): pyproject.toml setup.py src/armkit/_fastcall.c
-	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
-	@touch $(STAMP)
+$(PY):
+	$(PYTHON) -m venv $(VENV)
 
-demo: $(STAMP)
+$(RUNTIME): $(BUILD) | $(PY)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e .
+	@touch $(RUNTIME)
+
+$(DEV): $(BUILD) | $(PY)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	@touch $(DEV) $(RUNTIME)
+
+demo: $(RUNTIME)
 	$(VENV)/bin/armkit demo
 
-test: $(STAMP)
+test: $(DEV)
 	$(PY) -m pytest -q
 
-bench: $(STAMP)
-	$(PY) -m pip install --quiet -e '.[dev,bench]'
+bench: $(DEV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev,bench]'
 	$(PY) benchmarks/compare.py
 	$(PY) benchmarks/ik.py
 
-lint: $(STAMP)
+lint: $(DEV)
 	$(PY) -m ruff check src tests benchmarks examples
 	$(PY) -m ruff format --check src tests benchmarks examples
 

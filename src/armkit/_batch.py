@@ -23,6 +23,7 @@ CHUNK_SECONDS = 0.02  # a chunk's work: short enough to stop within it, long eno
 FIRST_ROWS = 32  # the timed first chunk
 PROGRESS_AFTER = 2.0  # seconds of estimated work before a progress bar shows
 _pool: ThreadPoolExecutor | None = None
+_pool_size = 0
 _pool_lock = threading.Lock()
 progress_enabled = True
 
@@ -42,10 +43,12 @@ def threads() -> int:
 
 
 def _executor(workers: int) -> ThreadPoolExecutor:
-    global _pool
+    """The pool of helper threads, made (again, larger) when a batch needs more."""
+    global _pool, _pool_size
     with _pool_lock:
-        if _pool is None or _pool._max_workers < workers:  # type: ignore[attr-defined]
+        if _pool is None or _pool_size < workers:
             _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="armkit")
+            _pool_size = workers
         return _pool
 
 

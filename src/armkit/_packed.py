@@ -1,7 +1,7 @@
 """The one packed form of a :class:`~armkit.model.Robot`: what every compiled kernel reads.
 
 A robot of n joints packs into one float64 array of shape ``(n + 1, WIDTH)``, made once
-when the robot is made (``Robot._packed``) and never changed. Row 0 describes the robot,
+when the robot is made (``Robot.packed``) and never changed. Row 0 describes the robot,
 row i (1..n) joint i and the link it moves. The column offsets below are the only place
 the layout is written down; the kernels import them, and the C caller (``armkit._fastcall``)
 knows nothing of it: it passes the array's rows and columns, and the kernels check them

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -222,3 +223,13 @@ def _jsonable(x: Any) -> Any:
 
 def warn(msg: str) -> None:
     print(f"armkit: note: {msg}", file=sys.stderr)
+
+
+Say = Callable[[str], None]
+
+
+def heading(say: Say, text: str) -> None:
+    """A section heading of the tour, underlined."""
+    say("")
+    say(text)
+    say("=" * len(text))

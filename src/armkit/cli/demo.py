@@ -9,13 +9,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import time
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from ..model import Robot
-from ._common import add_chain, fmt_matrix, fmt_vec, robot_arg
+from ._common import Say, add_chain, fmt_matrix, fmt_vec, heading, robot_arg
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -29,8 +28,6 @@ TOUR_Q = {
     "puma560": [0.0, np.pi / 4, -np.pi, 0.0, np.pi / 4, 0.0],
     "panda": [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, np.pi / 4],
 }
-
-Say = Callable[[str], None]
 
 
 def register(sub: Any) -> None:
@@ -80,12 +77,6 @@ def cmd_demo(args: argparse.Namespace) -> int:
         demo_pictures(robot, q, folder, print)
     print(f"\n(tour done in {time.perf_counter() - t0:.2f} s)")
     return 0
-
-
-def heading(say: Say, text: str) -> None:
-    say("")
-    say(text)
-    say("=" * len(text))
 
 
 def kinematics_section(robot: Robot, q: np.ndarray, say: Say) -> None:

@@ -195,7 +195,7 @@ def demo_pictures(robot: Robot, q: np.ndarray, folder: Path, say: Callable[[str]
     import time
 
     from .. import plot
-    from .demo import heading
+    from ._common import heading
 
     heading(say, f"Pictures (armkit.plot), in {folder}")
     t0 = time.perf_counter()

@@ -154,7 +154,7 @@ def cmd_dynamics(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------ armkit demo
 def demo_section(robot: Robot, q: np.ndarray, say: Any) -> None:
     """Notes §5: energies, the terms of the equations of motion, their identities."""
-    from .demo import heading
+    from ._common import heading
 
     heading(say, "Dynamics: D(q) qdd + C(q, qd) qd + g(q) = tau (notes §5)")
     if not robot.has_inertia:

@@ -137,7 +137,7 @@ def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     """Notes §4: tau = J^T F, joint by joint, virtual work, gravity and payloads."""
     from ..kinematics import fk, jacobian
     from ..statics import Wrench
-    from .demo import heading
+    from ._common import heading
 
     heading(say, "Statics: tau = J^T F (notes §4)")
     F = np.array([0.0, 0.0, -10.0, 0.0, 0.0, 0.0])

@@ -277,7 +277,7 @@ def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     from ..kinematics import fk, jacobian
     from ..singularity import singularity
     from ..velocity import joint_velocity, solve_velocity
-    from .demo import heading
+    from ._common import heading
 
     heading(say, "Velocity kinematics: solving xdot = J qdot (notes §1)")
     J = jacobian(robot, q)
