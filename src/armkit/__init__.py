@@ -61,6 +61,15 @@ from .kinematics import (
 )
 from .model import Link, Robot
 from .motion import Motion, resolved_rate
+from .simulate import (
+    PD,
+    ComputedTorque,
+    EnergyBalance,
+    PDGravity,
+    SimulationWarning,
+    Trajectory,
+    simulate,
+)
 from .singularity import (
     PathScan,
     SingularityReport,
@@ -110,9 +119,12 @@ def __getattr__(name: str) -> object:
 
 
 __all__ = [
+    "PD",
     "ArmkitError",
     "Capacity",
     "ChainError",
+    "ComputedTorque",
+    "EnergyBalance",
     "FileFormatError",
     "ForceEllipsoid",
     "IKResult",
@@ -120,12 +132,15 @@ __all__ = [
     "Link",
     "ModelError",
     "Motion",
+    "PDGravity",
     "PathScan",
     "Payload",
     "Robot",
     "RobotNotFoundError",
+    "SimulationWarning",
     "SingularityError",
     "SingularityReport",
+    "Trajectory",
     "UrdfChain",
     "VelocitySolution",
     "Wrench",
@@ -173,6 +188,7 @@ __all__ = [
     "right_pinv",
     "robots",
     "save",
+    "simulate",
     "singular_values",
     "singularity",
     "solve_velocity",

@@ -196,33 +196,51 @@ def mass_matrix(model, Q, out):
 
 
 # -------------------------------------------------------------------- forward dynamics
+@jit
+def forward_dynamics_work(n):
+    """Scratch for :func:`forward_dynamics_at`: ``(S, M, frames, D, L, zero, bias, rhs)``."""
+    return (
+        np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12)), np.empty((1, n, n)),
+        np.empty((n, n)), np.zeros((1, n)), np.empty((1, n)), np.empty(n),
+    )  # fmt: skip
+
+
+@jit
+def forward_dynamics_at(model, Q, QD, TAU, F, b, out, r, work):
+    """``out[r] = qdd`` at row b of Q, QD, TAU, F (one row each, or one for all): the bias by
+    Newton-Euler with ``qdd = 0``, D from the same walk by composite inertias, then a
+    Cholesky solve. Returns False (``out[r]`` untouched) when D is not positive definite.
+    ``work`` is :func:`forward_dynamics_work`'s, so that a loop (an integrator) allocates
+    nothing."""
+    S, M, frames, D, L, zero, bias, rhs = work
+    n = S.shape[0]
+    newton_euler(model, Q, QD, zero, F, b, bias, 0, S, M, frames)
+    composite_inertia(model, S, M, D, 0)
+    if not cholesky(D[0], n, L):
+        return False
+    t = row(TAU, b)
+    for i in range(n):
+        rhs[i] = TAU[t, i] - bias[0, i]
+    cholesky_solve(L, n, rhs, out[r])
+    return True
+
+
 @jit(nogil=True)
 def forward_dynamics(model, Q, QD, TAU, F, out):
-    """``out[b] = qdd = D^-1 (tau - C qd - g - friction - J^T F)``: the bias by Newton-Euler
-    with ``qdd = 0``, D from the same walk by composite inertias, then a Cholesky solve.
-    Returns ``1 + b`` for the first row b whose D is not positive definite (the rows after
-    it are still solved; its own is left as it was)."""
+    """``out[b] = qdd = D^-1 (tau - C qd - g - friction - J^T F)`` for rows of Q, QD, TAU
+    (:func:`forward_dynamics_at`). Returns ``1 + b`` for the first row b whose D is not
+    positive definite (the rows after it are still solved; its own is left as it was)."""
     n = dynamic_joints(model)
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or not (rows_fit(QD, N, n) and rows_fit(TAU, N, n)):
         return BAD_SHAPE
     if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
-    D, L = np.empty((1, n, n)), np.empty((n, n))
-    zero, bias, rhs = np.zeros((1, n)), np.empty((1, n)), np.empty(n)
+    work = forward_dynamics_work(n)
     status = 0
     for b in range(N):
-        newton_euler(model, Q, QD, zero, F, b, bias, 0, S, M, frames)
-        composite_inertia(model, S, M, D, 0)
-        if not cholesky(D[0], n, L):
-            if status == 0:
-                status = SINGULAR_ROW + b
-            continue
-        t = row(TAU, b)
-        for i in range(n):
-            rhs[i] = TAU[t, i] - bias[0, i]
-        cholesky_solve(L, n, rhs, out[b])
+        if not forward_dynamics_at(model, Q, QD, TAU, F, b, out, b, work) and status == 0:
+            status = SINGULAR_ROW + b
     return status
 
 

@@ -1,0 +1,390 @@
+"""Compiled fixed-step integrators of the notes' §5 equations of motion, around the one
+forward-dynamics kernel (``dynamics.forward_dynamics_at``).
+
+The state of a run is ``y = [q; qd; W; W_f]`` (``2n + 2`` numbers): the joint values and
+velocities, the work ``W = int qd . tau dt`` the joint torques have done and the energy
+``W_f = int qd . tau_f dt`` friction has taken, so that ``K + P - (W - W_f)`` stays at its
+start value (the energy balance the API checks). Its rate is
+
+    d/dt [q; qd; W; W_f] = [qd; qdd; qd . tau; qd . tau_f],
+    D(q) qdd + C(q, qd) qd + g(q) = tau - tau_f,     tau_f = viscous qd + coulomb tanh(qd / v)
+
+with ``tau`` from the run's torque source (``source_torque``) and the Coulomb term smoothed
+over joint speeds of about ``v`` (the plant's ``speed``; ``v = 0`` is the bare sign, which
+chatters where a joint stops). A joint held at a limit (``lock[j] = +1`` upper, ``-1``
+lower) has ``qd_j = qdd_j = 0``; the others move by the dynamics with it held
+(``held_dynamics``), and ``lam[j]`` is the torque the stop supplies.
+
+Tuples passed in (all arrays float64):
+
+- ``plant = (model, friction (2, n): viscous and Coulomb rows, speed v, rubbing)``: ``model``
+  is the packed robot with its own friction off (the smoothed law above replaces it);
+  ``rubbing`` is False when every friction coefficient is zero (nothing to compute).
+- ``src = (kind, times (m,), values (m, n), gains (2, n), knots (p + 1,), coef (p, 4, n),
+  tau_max (n,), cmodel, cfriction (2, n))``: the torque source. ``tau(t)`` is the table
+  ``(times, values)`` interpolated linearly (held before the first and after the last
+  time; one row is a constant), plus for ``kind`` PD, PD_GRAVITY or COMPUTED_TORQUE the
+  control law on the error ``e = q_d - q``, ``ed = qd_d - qd`` from the target, a piecewise
+  cubic ``q_d(t) = c0 + c1 s + c2 s^2 + c3 s^3`` (``s = t - knots[i]``; held, at rest,
+  outside the knots), with the controller's model ``cmodel`` (friction off) and its
+  friction ``cfriction``; then clipped to ``+-tau_max``.
+
+Kernels never raise: a step reports a singular D or a state that is no longer finite by
+its status (``OK``, ``SINGULAR``, ``BLOWUP``, ``LIMIT``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import dynamics, statics
+from .compile import jit
+from .linalg import cholesky, cholesky_solve
+
+# torque sources
+TABLE, PD, PD_GRAVITY, COMPUTED_TORQUE = 0, 1, 2, 3
+# integrators
+RK4, SEMI_IMPLICIT_EULER = 0, 1
+# joint limits
+IGNORE, STOP, CLAMP = 0, 1, 2
+# statuses (a run's, per member)
+OK, SINGULAR, BLOWUP, LIMIT, RELEASED = 0, 1, 2, 3, 4
+
+
+# ------------------------------------------------------------------------ the torque source
+@jit
+def segment(x, t):
+    """The index i of the interval ``x[i] <= t < x[i + 1]`` of an increasing array (0 before
+    the first, ``len(x) - 2`` from the last on)."""
+    lo, hi = 0, x.shape[0] - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if x[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@jit
+def table_torque(times, values, t, out):
+    """``out[j]`` = the table interpolated linearly at t (held outside it)."""
+    m, n = values.shape
+    if m == 1 or t <= times[0]:
+        for j in range(n):
+            out[j] = values[0, j]
+        return
+    if t >= times[m - 1]:
+        for j in range(n):
+            out[j] = values[m - 1, j]
+        return
+    i = segment(times, t)
+    w = (t - times[i]) / (times[i + 1] - times[i]) if times[i + 1] > times[i] else 1.0
+    for j in range(n):
+        out[j] = values[i, j] + w * (values[i + 1, j] - values[i, j])
+
+
+@jit
+def target_at(knots, coef, t, j):
+    """``(q_d, qd_d, qdd_d)`` of joint j at t from the piecewise cubic (at rest outside)."""
+    p = coef.shape[0]
+    if t < knots[0]:
+        return coef[0, 0, j], 0.0, 0.0
+    if t >= knots[p]:
+        s = knots[p] - knots[p - 1]
+        c0, c1, c2, c3 = coef[p - 1, 0, j], coef[p - 1, 1, j], coef[p - 1, 2, j], coef[p - 1, 3, j]
+        return c0 + s * (c1 + s * (c2 + s * c3)), 0.0, 0.0
+    i = segment(knots, t)
+    s = t - knots[i]
+    c0, c1, c2, c3 = coef[i, 0, j], coef[i, 1, j], coef[i, 2, j], coef[i, 3, j]
+    return (
+        c0 + s * (c1 + s * (c2 + s * c3)),
+        c1 + s * (2.0 * c2 + 3.0 * s * c3),
+        2.0 * c2 + 6.0 * s * c3,
+    )
+
+
+@jit(inline="always")
+def friction_torque(friction, j, speed, qd):
+    """Joint j's ``viscous qd + coulomb tanh(qd / speed)`` (the bare sign for ``speed =
+    0``) from the rows of ``friction`` (2, n)."""
+    if speed > 0.0:
+        s = math.tanh(qd / speed)
+    else:
+        s = 1.0 if qd > 0.0 else (-1.0 if qd < 0.0 else 0.0)
+    return friction[0, j] * qd + friction[1, j] * s
+
+
+@jit(inline="always")
+def source_torque(src, speed, t, Q, QD, out, V, A, F):
+    """``out[0] = tau(t, q, qd)`` of the source, for ``Q``, ``QD`` (1, n); ``V`` and ``A``
+    (1, n) are scratch, ``F`` (1, 6) zeros."""
+    kind, times, values, gains, knots, coef, tau_max, cmodel, cfriction = src
+    n = Q.shape[1]
+    tau = out[0]
+    table_torque(times, values, t, tau)
+    if kind != TABLE:
+        for j in range(n):
+            q_d, qd_d, qdd_d = target_at(knots, coef, t, j)
+            e, ed = q_d - Q[0, j], qd_d - QD[0, j]
+            V[0, j] = gains[0, j] * e + gains[1, j] * ed  # PD
+            if kind == COMPUTED_TORQUE:
+                V[0, j] += qdd_d  # the acceleration asked for
+        if kind == PD:
+            for j in range(n):
+                tau[j] += V[0, j]
+        elif kind == PD_GRAVITY:
+            for j in range(n):
+                tau[j] += V[0, j]
+            statics.gravity_torques(cmodel, Q, V)  # V <- g(q)
+            for j in range(n):
+                tau[j] += V[0, j]
+        else:  # D(q) v + C qd + g + tau_f: Newton-Euler at qdd = v
+            for j in range(n):
+                tau[j] += friction_torque(cfriction, j, speed, QD[0, j])
+            dynamics.inverse_dynamics(cmodel, Q, QD, V, F, A)
+            for j in range(n):
+                tau[j] += A[0, j]
+    for j in range(n):
+        tau[j] = min(max(tau[j], -tau_max[j]), tau_max[j])
+
+
+# ---------------------------------------------------------------------------- dynamics
+@jit
+def work_arrays(n):
+    """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam)``, the forward-dynamics
+    kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no end-effector
+    wrench), the stages ``k`` (4, 2n + 2) and the stops' torques ``lam`` (n,)."""
+    return (
+        dynamics.forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
+        np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
+        np.zeros((1, 6)), np.empty((4, 2 * n + 2)), np.zeros(n),
+    )  # fmt: skip
+
+
+@jit
+def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
+    """qdd with the joints ``lock != 0`` held (``qdd = 0`` there): ``D_ff qdd_f = (tau -
+    h)_f`` over the free joints, and ``lam = D qdd + h - tau`` on the held ones, the torque
+    their stops supply. Returns False when ``D_ff`` is not positive definite."""
+    n = Q.shape[1]
+    D = np.empty((1, n, n))
+    h = np.empty((1, n))
+    dynamics.mass_matrix(model, Q, D)
+    dynamics.inverse_dynamics(model, Q, QD, np.zeros((1, n)), F, h)
+    free = np.empty(n, np.int64)
+    k = 0
+    for j in range(n):
+        if lock[j] == 0.0:
+            free[k] = j
+            k += 1
+    for j in range(n):
+        QDD[0, j] = 0.0
+    if k > 0:
+        A, L, b = np.empty((k, k)), np.empty((k, k)), np.empty(k)
+        for a in range(k):
+            b[a] = NET[0, free[a]] - h[0, free[a]]
+            for c in range(k):
+                A[a, c] = D[0, free[a], free[c]]
+        if not cholesky(A, k, L):
+            return False
+        cholesky_solve(L, k, b, b)
+        for a in range(k):
+            QDD[0, free[a]] = b[a]
+    for j in range(n):
+        lam[j] = 0.0
+        if lock[j] != 0.0:
+            s = h[0, j] - NET[0, j]
+            for c in range(n):
+                s += D[0, j, c] * QDD[0, c]
+            lam[j] = s
+    return True
+
+
+@jit(inline="always")
+def rates(plant, src, t, y, lock, dy, work):
+    """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring). Returns OK, or SINGULAR
+    when D (with the held joints held) is not positive definite."""
+    model, friction, speed, rubbing = plant
+    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam = work
+    n = Q.shape[1]
+    held = False
+    for j in range(n):
+        Q[0, j] = y[j]
+        QD[0, j] = 0.0 if lock[j] != 0.0 else y[n + j]
+        held = held or lock[j] != 0.0
+    source_torque(src, speed, t, Q, QD, TAU, V, NET, F)  # NET: scratch until below
+    power, loss = 0.0, 0.0
+    for j in range(n):
+        tau_f = friction_torque(friction, j, speed, QD[0, j]) if rubbing else 0.0
+        NET[0, j] = TAU[0, j] - tau_f
+        power += QD[0, j] * TAU[0, j]
+        loss += QD[0, j] * tau_f
+    if held:
+        if not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
+            return SINGULAR
+    elif not dynamics.forward_dynamics_at(model, Q, QD, NET, F, 0, QDD, 0, fd_work):
+        return SINGULAR
+    for j in range(n):
+        dy[j] = QD[0, j]
+        dy[n + j] = QDD[0, j]
+    dy[2 * n] = power
+    dy[2 * n + 1] = loss
+    return OK
+
+
+# ----------------------------------------------------------------------------- one step
+@jit
+def step(plant, src, method, t, h, y, lock, out, work):
+    """``out = y(t + h)`` by one step of the method from ``y = y(t)``: classic RK4 (four
+    rates, weights 1/6, 1/3, 1/3, 1/6) or semi-implicit (symplectic) Euler, ``qd += h qdd;
+    q += h qd`` with the new qd. Returns the status of the rates."""
+    k = work[8]
+    m = y.shape[0]
+    n = (m - 2) // 2
+    if method == SEMI_IMPLICIT_EULER:
+        status = rates(plant, src, t, y, lock, k[0], work)
+        if status != OK:
+            return status
+        for i in range(m):
+            out[i] = y[i] + h * k[0, i]
+        for j in range(n):
+            out[j] = y[j] + h * out[n + j]
+        return OK
+    for s in range(4):
+        c = 0.0 if s == 0 else (0.5 if s < 3 else 1.0)
+        if s == 0:
+            for i in range(m):
+                out[i] = y[i]
+        else:
+            for i in range(m):
+                out[i] = y[i] + c * h * k[s - 1, i]
+        status = rates(plant, src, t + c * h, out, lock, k[s], work)
+        if status != OK:
+            return status
+    for i in range(m):
+        out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+    return OK
+
+
+@jit
+def check_state(y, n, lock, limits, mode, max_speed):
+    """``(status, joint)`` of a new state: BLOWUP (not finite, or a joint speed past
+    ``max_speed``), LIMIT (a free joint past its limit, unless limits are ignored), OK."""
+    for j in range(2 * n):
+        if not math.isfinite(y[j]):
+            return BLOWUP, j % n
+    for j in range(n):
+        if abs(y[n + j]) > max_speed:
+            return BLOWUP, j
+    if mode != IGNORE:
+        for j in range(n):
+            if lock[j] == 0.0 and (y[j] < limits[j, 0] or y[j] > limits[j, 1]):
+                return LIMIT, j
+    return OK, -1
+
+
+@jit
+def release(plant, src, t, y, lock, work):
+    """Let go of the held joints whose stop would have to pull (``lock[j] lam[j] > 0``):
+    they move away from the limit from here. Returns the first joint let go, or -1."""
+    n = lock.shape[0]
+    if rates(plant, src, t, y, lock, work[8][0], work) != OK:
+        return -1
+    lam = work[9]
+    first = -1
+    for j in range(n):
+        if lock[j] * lam[j] > 0.0:
+            lock[j] = 0.0
+            first = j if first < 0 else first
+    return first
+
+
+# ------------------------------------------------------------------------------- a run
+@jit(nogil=True)
+def run(plant, src, method, limits, mode, max_speed, grid, stride, Y, LOCK, K, until, OUT, INFO):
+    """Advance every member b (rows of Y, LOCK, K, OUT, INFO) from step ``K[b]`` (state
+    ``Y[b]``) to step ``until`` of the time grid ``grid = (h, duration, steps)`` (step k at
+    ``t_k = k h``, the last at ``duration``), writing the state after each step k with
+    ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k)]``. A member stops early
+    at a step whose status is not OK (its state and K stay before that step), or after
+    letting a held joint go (RELEASED, before the step), and records ``INFO[b] = (status,
+    step, joint)``. Returns -1 for arrays that do not fit, else 0."""
+    h, duration, steps = grid
+    B, m = Y.shape
+    n = (m - 2) // 2
+    if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B:
+        return -1
+    if OUT.shape[2] != m or K.shape[0] != B or INFO.shape[0] != B or INFO.shape[1] != 3:
+        return -1
+    work = work_arrays(n)
+    y_next = np.empty(m)
+    for b in range(B):
+        y, lock = Y[b], LOCK[b]
+        INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
+        k = int(K[b])
+        while k < until:
+            t = k * h
+            t_next = duration if k + 1 >= steps else (k + 1) * h
+            held = False
+            for j in range(n):
+                held = held or lock[j] != 0.0
+            if held:
+                let_go = release(plant, src, t, y, lock, work)
+                if let_go >= 0:
+                    INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
+                    break
+            status = step(plant, src, method, t, t_next - t, y, lock, y_next, work)
+            joint = -1
+            if status == OK:
+                status, joint = check_state(y_next, n, lock, limits, mode, max_speed)
+            if status != OK:
+                INFO[b, 0], INFO[b, 1], INFO[b, 2] = status, k, joint
+                break
+            for i in range(m):
+                y[i] = y_next[i]
+            k += 1
+            if k % stride == 0 or k == steps:
+                r = k // stride if k % stride == 0 else k // stride + 1
+                for i in range(m):
+                    OUT[b, r, i] = y[i]
+        K[b] = k
+    return 0
+
+
+@jit(nogil=True)
+def step_entry(plant, src, method, t, h, y, lock, out):
+    """One step from Python (events, and runs whose torque comes from Python): ``out =
+    y(t + h)``; returns the status."""
+    n = (y.shape[0] - 2) // 2
+    return step(plant, src, method, t, h, y, lock, out, work_arrays(n))
+
+
+@jit(nogil=True)
+def rates_entry(plant, src, t, y, lock, dy, lam):
+    """``dy`` at (t, y) from Python (the adaptive solvers' right-hand side); ``lam`` gets the
+    torques of the held joints' stops. Returns the status."""
+    n = (y.shape[0] - 2) // 2
+    work = work_arrays(n)
+    status = rates(plant, src, t, y, lock, dy, work)
+    for j in range(n):
+        lam[j] = work[9][j]
+    return status
+
+
+@jit(nogil=True)
+def sample_rates(plant, src, T, Y, LOCK, QDD, TAU):
+    """At the samples (rows of ``T (N, 1)``, ``Y (N, 2n + 2)``, ``LOCK (N, n)``): ``QDD`` and
+    the source's ``TAU`` (N, n); a row whose D is singular gets NaN in QDD. Returns 0."""
+    N, m = Y.shape
+    n = (m - 2) // 2
+    work = work_arrays(n)
+    dy = np.empty(m)
+    for b in range(N):
+        ok = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, work) == OK
+        for j in range(n):
+            QDD[b, j] = dy[n + j] if ok else np.nan
+            TAU[b, j] = work[3][0, j]
+    return 0
