@@ -16,7 +16,9 @@ from collections.abc import Sequence
 from ..errors import ArmkitError
 from ._common import UsageError
 
-COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "draw", "convert", "demo")
+COMMAND_MODULES = (
+    "kinematics", "velocity", "statics", "dynamics", "simulate", "draw", "convert", "demo"
+)  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):

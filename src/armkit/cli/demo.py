@@ -21,6 +21,7 @@ SECTIONS = (
     "armkit.cli.velocity:demo_section",
     "armkit.cli.statics:demo_section",
     "armkit.cli.dynamics:demo_section",
+    "armkit.cli.simulate:demo_section",
 )
 
 # Named configurations for the tour (Corke's "nominal" PUMA pose, etc.).
