@@ -32,6 +32,16 @@ EXPECTED = {
         "d/dt dL/dqd - dL/dq",
         "all agree with Spong's closed forms",
     ],
+    "s5_simulate_free_swing.py": [
+        "armkit's q(t) agrees with the textbook's equations",
+        "energy is conserved in free motion",
+        "rk4 at dt = 1 ms",
+    ],
+    "s5_pd_control.py": [
+        "the steady-state error of PD is g(q) / Kp",
+        "the closed loop is the linear ODE e'' + Kd e' + Kp e = 0",
+        "with |tau| <= 20 N m",
+    ],
     "pictures.py": [
         "its semi-axes are the singular values of J_v",
         "the velocity ellipse collapses to a segment, the force ellipse is unbounded",

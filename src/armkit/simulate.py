@@ -714,11 +714,12 @@ class _Member:
 
 
 class _Progress:
-    """A tqdm bar for a run expected to take more than PROGRESS_AFTER seconds."""
+    """A tqdm bar for a run expected to take more than PROGRESS_AFTER seconds, judged from
+    the pace after its first report (the first may include compiling the kernels)."""
 
     def __init__(self, enabled: bool, what: str) -> None:
         self.enabled, self.what = enabled, what
-        self.start = time.perf_counter()
+        self.first: tuple[float, float] | None = None
         self.bar: Any = None
         self.lock = threading.Lock()
 
@@ -726,17 +727,24 @@ class _Progress:
         if not self.enabled:
             return
         with self.lock:
-            elapsed = time.perf_counter() - self.start
+            now = time.perf_counter()
+            if self.first is None:
+                self.first = (now, fraction)
+                return
             if self.bar is None:
-                if elapsed < 0.3 or fraction <= 0 or elapsed / fraction < PROGRESS_AFTER:
+                t1, f1 = self.first
+                if now - t1 < 0.2 or fraction <= f1:
+                    return
+                if (now - t1) / (fraction - f1) * (1 - fraction) < PROGRESS_AFTER:
                     return
                 try:
                     from tqdm import tqdm
                 except ImportError:  # pragma: no cover - tqdm is a dependency
                     self.enabled = False
                     return
-                self.bar = tqdm(total=1000, desc=f"armkit {self.what}", unit="‰", leave=False)
-            self.bar.n = min(1000, int(1000 * fraction))
+                form = "{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}"
+                self.bar = tqdm(total=100, desc=f"armkit {self.what}", leave=False, bar_format=form)
+            self.bar.n = min(100.0, round(100 * fraction, 1))
             self.bar.refresh()
 
     def close(self) -> None:
@@ -1423,7 +1431,8 @@ def simulate(
     finally:
         _batch.progress_enabled = was
         bar.close()
-    if not batch and members[0].extra is not None and fixed:  # a stop between two samples
+    if not batch and members[0].extra is not None and (fixed or T_eval is not None):
+        # a stop between two samples: the event is the last sample
         t_x, y_x = members[0].extra
         k = int(count[0])
         T = np.append(T[:k], t_x)
