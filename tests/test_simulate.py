@@ -402,3 +402,30 @@ def test_coulomb_friction_does_not_make_a_run_crawl():
     assert tr.completed and tr.steps < 5000 and tr.energy_balance.ok
     assert tr.dissipated[-1] > 1.0
     assert np.abs(tr.qd[-1, [0, 3, 5]]).max() < 0.05  # the unloaded joints held by friction
+
+
+def test_compiled_rk45_takes_scipys_steps():
+    """ "RK45" with a compiled torque runs scipy's algorithm in the kernel: the same steps
+    and, at the samples, the same numbers as scipy's own RK45 (driven through a Python
+    torque), and as solve_ivp."""
+    robot = armkit.load("puma560")
+    q0 = np.array([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0])
+    opts = dict(duration=1.0, dt=0.01, friction=False, joint_limits="ignore")
+    compiled = armkit.simulate(robot, q0, **opts)
+    scipy_run = armkit.simulate(robot, q0, tau=lambda t, q, qd: np.zeros(6), **opts)
+    assert compiled.steps == scipy_run.steps > 20
+    assert np.abs(compiled.q - scipy_run.q).max() < 1e-12
+    assert np.abs(compiled.qd - scipy_run.qd).max() < 1e-12
+    n = 6
+
+    def f(t, y):
+        dy = np.zeros(2 * n + 2)
+        dy[:n] = y[n : 2 * n]
+        dy[n : 2 * n] = armkit.forward_dynamics(
+            robot, y[:n], y[n : 2 * n], np.zeros(n), friction=False
+        )
+        return dy
+
+    sol = solve_ivp(f, (0, 1.0), np.concatenate([q0, np.zeros(n + 2)]), rtol=1e-9, atol=1e-9,
+                    t_eval=compiled.t)  # fmt: skip
+    assert np.abs(sol.y[:n].T - compiled.q).max() < 1e-10

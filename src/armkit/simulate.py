@@ -493,7 +493,11 @@ class _Simulation:
             fr[1] = [lk.coulomb for lk in robot.links]
         self.rubbing = bool(np.any(fr))
         self.plant = (packed, fr, float(self.speed), self.rubbing)
-        self.code = self.ig.RK4 if method != "semi-implicit-euler" else self.ig.SEMI_IMPLICIT_EULER
+        ig = self.ig
+        self.code = {"semi-implicit-euler": ig.SEMI_IMPLICIT_EULER, "RK45": ig.DORMAND_PRINCE}.get(
+            method, ig.RK4
+        )
+        self.tab = _tableau(method == "RK45")
         self._lam = np.zeros(self.n)
         self._source(tau)
         return self
@@ -626,7 +630,7 @@ class _Simulation:
         if self.compiled:
             out = np.empty_like(y)
             status = ig.step_entry(
-                self.plant, self.src, self.code, float(t), float(h), y, lock, out
+                self.plant, self.src, self.code, self.tab, float(t), float(h), y, lock, out
             )
             if status != 0:
                 raise _Stop(SINGULAR, t, _singular_message(t, y[: self.n]))
@@ -689,6 +693,22 @@ def _singular_message(t: float, q: Array) -> str:
 
 
 _IG: Any = None
+_TABLEAU: Any = None
+
+
+def _tableau(rk45: bool) -> tuple[Array, ...]:
+    """scipy's RK45 (Dormand-Prince) coefficients ``(A, B, C, E, P)`` for the compiled RK45;
+    arrays of the same kinds, unused, for the other methods (scipy is imported only for
+    RK45)."""
+    global _TABLEAU
+    if not rk45:
+        return (np.zeros((6, 5)), np.zeros(6), np.zeros(6), np.zeros(7), np.zeros((7, 4)))
+    if _TABLEAU is None:
+        from scipy.integrate import RK45
+
+        coefficients = (RK45.A, RK45.B, RK45.C, RK45.E, RK45.P)
+        _TABLEAU = tuple(np.ascontiguousarray(a, dtype=float) for a in coefficients)
+    return _TABLEAU
 
 
 def _integrate() -> Any:
@@ -835,6 +855,7 @@ class _Runner:
         bisection on the step's length, then stop there or hold the joint and go on.
         Returns ``(state at t_b or where it stopped, stopped)``."""
         sim, res = self.sim, self.results[member]
+        self.anchors = [(t_a, y.copy(), lock.copy())]  # known states, for samples within
         for _ in range(4 * self.n + 4):
             y_b = sim.step(t_a, t_b - t_a, y, lock)
             why = self.blown(y_b)
@@ -869,6 +890,7 @@ class _Runner:
                 return y_hi, True
             y = self.impact(t_star, y_hi, lock, member, joints)
             t_a = t_star
+            self.anchors.append((t_a, y.copy(), lock.copy()))
         raise _Stop(
             FAILED,
             t_a,
@@ -972,7 +994,7 @@ class _FixedRun(_Runner):
             until = min(self.steps, base + self.chunk)
             t0 = time.perf_counter()
             if sim.compiled:
-                ig.run(sim.plant, sim.src, sim.code, self.limits, self.mode_code,
+                ig.run(sim.plant, sim.src, sim.code, sim.tab, self.limits, self.mode_code,
                        float(self.max_speed), grid, self.stride, self.Y[lo:hi],
                        self.LOCK[lo:hi], self.K[lo:hi], until, self.OUT[lo:hi],
                        self.INFO[lo:hi])  # fmt: skip
@@ -1069,6 +1091,147 @@ class _FixedRun(_Runner):
             self.stop(b, s)
             self.finish(b)
         self.results[b].steps = k
+
+
+# ------------------------------------------------------------- compiled adaptive runs
+class _CompiledRK45(_Runner):
+    """RK45 in the kernel (scipy's algorithm, compiled); Python handles the events."""
+
+    def setup(self, Y0: Array, duration: float, T_eval: Array | None, rtol: float,
+              atol: float) -> None:  # fmt: skip
+        B, m = Y0.shape
+        self.duration, self.tol = duration, (float(duration), float(rtol), float(atol))
+        self.T = np.zeros(0) if T_eval is None else np.ascontiguousarray(T_eval)
+        cap = 256 if T_eval is None else len(T_eval)
+        self.OUT = np.full((B, cap, 1 + m), np.nan)
+        self.NEXT = np.zeros(B, dtype=np.int64)
+        if T_eval is None or T_eval[0] == 0.0:
+            self.OUT[:, 0, 0], self.OUT[:, 0, 1:] = 0.0, Y0
+            self.NEXT[:] = 1
+        self.Y, self.LOCK = Y0.copy(), np.zeros((B, self.n))
+        self.STATE = np.zeros((B, 4))
+        self.FS = np.zeros((B, m))
+        self.INFO = np.zeros((B, 3), dtype=np.int64)
+        self.results = [_Member() for _ in range(B)]
+        self.finished = np.zeros(B, dtype=bool)
+        self.chunk = 32
+
+    def work(self, lo: int, hi: int) -> int:
+        try:
+            self._work(lo, hi)
+        except KeyboardInterrupt:
+            self.cancel.set()
+            raise
+        return 0
+
+    def _work(self, lo: int, hi: int) -> None:
+        sim, ig = self.sim, self.sim.ig
+        while not self.finished[lo:hi].all():
+            live = [b for b in range(lo, hi) if not self.finished[b]]
+            if any(self.budget(b, float(self.STATE[b, 0])) for b in live):
+                for b in live:
+                    if self.results[b].status == COMPLETED:
+                        self.budget(b, float(self.STATE[b, 0]))
+                    self._finish(b)
+                return
+            left = min(self.max_steps - int(self.STATE[b, 3]) for b in live)
+            t0 = time.perf_counter()
+            ig.adaptive_run(sim.plant, sim.src, sim.tab, self.limits, self.mode_code,
+                            float(self.max_speed), self.tol, self.T, self.Y[lo:hi],
+                            self.LOCK[lo:hi], self.STATE[lo:hi], self.FS[lo:hi],
+                            self.NEXT[lo:hi], max(1, min(self.chunk, left)), self.OUT[lo:hi],
+                            self.INFO[lo:hi])  # fmt: skip
+            spent = time.perf_counter() - t0
+            if spent > 0:
+                grow = SEGMENT_SECONDS / spent
+                self.chunk = int(min(max(16, self.chunk * min(grow, 4.0)), 10**7))
+            for b in live:
+                self._after_kernel(b)
+            if hi - lo == len(self.Y):
+                done = np.minimum(self.STATE[:, 0], self.duration) / self.duration
+                self.progress.update(float(np.mean(done)))
+
+    def _finish(self, b: int) -> None:
+        self.finished[b] = True
+        self.STATE[b, 0] = np.inf  # the kernel passes it by
+
+    def _after_kernel(self, b: int) -> None:
+        ig = self.sim.ig
+        status, joint = int(self.INFO[b, 0]), int(self.INFO[b, 2])
+        res = self.results[b]
+        res.steps = int(self.STATE[b, 3])
+        t = float(self.STATE[b, 0])
+        if status == ig.OK:
+            if t >= self.duration:
+                self._finish(b)
+            elif res.steps >= self.max_steps:
+                res.status = STEP_BUDGET
+                res.message = (
+                    f"ran out of its step budget (max_steps={self.max_steps}) at t = {t:.6g} "
+                    "s; the problem may be stiff (Coulomb friction, stiff gains): try "
+                    "method='Radau' or 'LSODA', a larger coulomb_speed, or raise max_steps"
+                )
+                self._finish(b)
+            return
+        if status == ig.RELEASED:
+            side = "upper" if self.Y[b, joint] > 0.5 * self.limits[joint].sum() else "lower"
+            res.events.append(Event(t, joint + 1, "released", side, b))
+            return
+        if status == ig.FULL:  # one run on its own steps: more room
+            self.OUT = np.concatenate([self.OUT, np.full_like(self.OUT, np.nan)], axis=1)
+            return
+        if status == ig.SINGULAR:
+            self.stop(b, _Stop(SINGULAR, t, _singular_message(t, self.Y[b, : self.n])))
+        elif status == ig.TOO_SMALL:
+            why = "the state blows up, or the problem is stiff: try 'Radau' or 'LSODA'"
+            msg = f"RK45 failed at t = {t:.6g} s: its step fell below the smallest allowed ({why})"
+            self.stop(b, _Stop(FAILED, t, msg))
+        elif status == ig.BLOWUP:
+            t1 = float(self.STATE[b, 2])
+            why = f"joint {joint + 1} (not finite or past max_speed={self.max_speed:g})"
+            self.stop(b, _Stop(BLEW_UP, t, f"blew up between t = {t:.6g} and {t1:.6g} s: {why}"))
+        else:  # LIMIT: handled here, the samples within the step filled from known states
+            t1 = float(self.STATE[b, 2])
+            try:
+                y, stopped = self.cross(b, t, t1, self.Y[b].copy(), self.LOCK[b])
+            except _Stop as s:
+                self.stop(b, s)
+                self._finish(b)
+                return
+            end = res.extra[0] if stopped else t1
+            self._fill(b, end, inclusive=not stopped)
+            if stopped:
+                if self.T.size == 0:
+                    self._put(b, *res.extra)
+                    res.extra = None
+                self._finish(b)
+                return
+            if self.T.size == 0:
+                self._put(b, t1, y)
+            self.Y[b], self.STATE[b, 0], self.STATE[b, 1] = y, t1, 0.0
+            if t1 >= self.duration:
+                self._finish(b)
+            return
+        self._finish(b)
+
+    def _put(self, b: int, t: float, y: Array) -> None:
+        r = int(self.NEXT[b])
+        if r >= self.OUT.shape[1]:
+            self.OUT = np.concatenate([self.OUT, np.full_like(self.OUT, np.nan)], axis=1)
+        self.OUT[b, r, 0], self.OUT[b, r, 1:] = t, y
+        self.NEXT[b] = r + 1
+
+    def _fill(self, b: int, end: float, inclusive: bool) -> None:
+        """The samples of T up to ``end``, each a step from the last known state before it."""
+        T = self.T
+        while self.NEXT[b] < len(T):
+            ti = float(T[self.NEXT[b]])
+            if ti > end or (ti == end and not inclusive):
+                break
+            t_a, y_a, lock_a = [a for a in self.anchors if a[0] <= ti][-1]
+            y = y_a if ti == t_a else self.sim.step(t_a, ti - t_a, y_a, lock_a)
+            self.OUT[b, self.NEXT[b], 0], self.OUT[b, self.NEXT[b], 1:] = ti, y
+            self.NEXT[b] += 1
 
 
 # ------------------------------------------------------------------------ adaptive runs
@@ -1411,6 +1574,18 @@ def simulate(
                 run_batch("simulate", runner.work, B)
             T, members = runner.T, runner.results
             OUT, count = runner.OUT, runner.count
+        elif method == "RK45" and sim.compiled:
+            runner = _CompiledRK45(sim, limits, joint_limits, max_speed, max_steps, deadline, bar)
+            runner.setup(Y0, duration, T_eval, rtol, atol)
+            if not progress:
+                _batch.progress_enabled = False
+            if B == 1:
+                runner.work(0, 1)
+            else:
+                run_batch("simulate", runner.work, B)
+            members, count = runner.results, runner.NEXT.copy()
+            T = runner.OUT[0, : count[0], 0] if T_eval is None else T_eval
+            OUT = np.ascontiguousarray(runner.OUT[:, : len(T), 1:])
         else:
             runner.results = [_Member() for _ in range(B)]
             series = [
@@ -1431,7 +1606,11 @@ def simulate(
     finally:
         _batch.progress_enabled = was
         bar.close()
-    if not batch and members[0].extra is not None and (fixed or T_eval is not None):
+    if (
+        not batch
+        and members[0].extra is not None
+        and (fixed or T_eval is not None or method == "RK45")
+    ):
         # a stop between two samples: the event is the last sample
         t_x, y_x = members[0].extra
         k = int(count[0])

@@ -46,11 +46,13 @@ from .linalg import cholesky, cholesky_solve
 # torque sources
 TABLE, PD, PD_GRAVITY, COMPUTED_TORQUE = 0, 1, 2, 3
 # integrators
-RK4, SEMI_IMPLICIT_EULER = 0, 1
+RK4, SEMI_IMPLICIT_EULER, DORMAND_PRINCE = 0, 1, 2
 # joint limits
 IGNORE, STOP, CLAMP = 0, 1, 2
 # statuses (a run's, per member)
-OK, SINGULAR, BLOWUP, LIMIT, RELEASED = 0, 1, 2, 3, 4
+OK, SINGULAR, BLOWUP, LIMIT, RELEASED, FULL, TOO_SMALL = 0, 1, 2, 3, 4, 5, 6
+# scipy's RK45 step-size control (scipy.integrate._ivp.rk)
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
 # ------------------------------------------------------------------------ the torque source
@@ -156,11 +158,11 @@ def source_torque(src, speed, t, Q, QD, out, V, A, F):
 def work_arrays(n):
     """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam)``, the forward-dynamics
     kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no end-effector
-    wrench), the stages ``k`` (4, 2n + 2) and the stops' torques ``lam`` (n,)."""
+    wrench), the stages ``k`` (7, 2n + 2) and the stops' torques ``lam`` (n,)."""
     return (
         dynamics.forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
         np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
-        np.zeros((1, 6)), np.empty((4, 2 * n + 2)), np.zeros(n),
+        np.zeros((1, 6)), np.empty((7, 2 * n + 2)), np.zeros(n),
     )  # fmt: skip
 
 
@@ -237,13 +239,44 @@ def rates(plant, src, t, y, lock, dy, work):
 
 # ----------------------------------------------------------------------------- one step
 @jit
-def step(plant, src, method, t, h, y, lock, out, work):
+def dormand_prince(plant, src, tab, t, h, y, out, lock, work):
+    """One Dormand-Prince 5(4) step (scipy's RK45 tableau ``tab = (A, B, C, E, P)``) from
+    (t, y) with ``k[0] = f(t, y)`` already in the stages: ``out`` = the fifth-order
+    solution, ``k[6] = f(t + h, out)``. Returns the status of the rates."""
+    A, B, C = tab[0], tab[1], tab[2]
+    k = work[8]
+    m = y.shape[0]
+    for s in range(1, 6):
+        for i in range(m):
+            acc = 0.0
+            for j in range(s):
+                acc += A[s, j] * k[j, i]
+            out[i] = y[i] + h * acc
+        status = rates(plant, src, t + C[s] * h, out, lock, k[s], work)
+        if status != OK:
+            return status
+    for i in range(m):
+        acc = 0.0
+        for j in range(6):
+            acc += B[j] * k[j, i]
+        out[i] = y[i] + h * acc
+    return rates(plant, src, t + h, out, lock, k[6], work)
+
+
+@jit
+def step(plant, src, method, tab, t, h, y, lock, out, work):
     """``out = y(t + h)`` by one step of the method from ``y = y(t)``: classic RK4 (four
-    rates, weights 1/6, 1/3, 1/3, 1/6) or semi-implicit (symplectic) Euler, ``qd += h qdd;
-    q += h qd`` with the new qd. Returns the status of the rates."""
+    rates, weights 1/6, 1/3, 1/3, 1/6), semi-implicit (symplectic) Euler, ``qd += h qdd;
+    q += h qd`` with the new qd, or Dormand-Prince's fifth-order solution (no error control:
+    a step of a chosen length, for locating events). Returns the status of the rates."""
     k = work[8]
     m = y.shape[0]
     n = (m - 2) // 2
+    if method == DORMAND_PRINCE:
+        status = rates(plant, src, t, y, lock, k[0], work)
+        if status != OK:
+            return status
+        return dormand_prince(plant, src, tab, t, h, y, out, lock, work)
     if method == SEMI_IMPLICIT_EULER:
         status = rates(plant, src, t, y, lock, k[0], work)
         if status != OK:
@@ -304,7 +337,8 @@ def release(plant, src, t, y, lock, work):
 
 # ------------------------------------------------------------------------------- a run
 @jit(nogil=True)
-def run(plant, src, method, limits, mode, max_speed, grid, stride, Y, LOCK, K, until, OUT, INFO):
+def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until, OUT,
+        INFO):  # fmt: skip
     """Advance every member b (rows of Y, LOCK, K, OUT, INFO) from step ``K[b]`` (state
     ``Y[b]``) to step ``until`` of the time grid ``grid = (h, duration, steps)`` (step k at
     ``t_k = k h``, the last at ``duration``), writing the state after each step k with
@@ -336,7 +370,7 @@ def run(plant, src, method, limits, mode, max_speed, grid, stride, Y, LOCK, K, u
                 if let_go >= 0:
                     INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
                     break
-            status = step(plant, src, method, t, t_next - t, y, lock, y_next, work)
+            status = step(plant, src, method, tab, t, t_next - t, y, lock, y_next, work)
             joint = -1
             if status == OK:
                 status, joint = check_state(y_next, n, lock, limits, mode, max_speed)
@@ -355,11 +389,11 @@ def run(plant, src, method, limits, mode, max_speed, grid, stride, Y, LOCK, K, u
 
 
 @jit(nogil=True)
-def step_entry(plant, src, method, t, h, y, lock, out):
+def step_entry(plant, src, method, tab, t, h, y, lock, out):
     """One step from Python (events, and runs whose torque comes from Python): ``out =
     y(t + h)``; returns the status."""
     n = (y.shape[0] - 2) // 2
-    return step(plant, src, method, t, h, y, lock, out, work_arrays(n))
+    return step(plant, src, method, tab, t, h, y, lock, out, work_arrays(n))
 
 
 @jit(nogil=True)
@@ -387,4 +421,180 @@ def sample_rates(plant, src, T, Y, LOCK, QDD, TAU):
         for j in range(n):
             QDD[b, j] = dy[n + j] if ok else np.nan
             TAU[b, j] = work[3][0, j]
+    return 0
+
+
+# ------------------------------------------------------------------------ adaptive RK45
+@jit
+def rms(x, scale):
+    """``sqrt(mean((x / scale)^2))``, scipy's error norm."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += (x[i] / scale[i]) ** 2
+    return math.sqrt(acc / x.shape[0])
+
+
+@jit
+def initial_step(plant, src, t, y, f, duration, rtol, atol, lock, work):
+    """scipy's ``select_initial_step`` for an error of order 4 (Hairer, Norsett and Wanner,
+    II.4)."""
+    m = y.shape[0]
+    length = abs(duration - t)
+    if length == 0.0:
+        return 0.0
+    scale, y1 = np.empty(m), np.empty(m)
+    for i in range(m):
+        scale[i] = atol + abs(y[i]) * rtol
+    d0, d1 = rms(y, scale), rms(f, scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, length)
+    for i in range(m):
+        y1[i] = y[i] + h0 * f[i]
+    f1 = work[8][1]
+    if rates(plant, src, t + h0, y1, lock, f1, work) != OK:
+        return h0
+    for i in range(m):
+        y1[i] = f1[i] - f[i]
+    d2 = rms(y1, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, length)
+
+
+@jit(nogil=True)
+def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STATE, FS, NEXT,
+                 budget, OUT, INFO):  # fmt: skip
+    """scipy's RK45 (Dormand-Prince 5(4), its step-size control and quartic dense output),
+    compiled: for every member b (rows of Y, LOCK, STATE, FS, NEXT, OUT, INFO) from time
+    ``STATE[b, 0]`` (state ``Y[b]``, rate ``FS[b]``; step length ``STATE[b, 1]``, 0 to start
+    afresh as a new solver does) up to ``tol = (duration, rtol, atol)``'s duration, at most
+    ``budget`` steps this call (``STATE[b, 3]`` counts them all). Samples: the dense output
+    at each time of ``T`` passed (``OUT[b, NEXT[b]]``), or every step's end when ``T`` is
+    empty (FULL when OUT is full). Stops early as ``run`` does (``INFO[b] = (status, -1,
+    joint)``; a LIMIT or BLOWUP leaves the state before the step and ``STATE[b, 2]`` = the
+    end of the step that crossed); TOO_SMALL when the step falls below scipy's minimum."""
+    duration, rtol, atol = tol
+    P, E = tab[4], tab[3]
+    B_, m = Y.shape
+    n = (m - 2) // 2
+    work = work_arrays(n)
+    k = work[8]
+    y_new, scale, Q = np.empty(m), np.empty(m), np.empty((m, 4))
+    cap = OUT.shape[1]
+    for b in range(B_):
+        y, lock, f = Y[b], LOCK[b], FS[b]
+        INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
+        t, h_abs = STATE[b, 0], STATE[b, 1]
+        taken = 0
+        if t >= duration:
+            continue
+        if h_abs == 0.0:  # a fresh start: the rate here, and scipy's first step
+            held = False
+            for j in range(n):
+                held = held or lock[j] != 0.0
+            if held:
+                let_go = release(plant, src, t, y, lock, work)
+                if let_go >= 0:
+                    INFO[b, 0], INFO[b, 2] = RELEASED, let_go
+                    continue
+            if rates(plant, src, t, y, lock, f, work) != OK:
+                INFO[b, 0] = SINGULAR
+                continue
+            h_abs = initial_step(plant, src, t, y, f, duration, rtol, atol, lock, work)
+        while t < duration and taken < budget:
+            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+            h_abs = max(h_abs, min_step)
+            accepted, rejected = False, False
+            status = OK
+            h = 0.0
+            while not accepted:
+                if h_abs < min_step:
+                    status = TOO_SMALL
+                    break
+                t_new = min(t + h_abs, duration)
+                h = t_new - t
+                h_abs = abs(h)
+                for i in range(m):
+                    k[0, i] = f[i]
+                status = dormand_prince(plant, src, tab, t, h, y, y_new, lock, work)
+                if status != OK:
+                    break
+                for i in range(m):
+                    scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                err = 0.0
+                for i in range(m):
+                    e = 0.0
+                    for j in range(7):
+                        e += k[j, i] * E[j]
+                    err += (e * h / scale[i]) ** 2
+                err = math.sqrt(err / m)
+                if err < 1.0:
+                    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**-0.2)
+                    if rejected:
+                        factor = min(1.0, factor)
+                    h_abs *= factor
+                    accepted = True
+                else:
+                    shrink = SAFETY * err**-0.2 if math.isfinite(err) else MIN_FACTOR
+                    h_abs *= max(MIN_FACTOR, shrink)
+                    rejected = True
+            joint = -1
+            if status == OK:
+                status, joint = check_state(y_new, n, lock, limits, mode, max_speed)
+            if status != OK:
+                INFO[b, 0], INFO[b, 2] = status, joint
+                STATE[b, 2] = t + h
+                break
+            # samples in (t, t + h]: scipy's quartic dense output, Q = K^T P
+            t_end = t + h
+            if T.shape[0] == 0:
+                r = int(NEXT[b])
+                if r >= cap:
+                    INFO[b, 0] = FULL
+                    break
+                OUT[b, r, 0] = t_end
+                for i in range(m):
+                    OUT[b, r, 1 + i] = y_new[i]
+                NEXT[b] = r + 1
+            else:
+                if NEXT[b] < T.shape[0] and T[int(NEXT[b])] <= t_end:
+                    for i in range(m):
+                        for c in range(4):
+                            acc = 0.0
+                            for j in range(7):
+                                acc += k[j, i] * P[j, c]
+                            Q[i, c] = acc
+                while NEXT[b] < T.shape[0] and T[int(NEXT[b])] <= t_end:
+                    r = int(NEXT[b])
+                    OUT[b, r, 0] = T[r]
+                    if T[r] == t_end:
+                        for i in range(m):
+                            OUT[b, r, 1 + i] = y_new[i]
+                    else:
+                        x = (T[r] - t) / h
+                        for i in range(m):
+                            p, acc = x, 0.0
+                            for c in range(4):
+                                acc += Q[i, c] * p
+                                p *= x
+                            OUT[b, r, 1 + i] = y[i] + h * acc
+                    NEXT[b] = r + 1
+            for i in range(m):
+                y[i] = y_new[i]
+                f[i] = k[6, i]
+            t = t_end
+            taken += 1
+            held = False
+            for j in range(n):
+                held = held or lock[j] != 0.0
+            if held and t < duration:
+                let_go = release(plant, src, t, y, lock, work)
+                if let_go >= 0:
+                    INFO[b, 0], INFO[b, 2] = RELEASED, let_go
+                    h_abs = 0.0
+                    break
+        STATE[b, 0], STATE[b, 1] = t, h_abs
+        STATE[b, 3] += taken
     return 0

@@ -1,0 +1,185 @@
+"""Simulation speed (issue 12): armkit.simulate beside the loops a user writes.
+
+- one trajectory: 1 s of the PUMA 560 by RK4 at dt = 1 ms (1,000 steps, no friction, no
+  torque), armkit's compiled ``"rk4"`` (the whole call: integration, then qdd, tau and the
+  energies at the 1,001 samples) against classic RK4 in Python over ``pinocchio.aba``;
+- a batch of 256 initial states, per trajectory, against the same Python loop;
+- adaptive RK45 at equal tolerance (rtol = atol = 1e-6) against the Robotics Toolbox's
+  ``fdyn`` (scipy's RK45 over its Python dynamics), 0.5 s, no friction;
+- with the PUMA's Coulomb friction: armkit's RK45 and rk4 over 1 s (``fdyn`` takes minutes:
+  ``--fdyn-friction`` runs it).
+
+Every result is checked before it is timed (the final states agree). Rounds alternate the
+libraries so that the shared machine's load falls on both; medians over the rounds, and
+the range of the ratios. Writes benchmarks/results/simulate.json.
+
+    .venv/bin/python benchmarks/simulate.py [--rounds 5] [--fdyn-friction]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+import armkit
+
+Q_NOMINAL = np.array([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0])
+RESULTS = Path(__file__).parent / "results" / "simulate.json"
+
+
+def pinocchio_rk4(robot: armkit.Robot):
+    """Classic RK4 over pinocchio.aba, as a user writes it."""
+    import pinocchio as pin
+
+    from armkit.interop import to_pinocchio
+
+    pm = to_pinocchio(robot)
+    model, data, n = pm.model, pm.data, robot.n
+    tau = np.zeros(n)
+
+    def f(t, y):
+        q, v = y[:n], y[n:]
+        return np.concatenate([v, pin.aba(model, data, q, v, tau)])
+
+    def run(q0, qd0, h, steps):
+        y, t = np.concatenate([q0, qd0]), 0.0
+        for _ in range(steps):
+            k1 = f(t, y)
+            k2 = f(t + h / 2, y + h / 2 * k1)
+            k3 = f(t + h / 2, y + h / 2 * k2)
+            k4 = f(t + h, y + h * k3)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += h
+        return y
+
+    return run
+
+
+def timed(fn, *args, **kw):
+    t0 = time.perf_counter()
+    out = fn(*args, **kw)
+    return time.perf_counter() - t0, out
+
+
+def ratio_range(a: list[float], b: list[float]) -> tuple[float, float]:
+    r = [x / y for x, y in zip(a, b, strict=True)]
+    return min(r), max(r)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--fdyn-friction", action="store_true", help="also time fdyn with friction")
+    args = ap.parse_args()
+    puma = armkit.load("puma560")
+    free = puma.replace(links=tuple(lk.replace(viscous=0.0, coulomb=0.0) for lk in puma.links))
+    pin_run = pinocchio_rk4(puma)
+    opts = dict(method="rk4", dt=1e-3, friction=False, joint_limits="ignore", progress=False)
+    rng = np.random.default_rng(0)
+    Q0 = Q_NOMINAL + rng.uniform(-0.3, 0.3, (256, 6))
+
+    # ---- check first: the same final states
+    tr = armkit.simulate(puma, Q_NOMINAL, duration=1.0, **opts)
+    y = pin_run(Q_NOMINAL, np.zeros(6), 1e-3, 1000)
+    gap = np.abs(np.concatenate([tr.q[-1], tr.qd[-1]]) - y).max()
+    assert gap < 1e-9, gap
+    batch = armkit.simulate(puma, Q0[:8], duration=1.0, **opts)
+    y8 = pin_run(Q0[7], np.zeros(6), 1e-3, 1000)
+    assert np.abs(batch.q[7, -1] - y8[:6]).max() < 1e-9
+
+    import roboticstoolbox  # noqa: F401  (import time not counted)
+
+    from _adapters import rtb_robot
+
+    rtb_free = rtb_robot(free)
+    tol = dict(rtol=1e-6, atol=1e-6)
+    fd = rtb_free.fdyn(0.5, Q_NOMINAL, qd0=np.zeros(6), solver="RK45", solver_args=tol)
+    ours = armkit.simulate(puma, Q_NOMINAL, duration=0.5, friction=False, joint_limits="ignore",
+                           progress=False, **tol)  # fmt: skip
+    assert np.abs(fd.q[-1] - ours.q[-1]).max() < 1e-4, np.abs(fd.q[-1] - ours.q[-1]).max()
+
+    rows: dict[str, list[float]] = {k: [] for k in (
+        "armkit_rk4", "pin_rk4", "armkit_batch", "pin_rk4_b", "armkit_rk45", "fdyn",
+        "armkit_rk45_friction", "armkit_rk4_friction", "armkit_rk4_10s")}  # fmt: skip
+    for r in range(args.rounds):
+        rows["armkit_rk4"].append(timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, **opts)[0])
+        rows["pin_rk4"].append(timed(pin_run, Q_NOMINAL, np.zeros(6), 1e-3, 1000)[0])
+        rows["armkit_rk4_10s"].append(
+            timed(armkit.simulate, puma, Q_NOMINAL, duration=10.0, **opts)[0] / 10
+        )
+        rows["armkit_batch"].append(timed(armkit.simulate, puma, Q0, duration=1.0, **opts)[0] / 256)
+        rows["pin_rk4_b"].append(timed(pin_run, Q0[r], np.zeros(6), 1e-3, 1000)[0])
+        rows["armkit_rk45"].append(
+            timed(armkit.simulate, puma, Q_NOMINAL, duration=0.5, friction=False,
+                  joint_limits="ignore", progress=False, **tol)[0]  # fmt: skip
+        )
+        rows["fdyn"].append(
+            timed(rtb_free.fdyn, 0.5, Q_NOMINAL, qd0=np.zeros(6), solver="RK45", solver_args=tol)[0]
+        )
+        rows["armkit_rk45_friction"].append(
+            timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, joint_limits="ignore",
+                  progress=False)[0]  # fmt: skip
+        )
+        rows["armkit_rk4_friction"].append(
+            timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, method="rk4", dt=1e-3,
+                  joint_limits="ignore", progress=False)[0]  # fmt: skip
+        )
+        print(f"round {r + 1}/{args.rounds} done", flush=True)
+    med = {k: float(np.median(v)) for k, v in rows.items()}
+    out = {
+        "machine": f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}",
+        "rounds": args.rounds,
+        "median_seconds": med,
+        "ratios": {
+            "pin_loop_over_armkit_rk4": ratio_range(rows["pin_rk4"], rows["armkit_rk4"]),
+            "pin_loop_over_armkit_batch_per_trajectory": ratio_range(
+                rows["pin_rk4_b"], rows["armkit_batch"]
+            ),
+            "fdyn_over_armkit_rk45": ratio_range(rows["fdyn"], rows["armkit_rk45"]),
+        },
+        "rk4_steps_per_second": {
+            "armkit_1s_call": 1000 / med["armkit_rk4"],
+            "armkit_10s_call": 1000 / med["armkit_rk4_10s"],
+            "armkit_batch_256": 1000 / med["armkit_batch"],
+            "pinocchio_loop": 1000 / med["pin_rk4"],
+        },
+    }
+    if args.fdyn_friction:
+        rtb_puma = rtb_robot(puma)
+        out["median_seconds"]["fdyn_friction_1s"] = timed(
+            rtb_puma.fdyn, 1.0, Q_NOMINAL, qd0=np.zeros(6), solver="RK45"
+        )[0]
+    print(f"\nPUMA 560, {args.rounds} rounds (medians; ratios min-max over the rounds)")
+    fmt = "  {:58s} {:>10s}"
+    print(fmt.format("one trajectory, 1 s, rk4 at 1 ms: armkit (whole call)",
+                     f"{med['armkit_rk4'] * 1e3:.2f} ms"))  # fmt: skip
+    print(fmt.format("  the same, Python RK4 over pinocchio.aba", f"{med['pin_rk4'] * 1e3:.1f} ms"))
+    lo, hi = out["ratios"]["pin_loop_over_armkit_rk4"]
+    print(f"  -> {lo:.1f}-{hi:.1f}x; armkit {1000 / med['armkit_rk4']:,.0f} RK4 steps/s "
+          f"({1000 / med['armkit_rk4_10s']:,.0f} over 10 s), Pinocchio loop "
+          f"{1000 / med['pin_rk4']:,.0f}")  # fmt: skip
+    print(fmt.format("batch of 256, per trajectory: armkit", f"{med['armkit_batch'] * 1e3:.2f} ms"))
+    lo, hi = out["ratios"]["pin_loop_over_armkit_batch_per_trajectory"]
+    print(f"  -> {lo:.1f}-{hi:.1f}x the Pinocchio loop")
+    print(fmt.format("RK45 at rtol = atol = 1e-6, 0.5 s: armkit", f"{med['armkit_rk45'] * 1e3:.1f} ms"))
+    print(fmt.format("  the Robotics Toolbox's fdyn", f"{med['fdyn'] * 1e3:.0f} ms"))
+    lo, hi = out["ratios"]["fdyn_over_armkit_rk45"]
+    print(f"  -> {lo:.0f}-{hi:.0f}x")
+    print(fmt.format("with Coulomb friction, 1 s: armkit RK45",
+                     f"{med['armkit_rk45_friction'] * 1e3:.0f} ms"))  # fmt: skip
+    print(fmt.format("  armkit rk4 at 1 ms", f"{med['armkit_rk4_friction'] * 1e3:.1f} ms"))
+    if args.fdyn_friction:
+        print(fmt.format("  fdyn", f"{out['median_seconds']['fdyn_friction_1s']:.0f} s"))
+    RESULTS.parent.mkdir(exist_ok=True)
+    RESULTS.write_text(json.dumps(out, indent=2))
+    print(f"\nwritten to {RESULTS}")
+
+
+if __name__ == "__main__":
+    main()
