@@ -941,7 +941,7 @@ class _FixedRun(_Runner):
         if ks[-1] != steps:
             ks.append(steps)
         self.sample_steps = np.array(ks)
-        self.T = np.array([self.time(k) for k in ks])
+        self.T = np.where(self.sample_steps >= steps, duration, self.sample_steps * h)
         self.OUT = np.full((B, len(ks), m), np.nan)
         self.OUT[:, 0] = Y0
         self.Y = Y0.copy()

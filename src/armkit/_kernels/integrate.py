@@ -217,7 +217,12 @@ def rates(plant, src, t, y, lock, dy, work):
         Q[0, j] = y[j]
         QD[0, j] = 0.0 if lock[j] != 0.0 else y[n + j]
         held = held or lock[j] != 0.0
-    source_torque(src, speed, t, Q, QD, TAU, V, NET, F)  # NET: scratch until below
+    if src[0] == TABLE and src[2].shape[0] == 1:  # a constant: no call
+        values = src[2]
+        for j in range(n):
+            TAU[0, j] = values[0, j]
+    else:
+        source_torque(src, speed, t, Q, QD, TAU, V, NET, F)  # NET: scratch until below
     power, loss = 0.0, 0.0
     for j in range(n):
         tau_f = friction_torque(friction, j, speed, QD[0, j]) if rubbing else 0.0
