@@ -4,8 +4,9 @@
   torque), armkit's compiled ``"rk4"`` (the whole call: integration, then qdd, tau and the
   energies at the 1,001 samples) against classic RK4 in Python over ``pinocchio.aba``;
 - a batch of 256 initial states, per trajectory, against the same Python loop;
-- adaptive RK45 at equal tolerance (rtol = atol = 1e-6) against the Robotics Toolbox's
-  ``fdyn`` (scipy's RK45 over its Python dynamics), 0.5 s, no friction;
+- adaptive RK45 at equal tolerance against the Robotics Toolbox's ``fdyn`` (scipy's RK45
+  over its dynamics), no friction: rtol = atol = 1e-9 (armkit's default) over 1 s, and
+  1e-6 over 0.5 s (a few steps: the calls' fixed costs);
 - with the PUMA's Coulomb friction: armkit's RK45 and rk4 over 1 s (``fdyn`` takes minutes:
   ``--fdyn-friction`` runs it).
 
@@ -99,37 +100,41 @@ def main() -> None:
 
     rtb_free = rtb_robot(free)
     tol = dict(rtol=1e-6, atol=1e-6)
-    fd = rtb_free.fdyn(0.5, Q_NOMINAL, qd0=np.zeros(6), solver="RK45", solver_args=tol)
-    ours = armkit.simulate(puma, Q_NOMINAL, duration=0.5, friction=False, joint_limits="ignore",
-                           progress=False, **tol)  # fmt: skip
-    assert np.abs(fd.q[-1] - ours.q[-1]).max() < 1e-4, np.abs(fd.q[-1] - ours.q[-1]).max()
+    tight = dict(rtol=1e-9, atol=1e-9)
+    adaptive = dict(friction=False, joint_limits="ignore", progress=False)
+    for T, t_ in ((0.5, tol), (1.0, tight)):
+        fd = rtb_free.fdyn(T, Q_NOMINAL, qd0=np.zeros(6), solver="RK45", solver_args=t_)
+        ours = armkit.simulate(puma, Q_NOMINAL, duration=T, **adaptive, **t_)
+        gap = np.abs(fd.q[-1] - ours.q[-1]).max()
+        assert gap < 1e3 * t_["rtol"], gap
+        assert abs(len(fd.t) - ours.steps) <= 3, (len(fd.t), ours.steps)  # the same algorithm
 
-    rows: dict[str, list[float]] = {k: [] for k in (
-        "armkit_rk4", "pin_rk4", "armkit_batch", "pin_rk4_b", "armkit_rk45", "fdyn",
-        "armkit_rk45_friction", "armkit_rk4_friction", "armkit_rk4_10s")}  # fmt: skip
+    zero = np.zeros(6)
+    jobs = {
+        "armkit_rk4": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, **opts),
+        "pin_rk4": lambda r: timed(pin_run, Q_NOMINAL, zero, 1e-3, 1000),
+        "armkit_rk4_10s": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=10.0, **opts),
+        "armkit_batch": lambda r: timed(armkit.simulate, puma, Q0, duration=1.0, **opts),
+        "pin_rk4_b": lambda r: timed(pin_run, Q0[r], zero, 1e-3, 1000),
+        "armkit_rk45": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=0.5,
+                                       **adaptive, **tol),
+        "fdyn": lambda r: timed(rtb_free.fdyn, 0.5, Q_NOMINAL, qd0=zero, solver="RK45",
+                                solver_args=tol),
+        "armkit_rk45_tight": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0,
+                                             **adaptive, **tight),
+        "fdyn_tight": lambda r: timed(rtb_free.fdyn, 1.0, Q_NOMINAL, qd0=zero, solver="RK45",
+                                      solver_args=tight),
+        "armkit_rk45_friction": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0,
+                                                joint_limits="ignore", progress=False),
+        "armkit_rk4_friction": lambda r: timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0,
+                                               method="rk4", dt=1e-3, joint_limits="ignore",
+                                               progress=False),
+    }  # fmt: skip
+    per = {"armkit_rk4_10s": 10.0, "armkit_batch": 256.0}  # per second, per trajectory
+    rows: dict[str, list[float]] = {k: [] for k in jobs}
     for r in range(args.rounds):
-        rows["armkit_rk4"].append(timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, **opts)[0])
-        rows["pin_rk4"].append(timed(pin_run, Q_NOMINAL, np.zeros(6), 1e-3, 1000)[0])
-        rows["armkit_rk4_10s"].append(
-            timed(armkit.simulate, puma, Q_NOMINAL, duration=10.0, **opts)[0] / 10
-        )
-        rows["armkit_batch"].append(timed(armkit.simulate, puma, Q0, duration=1.0, **opts)[0] / 256)
-        rows["pin_rk4_b"].append(timed(pin_run, Q0[r], np.zeros(6), 1e-3, 1000)[0])
-        rows["armkit_rk45"].append(
-            timed(armkit.simulate, puma, Q_NOMINAL, duration=0.5, friction=False,
-                  joint_limits="ignore", progress=False, **tol)[0]  # fmt: skip
-        )
-        rows["fdyn"].append(
-            timed(rtb_free.fdyn, 0.5, Q_NOMINAL, qd0=np.zeros(6), solver="RK45", solver_args=tol)[0]
-        )
-        rows["armkit_rk45_friction"].append(
-            timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, joint_limits="ignore",
-                  progress=False)[0]  # fmt: skip
-        )
-        rows["armkit_rk4_friction"].append(
-            timed(armkit.simulate, puma, Q_NOMINAL, duration=1.0, method="rk4", dt=1e-3,
-                  joint_limits="ignore", progress=False)[0]  # fmt: skip
-        )
+        for key, job in jobs.items():
+            rows[key].append(job(r)[0] / per.get(key, 1.0))
         print(f"round {r + 1}/{args.rounds} done", flush=True)
     med = {k: float(np.median(v)) for k, v in rows.items()}
     out = {
@@ -141,7 +146,10 @@ def main() -> None:
             "pin_loop_over_armkit_batch_per_trajectory": ratio_range(
                 rows["pin_rk4_b"], rows["armkit_batch"]
             ),
-            "fdyn_over_armkit_rk45": ratio_range(rows["fdyn"], rows["armkit_rk45"]),
+            "fdyn_over_armkit_rk45_1e-6": ratio_range(rows["fdyn"], rows["armkit_rk45"]),
+            "fdyn_over_armkit_rk45_1e-9": ratio_range(
+                rows["fdyn_tight"], rows["armkit_rk45_tight"]
+            ),
         },
         "rk4_steps_per_second": {
             "armkit_1s_call": 1000 / med["armkit_rk4"],
@@ -167,10 +175,11 @@ def main() -> None:
     print(fmt.format("batch of 256, per trajectory: armkit", f"{med['armkit_batch'] * 1e3:.2f} ms"))
     lo, hi = out["ratios"]["pin_loop_over_armkit_batch_per_trajectory"]
     print(f"  -> {lo:.1f}-{hi:.1f}x the Pinocchio loop")
-    print(fmt.format("RK45 at rtol = atol = 1e-6, 0.5 s: armkit", f"{med['armkit_rk45'] * 1e3:.1f} ms"))
-    print(fmt.format("  the Robotics Toolbox's fdyn", f"{med['fdyn'] * 1e3:.0f} ms"))
-    lo, hi = out["ratios"]["fdyn_over_armkit_rk45"]
-    print(f"  -> {lo:.0f}-{hi:.0f}x")
+    for key, label in (("_tight", "RK45 at rtol = atol = 1e-9, 1 s"), ("", "RK45 at 1e-6, 0.5 s")):
+        print(fmt.format(f"{label}: armkit", f"{med['armkit_rk45' + key] * 1e3:.2f} ms"))
+        print(fmt.format("  the Robotics Toolbox's fdyn", f"{med['fdyn' + key] * 1e3:.1f} ms"))
+        lo, hi = out["ratios"]["fdyn_over_armkit_rk45_" + ("1e-9" if key else "1e-6")]
+        print(f"  -> {lo:.1f}-{hi:.1f}x")
     print(fmt.format("with Coulomb friction, 1 s: armkit RK45",
                      f"{med['armkit_rk45_friction'] * 1e3:.0f} ms"))  # fmt: skip
     print(fmt.format("  armkit rk4 at 1 ms", f"{med['armkit_rk4_friction'] * 1e3:.1f} ms"))
