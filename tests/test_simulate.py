@@ -71,6 +71,9 @@ def test_rk4_at_1ms_matches_pinocchio_to_1e_6(chain):
                          joint_limits="ignore")  # fmt: skip
     assert tr.completed and len(tr.t) == 401 and tr.t[-1] == DURATION
     assert np.abs(np.concatenate([tr.q[-1], tr.qd[-1]]) - final).max() < 1e-6
+    for i in (0, 1, 200, 399, 400):  # qdd at the samples (from the integrator, or after it)
+        qdd = armkit.forward_dynamics(robot, tr.q[i], tr.qd[i], np.zeros(7))
+        assert np.allclose(tr.qdd[i], qdd, rtol=1e-12, atol=1e-12)
     # and it is a fourth-order method: halving dt divides the error by about 16
     e1 = np.abs(tr.q[-1] - final[:7]).max()
     tr2 = armkit.simulate(robot, q0, qd0, duration=DURATION, method="rk4", dt=2e-3,
@@ -223,6 +226,8 @@ def test_pd_steady_state_error_is_gravity_over_kp_and_gravity_compensation_remov
     assert np.abs(pd.qd[-1]).max() < 1e-4  # settled
     assert np.allclose(kp * (q_d - q_end), armkit.gravity_torques(robot, q_end), atol=1e-3)
     assert np.abs(q_d - q_end).max() > 0.01  # a real offset
+    for i in (0, 17, 6000):  # the torque applied at the samples is the law
+        assert np.allclose(pd.tau[i], kp * (q_d - pd.q[i]) - kd * pd.qd[i], rtol=0, atol=1e-9)
     pdg = armkit.simulate(robot, q0, duration=6, method="rk4", dt=1e-3,
                           tau=armkit.PDGravity(kp, kd, q_d), friction=False)  # fmt: skip
     assert np.abs(q_d - pdg.q[-1]).max() < 1e-5

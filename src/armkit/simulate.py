@@ -942,8 +942,8 @@ class _FixedRun(_Runner):
             ks.append(steps)
         self.sample_steps = np.array(ks)
         self.T = np.where(self.sample_steps >= steps, duration, self.sample_steps * h)
-        self.OUT = np.full((B, len(ks), m), np.nan)
-        self.OUT[:, 0] = Y0
+        self.OUT = np.full((B, len(ks), m + 2 * self.n), np.nan)  # + each sample's qdd, tau
+        self.OUT[:, 0, :m] = Y0
         self.Y = Y0.copy()
         self.LOCK = np.zeros((B, self.n))
         self.K = np.zeros(B, dtype=np.int64)
@@ -964,7 +964,7 @@ class _FixedRun(_Runner):
     def store(self, b: int, k: int) -> None:
         r = self.sample_index(k)
         if r is not None:
-            self.OUT[b, r] = self.Y[b]
+            self.OUT[b, r, : self.Y.shape[1]] = self.Y[b]
             self.count[b] = r + 1
 
     def finish(self, b: int) -> None:
@@ -1615,7 +1615,9 @@ def simulate(
         t_x, y_x = members[0].extra
         k = int(count[0])
         T = np.append(T[:k], t_x)
-        OUT = np.concatenate([OUT[:, :k], y_x[None, None]], axis=1)
+        row = np.full((1, 1, OUT.shape[2]), np.nan)
+        row[0, 0, : len(y_x)] = y_x
+        OUT = np.concatenate([OUT[:, :k], row], axis=1)
         count = np.array([k + 1])
     if not batch:
         T, OUT = T[: count[0]], OUT[:, : count[0]]
@@ -1648,21 +1650,34 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
     from .dynamics import kinetic_energy, potential_energy
 
     n = robot.n
-    B, k, _ = OUT.shape
+    m = 2 * n + 2
+    B, k, width = OUT.shape
     valid = np.arange(k)[None, :] < count[:, None]  # (B, k)
     rows = np.argwhere(valid)
-    Yv = OUT[valid]  # (N, m)
+    Wv = OUT[valid]  # (N, width): the states, and qdd and tau where the kernel gave them
+    Yv = np.ascontiguousarray(Wv[:, :m])
     Tv = T[rows[:, 1]]
     LOCK = np.zeros((len(Yv), n))
     for b in range(B):
         if members[b].events:
             sel = rows[:, 0] == b
             LOCK[sel] = _locks_at(Tv[sel], members[b].events, n)
-    QDD, TAU = sim.sample(Tv, Yv, LOCK)
+    if width > m:
+        QDD, TAU = Wv[:, m : m + n].copy(), Wv[:, m + n :].copy()
+        todo = np.flatnonzero(np.isnan(QDD).any(axis=1))
+    else:
+        QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
+        todo = np.arange(len(Yv))
+    if len(todo):
+        QDD[todo], TAU[todo] = sim.sample(Tv[todo], Yv[todo], LOCK[todo])
     K = kinetic_energy(robot, Yv[:, :n], Yv[:, n : 2 * n], armature=sim.armature)
     P = potential_energy(robot, Yv[:, :n])
-    K0 = kinetic_energy(robot, Y0[:, :n], Y0[:, n : 2 * n], armature=sim.armature)
-    E0 = K0 + potential_energy(robot, Y0[:, :n])  # (B,)
+    first = np.flatnonzero(rows[:, 1] == 0)
+    if len(first) == B and np.all(Tv[first] == 0.0) and np.array_equal(Yv[first], Y0):
+        E0 = (K + P)[first]  # the first samples are the start
+    else:
+        K0 = kinetic_energy(robot, Y0[:, :n], Y0[:, n : 2 * n], armature=sim.armature)
+        E0 = K0 + potential_energy(robot, Y0[:, :n])  # (B,)
 
     def full(values: Array, width: int | None) -> Array:
         shape = (B, k) if width is None else (B, k, width)

@@ -156,13 +156,14 @@ def source_torque(src, speed, t, Q, QD, out, V, A, F):
 # ---------------------------------------------------------------------------- dynamics
 @jit
 def work_arrays(n):
-    """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam)``, the forward-dynamics
-    kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no end-effector
-    wrench), the stages ``k`` (7, 2n + 2) and the stops' torques ``lam`` (n,)."""
+    """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, tau0)``, the
+    forward-dynamics kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no
+    end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,) and
+    the torque of a step's first stage ``tau0`` (n,)."""
     return (
         dynamics.forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
         np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
-        np.zeros((1, 6)), np.empty((7, 2 * n + 2)), np.zeros(n),
+        np.zeros((1, 6)), np.empty((7, 2 * n + 2)), np.zeros(n), np.zeros(n),
     )  # fmt: skip
 
 
@@ -210,7 +211,7 @@ def rates(plant, src, t, y, lock, dy, work):
     """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring). Returns OK, or SINGULAR
     when D (with the held joints held) is not positive definite."""
     model, friction, speed, rubbing = plant
-    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam = work
+    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam, _ = work
     n = Q.shape[1]
     held = False
     for j in range(n):
@@ -277,15 +278,13 @@ def step(plant, src, method, tab, t, h, y, lock, out, work):
     k = work[8]
     m = y.shape[0]
     n = (m - 2) // 2
-    if method == DORMAND_PRINCE:
+    if method == DORMAND_PRINCE or method == SEMI_IMPLICIT_EULER:
         status = rates(plant, src, t, y, lock, k[0], work)
         if status != OK:
             return status
-        return dormand_prince(plant, src, tab, t, h, y, out, lock, work)
-    if method == SEMI_IMPLICIT_EULER:
-        status = rates(plant, src, t, y, lock, k[0], work)
-        if status != OK:
-            return status
+        keep_torque(work)
+        if method == DORMAND_PRINCE:
+            return dormand_prince(plant, src, tab, t, h, y, out, lock, work)
         for i in range(m):
             out[i] = y[i] + h * k[0, i]
         for j in range(n):
@@ -302,9 +301,19 @@ def step(plant, src, method, tab, t, h, y, lock, out, work):
         status = rates(plant, src, t + c * h, out, lock, k[s], work)
         if status != OK:
             return status
+        if s == 0:
+            keep_torque(work)
     for i in range(m):
         out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
     return OK
+
+
+@jit(inline="always")
+def keep_torque(work):
+    """``tau0 = TAU``: the torque at the start of the step (the sample's, for the output)."""
+    TAU, tau0 = work[3], work[10]
+    for j in range(tau0.shape[0]):
+        tau0[j] = TAU[0, j]
 
 
 @jit
@@ -347,7 +356,9 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     """Advance every member b (rows of Y, LOCK, K, OUT, INFO) from step ``K[b]`` (state
     ``Y[b]``) to step ``until`` of the time grid ``grid = (h, duration, steps)`` (step k at
     ``t_k = k h``, the last at ``duration``), writing the state after each step k with
-    ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k)]``. A member stops early
+    ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k), :2n + 2]`` (and, when
+    OUT has 2n more columns, the sample's qdd and tau after them, from the first stage of
+    the step that leaves it: a sample no step leaves keeps what was there). A member stops early
     at a step whose status is not OK (its state and K stay before that step), or after
     letting a held joint go (RELEASED, before the step), and records ``INFO[b] = (status,
     step, joint)``. Returns -1 for arrays that do not fit, else 0."""
@@ -356,8 +367,11 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     n = (m - 2) // 2
     if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B:
         return -1
-    if OUT.shape[2] != m or K.shape[0] != B or INFO.shape[0] != B or INFO.shape[1] != 3:
+    if OUT.shape[2] not in (m, m + 2 * n) or K.shape[0] != B or INFO.shape[0] != B:
         return -1
+    if INFO.shape[1] != 3:
+        return -1
+    wide = OUT.shape[2] == m + 2 * n  # room for each sample's qdd and tau
     work = work_arrays(n)
     y_next = np.empty(m)
     for b in range(B):
@@ -376,6 +390,11 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
                     INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
                     break
             status = step(plant, src, method, tab, t, t_next - t, y, lock, y_next, work)
+            if status == OK and wide and k % stride == 0:  # the sample at step k: qdd, tau
+                r = k // stride
+                for j in range(n):
+                    OUT[b, r, m + j] = work[8][0, n + j]
+                    OUT[b, r, m + n + j] = work[10][j]
             joint = -1
             if status == OK:
                 status, joint = check_state(y_next, n, lock, limits, mode, max_speed)
