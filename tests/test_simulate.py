@@ -309,6 +309,15 @@ def test_a_batch_equals_a_loop_of_single_runs():
             assert np.array_equal(batch.q[b], one.q) and np.array_equal(batch.tau[b], one.tau)
             assert np.array_equal(batch[b].qd, one.qd)
 
+    # a Python torque in a batch: members one at a time, the same numbers
+    def tau(t, q, qd):
+        return -3.0 * qd + np.sin(t)
+
+    py = armkit.simulate(robot, Q0, QD0, duration=0.2, method="rk4", dt=2e-3, tau=tau)
+    for b in (0, 4):
+        one = armkit.simulate(robot, Q0[b], QD0[b], duration=0.2, method="rk4", dt=2e-3, tau=tau)
+        assert np.array_equal(py.q[b], one.q) and np.array_equal(py.tau[b], one.tau)
+
 
 # --------------------------------------------------------------------------- joint limits
 def test_stop_at_a_joint_limit():

@@ -1568,8 +1568,8 @@ def simulate(
             runner.setup(Y0, duration, float(dt), int(substeps))
             if not progress:
                 _batch.progress_enabled = False
-            if B == 1:
-                runner.work(0, 1)
+            if B == 1 or not sim.compiled:  # a Python torque: one member at a time
+                runner.work(0, B)
             else:
                 run_batch("simulate", runner.work, B)
             T, members = runner.T, runner.results
