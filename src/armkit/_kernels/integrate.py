@@ -119,7 +119,7 @@ def friction_torque(friction, j, speed, qd):
     return friction[0, j] * qd + friction[1, j] * s
 
 
-@jit(inline="always")
+@jit
 def source_torque(src, speed, t, Q, QD, out, V, A, F):
     """``out[0] = tau(t, q, qd)`` of the source, for ``Q``, ``QD`` (1, n); ``V`` and ``A``
     (1, n) are scratch, ``F`` (1, 6) zeros."""
@@ -206,7 +206,7 @@ def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
     return True
 
 
-@jit(inline="always")
+@jit
 def rates(plant, src, t, y, lock, dy, work):
     """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring). Returns OK, or SINGULAR
     when D (with the held joints held) is not positive definite."""
