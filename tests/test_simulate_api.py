@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import sys
 import warnings
 
 import numpy as np
@@ -184,7 +183,8 @@ def test_events_and_explain():
 
 
 def test_progress_bar_for_long_runs(monkeypatch):
-    module = sys.modules["armkit.simulate"]  # the module; armkit.simulate is the function
+    import armkit._simrun as module
+
     monkeypatch.setattr(module, "PROGRESS_AFTER", 0.0)
     monkeypatch.setattr(module, "SEGMENT_SECONDS", 0.01)
     err = io.StringIO()
