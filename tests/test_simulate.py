@@ -71,9 +71,9 @@ def test_rk4_at_1ms_matches_pinocchio_to_1e_6(chain):
                          joint_limits="ignore")  # fmt: skip
     assert tr.completed and len(tr.t) == 401 and tr.t[-1] == DURATION
     assert np.abs(np.concatenate([tr.q[-1], tr.qd[-1]]) - final).max() < 1e-6
-    for i in (0, 1, 200, 399, 400):  # qdd at the samples (from the integrator, or after it)
-        qdd = armkit.forward_dynamics(robot, tr.q[i], tr.qd[i], np.zeros(7))
-        assert np.allclose(tr.qdd[i], qdd, rtol=1e-12, atol=1e-12)
+    # qdd at the samples (from the integrator, or after it) is forward_dynamics's, to the bit
+    qdd = armkit.forward_dynamics(robot, tr.q, tr.qd, np.zeros(7))
+    assert np.array_equal(tr.qdd, qdd)
     # and it is a fourth-order method: halving dt divides the error by about 16
     e1 = np.abs(tr.q[-1] - final[:7]).max()
     tr2 = armkit.simulate(robot, q0, qd0, duration=DURATION, method="rk4", dt=2e-3,

@@ -2,7 +2,7 @@
 ``D(q) qdd + C(q, qd) qd + g(q) = tau`` for q(t), qd(t) and qdd(t).
 
 :func:`simulate` integrates the state ``[q; qd]`` with ``qdd`` from the forward-dynamics
-kernel (the one ``armkit.forward_dynamics`` runs), by one of
+kernel's steps (composed as ``armkit.forward_dynamics`` composes them), by one of
 
 - scipy's adaptive solvers (``"RK45"``, ``"DOP853"``, ``"RK23"``, ``"Radau"``, ``"BDF"``,
   ``"LSODA"``): the classes ``scipy.integrate.solve_ivp`` runs, stepped here the way it

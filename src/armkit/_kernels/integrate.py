@@ -1,5 +1,7 @@
 """Compiled fixed-step integrators of the notes' §5 equations of motion, around the one
-forward-dynamics kernel (``dynamics.forward_dynamics_at``).
+forward-dynamics kernel's steps (``forward_dynamics_row``: Newton-Euler for the bias, the
+composite inertias for D, the one Cholesky, in the order ``dynamics.forward_dynamics`` runs
+them, so the same numbers to the bit).
 
 The state of a run is ``y = [q; qd; W; W_f]`` (``2n + 2`` numbers): the joint values and
 velocities, the work ``W = int qd . tau dt`` the joint torques have done and the energy
@@ -155,13 +157,40 @@ def source_torque(src, speed, t, Q, QD, out, V, A, F):
 
 # ---------------------------------------------------------------------------- dynamics
 @jit
+def forward_dynamics_work(n):
+    """Scratch of :func:`forward_dynamics_row`: ``(S, M, frames, D, L, zero, bias, rhs)``."""
+    return (
+        np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12)), np.empty((1, n, n)),
+        np.empty((n, n)), np.zeros((1, n)), np.empty((1, n)), np.empty(n),
+    )  # fmt: skip
+
+
+@jit
+def forward_dynamics_row(model, Q, QD, TAU, F, QDD, work):
+    """``QDD[0] = D^-1 (tau - C qd - g - J^T F)`` for the one row of Q, QD, TAU: the steps of
+    ``dynamics.forward_dynamics`` (the bias by Newton-Euler at ``qdd = 0``, D from the same
+    walk by composite inertias, the one Cholesky), in its order. False when D is not
+    positive definite."""
+    S, M, frames, D, L, zero, bias, rhs = work
+    n = S.shape[0]
+    dynamics.newton_euler(model, Q, QD, zero, F, 0, bias, 0, S, M, frames)
+    dynamics.composite_inertia(model, S, M, D, 0)
+    if not cholesky(D[0], n, L):
+        return False
+    for i in range(n):
+        rhs[i] = TAU[0, i] - bias[0, i]
+    cholesky_solve(L, n, rhs, QDD[0])
+    return True
+
+
+@jit
 def work_arrays(n):
     """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, tau0)``, the
     forward-dynamics kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no
     end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,) and
     the torque of a step's first stage ``tau0`` (n,)."""
     return (
-        dynamics.forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
+        forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
         np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
         np.zeros((1, 6)), np.empty((7, 2 * n + 2)), np.zeros(n), np.zeros(n),
     )  # fmt: skip
@@ -233,7 +262,7 @@ def rates(plant, src, t, y, lock, dy, work):
     if held:
         if not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
             return SINGULAR
-    elif not dynamics.forward_dynamics_at(model, Q, QD, NET, F, 0, QDD, 0, fd_work):
+    elif not forward_dynamics_row(model, Q, QD, NET, F, QDD, fd_work):
         return SINGULAR
     for j in range(n):
         dy[j] = QD[0, j]
