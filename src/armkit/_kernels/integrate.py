@@ -173,7 +173,9 @@ def forward_dynamics_row(model, Q, QD, TAU, F, QDD, work):
     positive definite."""
     S, M, frames, D, L, zero, bias, rhs = work
     n = S.shape[0]
-    dynamics.newton_euler(model, Q, QD, zero, F, 0, bias, 0, S, M, frames)
+    # row 0 as an int64, as the batched kernel passes its row: a literal 0 would have numba
+    # compile newton_euler and the chain walk again, for the literal
+    dynamics.newton_euler(model, Q, QD, zero, F, np.int64(0), bias, 0, S, M, frames)
     dynamics.composite_inertia(model, S, M, D, 0)
     if not cholesky(D[0], n, L):
         return False
