@@ -2,10 +2,11 @@
 
     python benchmarks/kernels.py [--threads 1] [--only fk,rnea] [--batch 100000]
 
-Calls each ``*_batch`` kernel of ``armkit._kernels`` directly on the same configurations as
-``compare.py`` (the built-in PUMA 560 and Panda without armature and friction), on one
-thread by default: the cost of the kernel itself, which is what a change to a kernel
-changes. Prints the median and the best of 7 runs, in ns per configuration.
+Calls each kernel of ``armkit._kernels`` directly on a whole batch (``--threads 1``, the
+default: on the calling thread, no batch driver) or through the batch driver
+(``--threads 2``), on the same configurations as ``compare.py`` (the built-in PUMA 560 and
+Panda): the cost of the kernel itself, which is what a change to a kernel changes. Prints
+the median and the best of 7 runs, in ns per configuration.
 """
 
 from __future__ import annotations
@@ -24,24 +25,32 @@ from cases_dynamics import make_robot
 
 
 def cases(robot, Q, QD, X):
-    from armkit._kernels import chain, dynamics
+    from armkit._kernels import chain, dynamics, statics
 
     n, N = robot.n, Q.shape[0]
-    geom, flags, inertial, g = robot._geom, robot._flags, robot._inertial, robot._gravity
+    m = robot.packed
     no_wrench = np.zeros((1, 6))
+    tool = np.ascontiguousarray(robot.tool[:3].reshape(1, 12))
     T, J, v, nn = np.empty((N, 4, 4)), np.empty((N, 6, n)), np.empty((N, n)), np.empty((N, n, n))
+    e = np.empty((N, 1))
     return {
-        "fk": lambda: chain.fk_batch(Q, geom, flags, T),
-        "jacobian": lambda: chain.jacobian_batch(Q, geom, flags, n, robot._tool, 0, J),
-        "crba": lambda: dynamics.crba_batch(Q, geom, flags, inertial, nn),
-        "rnea": lambda: dynamics.newton_euler_batch(
-            False, Q, QD, X, geom, flags, inertial, g, no_wrench, v
-        ),
-        "fd": lambda: dynamics.newton_euler_batch(
-            True, Q, QD, X, geom, flags, inertial, g, no_wrench, v
-        ),
-        "coriolis": lambda: dynamics.coriolis_batch(Q, QD, geom, flags, inertial, nn),
+        "fk": (chain.fk, (m, Q, T)),
+        "jacobian": (chain.jacobian, (m, Q, n, tool, 0, J)),
+        "gravity": (statics.gravity_torques, (m, Q, v)),
+        "kinetic": (dynamics.kinetic_energy, (m, Q, QD, e)),
+        "crba": (dynamics.mass_matrix, (m, Q, nn)),
+        "rnea": (dynamics.inverse_dynamics, (m, Q, QD, X, no_wrench, v)),
+        "fd": (dynamics.forward_dynamics, (m, Q, QD, X, no_wrench, v)),
+        "coriolis": (dynamics.coriolis_matrix, (m, Q, QD, nn)),
     }
+
+
+def runner(kernel, args, threads):
+    if threads == 1:
+        return lambda: kernel(*args)
+    from armkit._dispatch import call
+
+    return lambda: call("bench", kernel, args[1].shape[0], *args)
 
 
 def main() -> None:
@@ -50,9 +59,9 @@ def main() -> None:
     ap.add_argument("--only", default="", help="comma-separated kernels (default: all)")
     ap.add_argument("--batch", type=int, default=100_000)
     args = ap.parse_args()
-    import numba
+    import os
 
-    numba.set_num_threads(args.threads)
+    os.environ["ARMKIT_THREADS"] = str(args.threads)
     only = set(filter(None, args.only.split(",")))
     N = args.batch
     print(f"ns per configuration, batch of {N:,}, {args.threads} thread(s): median (best) of 7")
@@ -61,9 +70,10 @@ def main() -> None:
         rng = np.random.default_rng(0)
         Q = robot.random_q(N, seed=rng)
         QD, X = rng.normal(size=(2, N, robot.n))
-        for kernel, run in cases(robot, Q, QD, X).items():
+        for kernel, (fn, kargs) in cases(robot, Q, QD, X).items():
             if only and kernel not in only:
                 continue
+            run = runner(fn, kargs, args.threads)
             run()  # compile or load
             times = []
             for _ in range(7):

@@ -1,12 +1,13 @@
 """The one batch driver: every batched kernel call goes through :func:`run`.
 
-A kernel processes rows ``lo:hi`` of a batch (it releases the GIL). ``run`` times a first
-small chunk on the calling thread, then splits the rest into chunks of about
-``CHUNK_SECONDS`` each and runs them on ``threads()`` threads, the calling one among them.
-So a large batch uses every core, a small one pays nothing for threads, Ctrl-C is noticed
+A kernel processes rows ``lo:hi`` of a batch (it releases the GIL). ``run`` times two
+small chunks on the calling thread, then splits the rest into chunks of at most about
+``CHUNK_SECONDS`` each (and at least four per thread) and runs them on ``threads()``
+threads, the calling one among them. So a large batch uses every core, a small one
+(under ``PARALLEL_AFTER`` seconds of work) pays nothing for threads, Ctrl-C is noticed
 between chunks (within a chunk's time: the other threads finish theirs, then
 KeyboardInterrupt goes on), and a batch that will take more than ``PROGRESS_AFTER``
-seconds shows a progress bar on stderr (tqdm). Each row is computed by the same code
+seconds shows a progress bar on a terminal's stderr (tqdm). Each row is computed by the same code
 whatever the chunking, so a batch equals a loop of single calls.
 """
 
@@ -22,6 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 CHUNK_SECONDS = 0.02  # a chunk's work: short enough to stop within it, long enough to amortise
 FIRST_ROWS = 32  # the timed first chunk
 PROGRESS_AFTER = 2.0  # seconds of estimated work before a progress bar shows
+PARALLEL_AFTER = 5e-4  # seconds of work below which a batch stays on the calling thread
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 _pool_lock = threading.Lock()
@@ -58,26 +60,26 @@ def run(work: Work, N: int, *, what: str = "batch") -> tuple[int, int]:
     went well). A chunk that fails does not stop the others."""
     if N <= 0:
         return 0, 0
-    lo, per_row = 0, 0.0
-    for _ in range(2):  # timed on this thread; a second time if the first compiled the kernel
+    lo, per_row = 0, float("inf")
+    for _ in range(2):  # two small chunks on this thread, timed: the first may compile or load
         hi = min(N, lo + FIRST_ROWS)
         t0 = time.perf_counter()
         status = work(lo, hi)
-        per_row = (time.perf_counter() - t0) / (hi - lo)
+        per_row = min(per_row, (time.perf_counter() - t0) / (hi - lo))
         if status:
             return status, lo
         lo = hi
         if lo >= N:
             return 0, 0
-        if per_row * FIRST_ROWS < 0.05:
-            break
     rest = N - lo
-    size = max(FIRST_ROWS, int(CHUNK_SECONDS / max(per_row, 1e-9)))
-    nthreads = min(threads(), -(-rest // size))
+    seconds = per_row * rest
+    nthreads = threads() if seconds > PARALLEL_AFTER else 1
+    size = max(FIRST_ROWS, int(CHUNK_SECONDS / max(per_row, 1e-12)))
     if nthreads > 1:
-        size = min(size, -(-rest // (4 * nthreads)))  # at least a few chunks per thread
+        size = max(FIRST_ROWS, min(size, -(-rest // (4 * nthreads))))  # a few chunks each
     chunks = [(a, min(N, a + size)) for a in range(lo, N, size)]
-    bar = _progress(what, N, lo) if per_row * rest > PROGRESS_AFTER else None
+    nthreads = min(nthreads, len(chunks))
+    bar = _progress(what, N, lo) if seconds / nthreads > PROGRESS_AFTER else None
     results: dict[int, int] = {}
     stop = threading.Event()
     taken = iter(range(len(chunks)))
@@ -114,7 +116,7 @@ def run(work: Work, N: int, *, what: str = "batch") -> tuple[int, int]:
 
 
 def _progress(what: str, total: int, done: int):
-    if not progress_enabled or not sys.stderr:
+    if not progress_enabled or not sys.stderr or not sys.stderr.isatty():
         return None
     try:
         from tqdm import tqdm
