@@ -12,6 +12,10 @@ helpers (vector arithmetic, reading an array), and for the chain step and a link
 inertia, which every kernel runs per joint, it also saves a call (fk 240 -> 175 ns per
 configuration on the PUMA 560). Inlining more makes the kernels slower to compile, not
 faster to run (docs/dev/performance.md).
+
+One rule for calls between kernels: pass an integer as ``np.int64(...)``, never as a literal
+or a module constant (``f(x, 0)``, ``f(x, WORLD)``) or a counter that starts at a literal:
+numba compiles the callee once for the literal's own type and again for ``int64``.
 """
 
 from __future__ import annotations

@@ -213,8 +213,9 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
     zero, bias, rhs = np.zeros((1, n)), np.empty((1, n)), np.empty(n)
     status = 0
     for b in range(N):
-        newton_euler(model, Q, QD, zero, F, b, bias, 0, S, M, frames)
-        composite_inertia(model, S, M, D, 0)
+        first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
+        newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
+        composite_inertia(model, S, M, D, first)
         if not cholesky(D[0], n, L):
             if status == 0:
                 status = SINGULAR_ROW + b

@@ -76,7 +76,7 @@ def jacobian(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     if n < 0 or oc != 6 * n:
         return BAD_SHAPE
     J = carray(o, (orr, 6, n))
-    return chain.jacobian(model, carray(a, (ar, ac)), n, _tool(model), WORLD, J)
+    return chain.jacobian(model, carray(a, (ar, ac)), n, _tool(model), np.int64(WORLD), J)
 
 
 def mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):

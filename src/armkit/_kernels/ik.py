@@ -274,7 +274,8 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
     e_eff = np.empty(6)
     sw = np.empty(6)
     rows = np.empty(6, dtype=np.int64)
-    m = 0
+    world = np.int64(WORLD)  # integers passed on are np.int64, not literals (compile.py)
+    m = np.int64(0)
     for r in range(6):
         sw[r] = math.sqrt(w[r])
         if w[r] > 0.0:
@@ -294,7 +295,8 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
             if middle:
                 middle_start(lo, hi, qc)
             else:
-                qc[:] = q0
+                for i in range(n):
+                    qc[i] = q0[i]
         else:
             if attempt == 1:
                 np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator)
@@ -314,7 +316,7 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
             iterations += 1
             since += 1
             if not fresh:
-                jacobian(model, qc2, n, tool, WORLD, J)
+                jacobian(model, qc2, n, tool, world, J)
                 fresh = True
             if limited_step(
                 J[0], e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try
@@ -348,7 +350,8 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
     for i in range(n):
         if not is_prismatic(model, i) and not (math.isfinite(lo[i]) or math.isfinite(hi[i])):
             q[i] = math.atan2(math.sin(q[i]), math.cos(q[i]))
-    q2[0, :] = q
+    for i in range(n):
+        q2[0, i] = q[i]
     fk(model, q2, T)
     pose_error_into(Td, T[0], e)
     info[0] = math.sqrt(weighted_sq(e, w))
