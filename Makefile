@@ -25,7 +25,7 @@ demo: $(RUNTIME)
 	$(VENV)/bin/armkit demo
 
 test: $(DEV)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
 bench: $(DEV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev,bench]'
