@@ -159,11 +159,15 @@ def ik(
                 f"got shape {Q0.shape}"
             )
         check_finite(Q0, "q0")
-    batch = _broadcast(T, Q0)
     model = robot.packed if joint_limits else with_changes(robot.packed, joint_limits=False)
-    N = int(np.prod(batch)) if batch else 1
-    Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
-    Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, n)).reshape(-1, n))
+    if T.ndim == 2 and Q0.ndim == 1:  # one target: no broadcasting to pay for
+        batch: tuple[int, ...] = ()
+        N, Tb, Qb = 1, np.ascontiguousarray(T).reshape(1, 4, 4), np.ascontiguousarray(Q0)[None]
+    else:
+        batch = _broadcast(T, Q0)
+        N = int(np.prod(batch))
+        Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
+        Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, n)).reshape(-1, n))
     Q = np.empty((N, n))
     info = np.empty((N, 6))
     args = (Tb, Qb, int(restarts), seed, w, tol, int(max_iter), lam0, Q, info)
