@@ -62,7 +62,6 @@ from .spatial import (
     inertia_times,
     joint_twist,
     motion_cross,
-    neg6,
     origin,
     put,
     rotate_back,
@@ -229,21 +228,22 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
 
 # ----------------------------------------------------------------- Coriolis and Christoffel
 @jit
-def coriolis_operator(M, V, h, X):
-    """``B X = 1/2 (V x* (M X) - M (V x X) + X x* h)`` for a body of spatial inertia M moving
-    with twist V and momentum ``h = M V``: with it ``B + B^T = dM/dt`` and ``B V = V x* h``."""
-    a = force_cross(V, inertia_times(M, X))
-    c = force_cross(X, h)
-    b = inertia_times(M, motion_cross(V, X))
-    return axpy6(0.5, add6(add6(a, neg6(b)), c), ZERO6)
+def coriolis_term(M, V, h, S, dS):
+    """``M dS + B S`` of one link for one joint's twist S and its rate dS, with the link's
+    factor ``B X = 1/2 (V x* (M X) - M (V x X) + X x* h)`` (``h = M V``: ``B + B^T = dM/dt``
+    and ``B V = V x* h``), as ``M (dS - 1/2 V x S) + 1/2 (V x* (M S) + S x* h)``: two
+    products with M instead of three."""
+    moved = inertia_times(M, axpy6(-0.5, motion_cross(V, S), dS))
+    crossed = add6(force_cross(V, inertia_times(M, S)), force_cross(S, h))
+    return axpy6(0.5, crossed, moved)
 
 
 @jit
 def coriolis_at(S, M, QD, r, C, c, V, h):
     """``C[c] = C(q, qd)`` with ``qd = QD[r]``, from the joint twists S and link inertias M of
     one configuration: ``C_kj = S_k^T W_j(max(k, j))``, ``W_j(m) = sum_{l >= m} (M_l dS_j +
-    B_l S_j)``, where ``dS_j = V_j x S_j`` is the rate of joint j's twist and ``B_l`` the
-    ``coriolis_operator`` of link l. ``V`` and ``h`` (n, 6) are scratch: the links' twists
+    B_l S_j)`` (``coriolis_term``), where ``dS_j = V_j x S_j`` is the rate of joint j's
+    twist and ``B_l`` link l's factor. ``V`` and ``h`` (n, 6) are scratch: the links' twists
     and momenta ``M_l V_l``."""
     n = S.shape[0]
     V_l = ZERO6
@@ -256,9 +256,7 @@ def coriolis_at(S, M, QD, r, C, c, V, h):
         dS_j = motion_cross(vec6(V, j), S_j)
         W = ZERO6
         for l in range(n - 1, j - 1, -1):
-            M_l = inertia_row(M, l)
-            B_S = coriolis_operator(M_l, vec6(V, l), vec6(h, l), S_j)
-            W = add6(W, add6(inertia_times(M_l, dS_j), B_S))
+            W = add6(W, coriolis_term(inertia_row(M, l), vec6(V, l), vec6(h, l), S_j, dS_j))
             if l > j:
                 C[c, l, j] = dot6(vec6(S, l), W)
         for k in range(j + 1):
