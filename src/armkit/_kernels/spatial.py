@@ -218,11 +218,6 @@ def add6(a, b):
 
 
 @jit(inline="always")
-def neg6(a):
-    return -a[0], -a[1], -a[2], -a[3], -a[4], -a[5]
-
-
-@jit(inline="always")
 def axpy6(s, a, b):
     """``s a + b``."""
     return (
