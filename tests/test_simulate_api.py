@@ -187,14 +187,17 @@ def test_progress_bar_for_long_runs(monkeypatch):
 
     monkeypatch.setattr(module, "PROGRESS_AFTER", 0.0)
     monkeypatch.setattr(module, "SEGMENT_SECONDS", 0.01)
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        sim(duration=20.0, method="rk4", dt=1e-4, max_steps=10**6)
-    assert "armkit simulate" in err.getvalue()
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        sim(duration=20.0, method="rk4", dt=1e-4, max_steps=10**6, progress=False)
-    assert err.getvalue() == ""
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    for stream, progress, shown in ((Terminal(), True, True), (Terminal(), False, False),
+                                    (io.StringIO(), True, False)):  # fmt: skip
+        with contextlib.redirect_stderr(stream):
+            sim(duration=20.0, method="rk4", dt=1e-4, max_steps=10**6, progress=progress)
+        assert ("armkit simulate" in stream.getvalue()) == shown
+        assert shown or stream.getvalue() == ""
 
 
 # ----------------------------------------------------------------------------- fuzzing

@@ -8,6 +8,7 @@ RK45 (:class:`CompiledRK45`) and scipy's solvers stepped as solve_ivp steps them
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -366,11 +367,13 @@ class Member:
 
 
 class Progress:
-    """A tqdm bar for a run expected to take more than PROGRESS_AFTER seconds, judged from
-    the pace after its first report (the first may include compiling the kernels)."""
+    """A tqdm bar on a terminal's stderr for a run expected to take more than PROGRESS_AFTER
+    seconds, judged from the pace after its first report (the first may include compiling
+    the kernels)."""
 
     def __init__(self, enabled: bool, what: str) -> None:
-        self.enabled, self.what = enabled, what
+        tty = sys.stderr is not None and sys.stderr.isatty()  # as the batch driver: a terminal
+        self.enabled, self.what = enabled and tty, what
         self.first: tuple[float, float] | None = None
         self.bar: Any = None
         self.lock = threading.Lock()
