@@ -13,12 +13,15 @@ BUILD   := pyproject.toml setup.py src/armkit/_fastcall.c
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 
+# After an install, armkit warm compiles every kernel on every core (numba caches them).
 $(RUNTIME): $(BUILD) | $(PY)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e .
+	$(VENV)/bin/armkit warm
 	@touch $(RUNTIME)
 
 $(DEV): $(BUILD) | $(PY)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	$(VENV)/bin/armkit warm
 	@touch $(DEV) $(RUNTIME)
 
 demo: $(RUNTIME)

@@ -17,7 +17,8 @@ from ..errors import ArmkitError
 from ._common import UsageError
 
 COMMAND_MODULES = (
-    "kinematics", "velocity", "statics", "dynamics", "simulate", "draw", "convert", "demo"
+    "kinematics", "velocity", "statics", "dynamics", "simulate", "draw", "convert", "demo",
+    "warm",
 )  # fmt: skip
 
 

@@ -1,0 +1,158 @@
+"""Compile every kernel now, on every core: ``armkit warm`` (and ``make demo``, ``make test``).
+
+numba compiles a kernel the first time it is called and caches it on disk; a fresh install
+would otherwise pay that at the first call of each function, one after the other, on one
+core. Here each task calls one group of public functions on a small robot, so that their
+kernels compile (or load, when already cached), and the tasks run in separate processes,
+as many as there are CPUs: numba compiles one function at a time per process.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+from typing import Any
+
+import numpy as np
+
+
+def _robot() -> Any:
+    from .files import load
+
+    return load("puma560")
+
+
+def _kinematics() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q = r.random_q(seed=0), r.random_q(2, seed=1)
+    for args in ((q,), (Q,)):
+        armkit.fk(*(r, *args))
+        armkit.fk_all(*(r, *args))
+        armkit.jacobian(*(r, *args))
+    armkit.jacobian(r, Q, link=2, point=[0.1, 0, 0], frame="local")
+    armkit.jacobian_numeric(r, q)
+
+
+def _statics() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q, F = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
+    for x in (q, Q):
+        armkit.gravity_torques(r, x)
+        armkit.joint_torques(r, x, F)
+    armkit.wrench_from_torques(r, q, np.ones(r.n))
+
+
+def _velocity() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q = r.random_q(seed=0), r.random_q(2, seed=1)
+    J = armkit.jacobian(r, q)
+    armkit.solve_velocity(J, np.ones(6))
+    armkit.solve_velocity(armkit.jacobian(r, Q), np.ones(6))
+    armkit.singularity(r, q)
+
+
+def _ik() -> None:
+    import armkit
+
+    r = _robot()
+    q = r.random_q(seed=0)
+    armkit.ik(r, armkit.fk(r, q))
+    armkit.resolved_rate(r, q, xdot=[0.01, 0, 0, 0, 0, 0], duration=0.02)
+
+
+def _energy_and_mass() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
+    for x in (q, Q):
+        armkit.kinetic_energy(r, x, qd)
+        armkit.potential_energy(r, x)
+        armkit.mass_matrix(r, x)
+
+
+def _coriolis() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
+    for x in (q, Q):
+        armkit.coriolis_matrix(r, x, qd)
+        armkit.christoffel(r, x)
+
+
+def _newton_euler() -> None:
+    import armkit
+
+    r = _robot()
+    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
+    for x in (q, Q):
+        armkit.inverse_dynamics(r, x, qd, qd)
+        armkit.forward_dynamics(r, x, qd, qd)
+
+
+def _simulate_fixed() -> None:
+    import armkit
+
+    r = _robot()
+    q = r.random_q(seed=0)
+    for method in ("rk4", "semi-implicit-euler"):
+        armkit.simulate(r, q, duration=0.002, method=method, dt=1e-3, progress=False)
+
+
+def _simulate_adaptive() -> None:
+    import armkit
+
+    r = _robot()
+    armkit.simulate(r, r.random_q(seed=0), duration=0.002, method="RK45", progress=False)
+
+
+# The tasks, longest first (a cold compile on the development machine).
+TASKS: dict[str, Callable[[], None]] = {
+    "simulate (rk4)": _simulate_fixed,
+    "simulate (RK45)": _simulate_adaptive,
+    "ik": _ik,
+    "newton_euler": _newton_euler,
+    "energy_and_mass": _energy_and_mass,
+    "coriolis": _coriolis,
+    "kinematics": _kinematics,
+    "velocity": _velocity,
+    "statics": _statics,
+}
+
+
+def _run(name: str) -> tuple[str, float]:
+    os.environ.setdefault("ARMKIT_QUIET", "1")
+    t = time.perf_counter()
+    TASKS[name]()
+    return name, time.perf_counter() - t
+
+
+def warm(jobs: int | None = None, say: Callable[[str], None] | None = None) -> float:
+    """Compile (or load) every kernel, in ``jobs`` processes (default: the CPUs this
+    process may use). Returns the wall time in seconds; ``say`` gets a line per task."""
+    from ._batch import threads
+
+    jobs = jobs or threads()
+    t0 = time.perf_counter()
+    if jobs <= 1:
+        for name in TASKS:
+            _, dt = _run(name)
+            if say:
+                say(f"  {name:16s} {dt:6.1f} s")
+        return time.perf_counter() - t0
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+        for done in as_completed([pool.submit(_run, name) for name in TASKS]):
+            name, dt = done.result()
+            if say:
+                say(f"  {name:16s} {dt:6.1f} s")
+    return time.perf_counter() - t0

@@ -1,0 +1,35 @@
+"""``armkit warm``: compile every kernel now, on every core."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ._common import UsageError
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "warm",
+        help="compile armkit's kernels now, on every core (once after an install)",
+        description="numba compiles each of armkit's kernels the first time it is used and "
+        "caches it; this compiles them all now, in as many processes as there are CPUs, so "
+        "that no later call waits (make demo and make test run it first). Run again, it "
+        "only loads them.",
+    )
+    p.add_argument("--jobs", metavar="N", help="processes to use (default: the CPUs)")
+    p.set_defaults(func=cmd_warm)
+
+
+def cmd_warm(args: argparse.Namespace) -> int:
+    from .._warm import TASKS, warm
+
+    jobs = None
+    if args.jobs is not None:
+        if not args.jobs.isdigit() or int(args.jobs) < 1:
+            raise UsageError(f"--jobs must be a whole number >= 1; got {args.jobs!r}")
+        jobs = int(args.jobs)
+    print(f"armkit: compiling (or loading) the kernels of {len(TASKS)} groups of functions...")
+    seconds = warm(jobs, say=print)
+    print(f"armkit: kernels ready in {seconds:.1f} s")
+    return 0
