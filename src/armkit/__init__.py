@@ -22,7 +22,7 @@ Conventions (the notes' own; every one is pinned by a test):
   ``(..., n, n)`` or ``(..., n)``. A batched call equals a loop of single calls.
 
 ``import armkit`` loads only NumPy; the compiled kernels (numba), SciPy and PyYAML load on
-first use.
+first use, and sympy with ``armkit.symbolic`` (the formulas; ``import armkit.symbolic``).
 """
 
 from __future__ import annotations
@@ -96,6 +96,16 @@ from .velocity import (
 )
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> object:
+    # armkit.symbolic (sympy) is imported when first used, not by ``import armkit``
+    if name == "symbolic":
+        import importlib
+
+        return importlib.import_module(".symbolic", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "ArmkitError",

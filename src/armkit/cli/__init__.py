@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from ..errors import ArmkitError
 from ._common import UsageError
 
-COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "demo")
+COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "derive", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
