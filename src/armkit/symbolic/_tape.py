@@ -38,6 +38,7 @@ class Tape:
         self._memo: dict[sp.Expr, sp.Dummy] = {}
         self._inputs: dict[sp.Dummy, frozenset] = {}  # line -> the non-line symbols it uses
         self._full: dict[sp.Dummy, sp.Expr] = {}
+        self._absorbed: dict[sp.Basic, sp.Expr] = {}
 
     # ------------------------------------------------------------------ writing
     def let(self, e: Any) -> sp.Expr:
@@ -67,23 +68,24 @@ class Tape:
 
     def absorb(self, e: Any) -> sp.Expr:
         """Write any expression onto the tape, one line per distinct subexpression (its
-        graph is walked once, so an expression of shared parts stays its true size)."""
-        memo: dict[sp.Basic, sp.Expr] = {}
+        graph is walked once, and parts met by earlier calls are not walked again, so
+        expressions of shared parts stay their true size)."""
+        memo = self._absorbed
         root = sp.sympify(e)
+        if root.is_Atom:
+            return root
         stack: list[tuple[sp.Basic, bool]] = [(root, False)]
         while stack:
             node, done = stack.pop()
-            if node in memo:
-                continue
-            if _is_leaf(node) or node in self.defs:
-                memo[node] = node
+            if not done and node in memo:
                 continue
             if not done:
                 stack.append((node, True))
-                stack.extend((a, False) for a in node.args if a not in memo)
+                stack.extend((a, False) for a in node.args if not a.is_Atom and a not in memo)
                 continue
-            args = [memo[a] for a in node.args]
-            memo[node] = self.let(node.func(*args) if args != list(node.args) else node)
+            args = [a if a.is_Atom else memo[a] for a in node.args]
+            changed = any(x is not y for x, y in zip(args, node.args, strict=True))
+            memo[node] = self.let(_rebuild(node, args) if changed else node)
         return memo[root]
 
     def inputs(self, e: sp.Expr) -> frozenset:
@@ -108,12 +110,15 @@ class Tape:
 
     def full(self, e: Any) -> sp.Expr:
         """``e`` with every line substituted back: an expression in the tape's inputs
-        (joint symbols, parameters), its repeated parts shared."""
+        (joint symbols, parameters), its repeated parts shared. The lines are put together
+        as they are, without sympy's evaluation (which would multiply out numbers into
+        sums and re-sort them at every level): the result is the derivation, unsimplified."""
         e = sp.sympify(e)
-        todo = [(s, x) for s, x in self.needed([e]) if s not in self._full]
-        for s, x in todo:
-            self._full[s] = x.xreplace({f: self._full[f] for f in x.free_symbols if f in self.defs})
-        return e.xreplace({f: self._full[f] for f in e.free_symbols if f in self.defs})
+        full = self._full
+        for s, x in self.needed([e]):
+            if s not in full:
+                full[s] = _substitute(x, full)
+        return _substitute(e, full)
 
     # ------------------------------------------------------------------ derivatives
     def derivatives(
@@ -171,6 +176,27 @@ class Tape:
 
     def _dep(self, e: sp.Expr, index: dict) -> list[int]:
         return sorted(index[v] for v in self.inputs(e) if v in index)
+
+
+def _rebuild(node: sp.Basic, args: list) -> sp.Basic:
+    """``node`` with new arguments (symbols for its parts), without sympy's evaluation:
+    the node was canonical already, and re-sorting a sum of hundreds of terms is slow."""
+    if node.is_Add or node.is_Mul or node.is_Pow or isinstance(node, sp.Function):
+        return node.func(*args, evaluate=False)
+    return node.func(*args)
+
+
+def _substitute(e: sp.Basic, mapping: dict) -> sp.Basic:
+    """``e`` (a small expression) with the symbols in ``mapping`` replaced, unevaluated."""
+    got = mapping.get(e)
+    if got is not None:
+        return got
+    if e.is_Atom:
+        return e
+    args = [_substitute(a, mapping) for a in e.args]
+    if all(x is y for x, y in zip(args, e.args, strict=True)):
+        return e
+    return _rebuild(e, args)
 
 
 def partial(e: sp.Expr, f: sp.Symbol) -> sp.Expr:
@@ -279,8 +305,10 @@ def free_symbols(*exprs: Any) -> set:
     seen: set = set()
     stack: list = []
     for e in exprs:
-        if isinstance(e, (sp.MatrixBase, sp.NDimArray)):
+        if isinstance(e, sp.MatrixBase):
             stack.extend(e)
+        elif isinstance(e, sp.NDimArray):
+            stack.extend(array_items(e))
         else:
             stack.append(sp.sympify(e))
     while stack:
@@ -317,3 +345,9 @@ def operation_count(exprs: Iterable[Any]) -> int:
             memo[node] = own + sum(memo[a] for a in node.args)
         total += memo[sp.sympify(root)]
     return total
+
+
+def array_items(a: sp.NDimArray) -> list[sp.Expr]:
+    """The entries of a sympy N-dimensional array in row-major order (iterating over an
+    array gives its sub-arrays)."""
+    return list(sp.flatten(a.tolist())) if a.rank() else [a[()]]

@@ -19,7 +19,7 @@ import sympy as sp
 
 from ..errors import InputError
 from ._numbers import to_expr
-from ._tape import free_symbols
+from ._tape import array_items, free_symbols
 from .trig import TooBig, TrigPolynomial
 
 __all__ = ["Comparison", "Difference", "compare"]
@@ -127,7 +127,8 @@ def _entries(x: Any, what: str) -> tuple[tuple[int, ...], list[sp.Expr]]:
     if isinstance(x, sp.MatrixBase):
         return tuple(x.shape), [to_expr(v, f"{what}{list(i)}") for i, v in _indexed(x)]
     if isinstance(x, sp.NDimArray):
-        return tuple(x.shape), [to_expr(v, f"{what}[{k}]") for k, v in enumerate(x)]
+        items = array_items(x)
+        return tuple(x.shape), [to_expr(v, f"{what}[{k}]") for k, v in enumerate(items)]
     if isinstance(x, np.ndarray):
         x = x.tolist()
     if isinstance(x, (list, tuple)):

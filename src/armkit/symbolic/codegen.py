@@ -43,7 +43,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import InputError
-from ._tape import Tape, free_symbols, operation_count
+from ._tape import Tape, array_items, free_symbols, operation_count
 from .eom import EquationsOfMotion
 
 __all__ = ["BACKENDS", "CompiledFunction", "DynamicsFunction", "LambdifyCheckError", "lambdify"]
@@ -702,7 +702,7 @@ def _flatten(expr: Any) -> tuple[list[sp.Expr], list[tuple[int, ...]], str]:
     if isinstance(expr, sp.MatrixBase):
         return list(expr), [expr.shape], "one"
     if isinstance(expr, sp.NDimArray):
-        return list(expr), [expr.shape], "one"
+        return array_items(expr), [tuple(expr.shape)], "one"
     if isinstance(expr, (list, tuple)):
         flat, shapes = [], []
         for item in expr:

@@ -159,8 +159,9 @@ def _robot(robot: Any, parameters: str | None) -> SymbolicRobot:
     return symbolic_robot(robot, parameters)
 
 
-# "auto" simplifies kinematics whatever the arm (entries over the term limit stay as they
-# are), dynamics up to this many joints (a 6-joint arm's D, C and g take tens of seconds)
+# "auto" simplifies kinematics up to 6 joints (a 7-joint arm's entries are long in any
+# form), dynamics up to 4 (a 6-joint arm's D, C and g take tens of seconds)
+AUTO_KINEMATICS_JOINTS = 6
 AUTO_DYNAMICS_JOINTS = 4
 
 
@@ -174,7 +175,8 @@ def finish(
 ) -> sp.ImmutableMatrix:
     """Tape expressions -> a matrix in the joint symbols, simplified as asked."""
     full = sp.ImmutableMatrix([[tape.full(e) for e in row] for row in M])
-    if simplify == "auto" and dynamics and robot.n > AUTO_DYNAMICS_JOINTS:
+    most = AUTO_DYNAMICS_JOINTS if dynamics else AUTO_KINEMATICS_JOINTS
+    if simplify == "auto" and robot.n > most:
         simplify = False
     if simplify is False:
         return full

@@ -40,12 +40,14 @@ from sympy.polys.domains import EX, QQ
 from sympy.polys.rings import ring
 
 from ..errors import InputError
+from ._tape import array_items
 
 __all__ = ["TrigPolynomial", "normal_form", "simplify", "simplify_matrix"]
 
 MAX_TERMS = 2000  # "auto": entries whose expanded form is larger stay as derived
 BUDGET = 2.0  # seconds per entry
 CHOP = 1e-13
+FACTOR_GENERATORS = 12  # factor only polynomials in this many symbols, floats, sin, cos
 
 
 class TooBig(Exception):
@@ -501,6 +503,9 @@ def _factor(e: sp.Expr) -> sp.Expr:
     """``sympy.factor`` with each float kept as the number it is (factor would otherwise
     turn them into rationals and back, scaling them: ``1.0*cos(q2)``)."""
     floats = {f: sp.Dummy() for f in e.atoms(sp.Float)}
+    gens = len(floats) + len(e.atoms(sp.Symbol)) + len(e.atoms(sp.sin, sp.cos))
+    if gens > FACTOR_GENERATORS:  # multivariate factoring gets slow; not worth it here
+        return e
     if not floats:
         return sp.factor(e)
     back = {d: f for f, d in floats.items()}
@@ -662,7 +667,8 @@ def simplify(
         )
     if isinstance(expr, sp.NDimArray):
         return sp.ImmutableDenseNDimArray(
-            [_simplify_one(x, budget, max_terms, collect, groups) for x in expr], expr.shape
+            [_simplify_one(x, budget, max_terms, collect, groups) for x in array_items(expr)],
+            expr.shape,
         )
     if isinstance(expr, (list, tuple)):
         return type(expr)(
