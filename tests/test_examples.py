@@ -32,6 +32,25 @@ EXPECTED = {
         "d/dt dL/dqd - dL/dq",
         "all agree with Spong's closed forms",
     ],
+    "s1_rpr_singularities.py": [
+        "det J_v = -5*(5*cos(q3) + 9)*sin(q3)",
+        "d o_3 / d q equals the column-by-column J_v: True",
+        "entry [1, 2] (row 2, column 3)",
+        "the rank of J_v is 2",
+    ],
+    "s5_euler_lagrange_from_energies.py": [
+        "3*qdd1 + 4*qdd2 + 10 = tau2",
+        "K is not a valid kinetic energy",
+        "= armkit's from the DH table: True",
+        "refused: euler_lagrange: K must be quadratic",
+    ],
+    "s5_spong_elbow_symbolic.py": [
+        "D - Spong's closed form simplifies to 0: True",
+        "C - Spong's closed form simplifies to 0: True",
+        "g - Spong's closed form simplifies to 0: True",
+        "c_121 = -l1*lc2*m2*sin(q2)",
+        "equal armkit's numeric kernels",
+    ],
     "s4_statics.py": [
         "sliding the force along its line of action changes no torque",
         "'way two': -F applied to the robot needs the same tau: True",

@@ -197,11 +197,28 @@ def to_expr(x: Any, where: str) -> sp.Expr:
         raise InputError(
             f"{where}: expected a scalar expression; got {type(e).__name__} {_short(e)}"
         )
-    if e.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+    atoms = _atoms(e)
+    if atoms & {sp.nan, sp.zoo, sp.oo, -sp.oo}:
         raise InputError(f"{where}: expected a finite expression; got {_short(e)}")
-    if e.has(sp.I):
+    if sp.I in atoms:
         raise InputError(f"{where}: expected a real expression; got {_short(e)}")
     return e
+
+
+def _atoms(e: sp.Basic) -> set:
+    """The atoms of an expression, in one walk over its graph (``has`` walks every path
+    of a graph of shared parts)."""
+    out: set = set()
+    seen: set = set()
+    stack = [e]
+    while stack:
+        node = stack.pop()
+        if node.is_Atom:
+            out.add(node)
+        elif node not in seen:
+            seen.add(node)
+            stack.extend(node.args)
+    return out
 
 
 def to_symbols(xs: Any, where: str) -> tuple[sp.Symbol, ...]:

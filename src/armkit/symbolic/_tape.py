@@ -39,6 +39,8 @@ class Tape:
         self._inputs: dict[sp.Dummy, frozenset] = {}  # line -> the non-line symbols it uses
         self._full: dict[sp.Dummy, sp.Expr] = {}
         self._absorbed: dict[sp.Basic, sp.Expr] = {}
+        self._uses: dict[sp.Dummy, list[sp.Dummy]] = {}  # the lines each line refers to
+        self._order: dict[sp.Dummy, int] = {}
 
     # ------------------------------------------------------------------ writing
     def let(self, e: Any) -> sp.Expr:
@@ -57,13 +59,17 @@ class Tape:
         self.defs[s] = e
         self._memo[e] = s
         inputs: set = set()
+        uses = []
         for f in e.free_symbols:
             got = self._inputs.get(f)
             if got is None:
                 inputs.add(f)
             else:
                 inputs |= got
+                uses.append(f)
         self._inputs[s] = frozenset(inputs)
+        self._uses[s] = uses
+        self._order[s] = len(self.lines)
         return s
 
     def absorb(self, e: Any) -> sp.Expr:
@@ -78,6 +84,9 @@ class Tape:
         while stack:
             node, done = stack.pop()
             if not done and node in memo:
+                continue
+            if not _walkable(node):  # a Piecewise, a relation: one line as it is
+                memo[node] = self.let(node)
                 continue
             if not done:
                 stack.append((node, True))
@@ -98,15 +107,19 @@ class Tape:
     # ------------------------------------------------------------------ reading
     def needed(self, outputs: Iterable[sp.Expr]) -> list[tuple[sp.Dummy, sp.Expr]]:
         """The lines the outputs depend on, in tape order (dead lines dropped)."""
+        need = self._closure(f for o in outputs for f in sp.sympify(o).free_symbols)
+        return [(s, self.defs[s]) for s in sorted(need, key=self._order.__getitem__)]
+
+    def _closure(self, symbols: Iterable[sp.Basic], skip: Any = ()) -> set:
         need: set = set()
-        stack = [f for o in outputs for f in sp.sympify(o).free_symbols if f in self.defs]
+        stack = [f for f in symbols if f in self.defs]
         while stack:
             s = stack.pop()
-            if s in need:
+            if s in need or s in skip:
                 continue
             need.add(s)
-            stack.extend(f for f in self.defs[s].free_symbols if f in self.defs and f not in need)
-        return [(s, e) for s, e in self.lines if s in need]
+            stack.extend(self._uses[s])
+        return need
 
     def full(self, e: Any) -> sp.Expr:
         """``e`` with every line substituted back: an expression in the tape's inputs
@@ -115,9 +128,9 @@ class Tape:
         sums and re-sort them at every level): the result is the derivation, unsimplified."""
         e = sp.sympify(e)
         full = self._full
-        for s, x in self.needed([e]):
-            if s not in full:
-                full[s] = _substitute(x, full)
+        todo = self._closure(e.free_symbols, skip=full)
+        for s in sorted(todo, key=self._order.__getitem__):
+            full[s] = _substitute(self.defs[s], full)
         return _substitute(e, full)
 
     # ------------------------------------------------------------------ derivatives
@@ -142,8 +155,8 @@ class Tape:
             return m
 
         def deriv_of(expr: sp.Expr, m: int) -> dict[int, sp.Expr]:
-            fs = [f for f in expr.free_symbols if mask.get(f, 0)]
-            parts = {f: partial(expr, f) for f in fs}
+            fs = {f for f in expr.free_symbols if mask.get(f, 0)}
+            parts = gradient(expr, fs)
             out = {}
             for b in range(len(wrt)):
                 if not m >> b & 1:
@@ -178,6 +191,13 @@ class Tape:
         return sorted(index[v] for v in self.inputs(e) if v in index)
 
 
+def _walkable(node: sp.Basic) -> bool:
+    """Sums, products, powers and functions of expressions: nodes a tape takes apart."""
+    if node.is_Add or node.is_Mul or node.is_Pow:
+        return True
+    return isinstance(node, sp.Function) and all(isinstance(a, sp.Expr) for a in node.args)
+
+
 def _rebuild(node: sp.Basic, args: list) -> sp.Basic:
     """``node`` with new arguments (symbols for its parts), without sympy's evaluation:
     the node was canonical already, and re-sorting a sum of hundreds of terms is slow."""
@@ -197,6 +217,46 @@ def _substitute(e: sp.Basic, mapping: dict) -> sp.Basic:
     if all(x is y for x, y in zip(args, e.args, strict=True)):
         return e
     return _rebuild(e, args)
+
+
+def gradient(e: sp.Expr, fs: set) -> dict[sp.Basic, sp.Expr]:
+    """``{f: de/df}`` for the symbols ``fs`` of a small expression, in one walk (sum,
+    product and chain rules; sympy's ``diff`` for other functions)."""
+    terms: dict[sp.Basic, list[sp.Expr]] = {}
+
+    def walk(x: sp.Expr, scale: sp.Expr) -> None:
+        # add scale * dx/df to terms[f] for every f
+        if x.is_Symbol:
+            if x in fs:
+                terms.setdefault(x, []).append(scale)
+            return
+        if x.is_Atom:
+            return
+        if x.is_Add:
+            for a in x.args:
+                walk(a, scale)
+            return
+        if x.is_Mul:
+            args = x.args
+            for i, a in enumerate(args):
+                if not a.is_number:
+                    walk(a, scale * sp.Mul(*args[:i], *args[i + 1 :]))
+            return
+        if x.is_Pow and x.args[1].is_Number:
+            b, k = x.args
+            walk(b, scale * k * b ** (k - 1))
+            return
+        if isinstance(x, sp.sin):
+            walk(x.args[0], scale * sp.cos(x.args[0]))
+            return
+        if isinstance(x, sp.cos):
+            walk(x.args[0], -scale * sp.sin(x.args[0]))
+            return
+        for f in x.free_symbols & fs:
+            terms.setdefault(f, []).append(scale * x.diff(f))
+
+    walk(e, sp.S.One)
+    return {f: sp.Add(*t) for f, t in terms.items()}
 
 
 def partial(e: sp.Expr, f: sp.Symbol) -> sp.Expr:

@@ -290,15 +290,17 @@ def _optimize(llvm: Any, tm: Any, mod: Any) -> None:
 
 
 def cache_dir() -> Path | None:
-    """Where compiled code is kept between processes (None: nowhere writable)."""
+    """Where compiled code is kept between processes: ``$ARMKIT_CACHE_DIR/symbolic``
+    (default ``~/.cache/armkit/symbolic``; ``ARMKIT_CACHE_DIR=""`` for none). None when it
+    cannot be written."""
     base = os.environ.get("ARMKIT_CACHE_DIR")
     if base == "":
         return None
-    path = (
-        Path(base)
-        if base
-        else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "armkit"
-    ) / "symbolic"
+    if base:
+        root = Path(base)
+    else:
+        root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "armkit"
+    path = root / "symbolic"
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError:
@@ -565,7 +567,10 @@ class CompiledFunction:
             try:
                 single, batch, src = _compile_python(prog)
             except _Unsupported as e:
-                raise InputError(f"lambdify: cannot compile {e}") from None
+                raise InputError(
+                    f"lambdify: cannot compile {e} (it compiles + - * / **, sin, cos, tan, exp, "
+                    "log, sqrt, abs, asin, acos, atan, atan2, sinh, cosh, tanh)"
+                ) from None
             x, y = self._x, self._y
             self._one = lambda: single(x, y)
             self._many = lambda X, Y, N: batch(X, Y)
@@ -627,7 +632,7 @@ class CompiledFunction:
         out, k = [], 0
         for shape in self._shapes:
             size = math.prod(shape)
-            part = y[..., k : k + size].reshape(*bshape, *shape)
+            part = y[..., k : k + size].reshape((*bshape, *shape))
             out.append(part if (shape or bshape) else float(part))
             k += size
         return out
@@ -715,20 +720,23 @@ def _flatten(expr: Any) -> tuple[list[sp.Expr], list[tuple[int, ...]], str]:
     return [to_expr(expr, "lambdify: expression")], [()], "one"
 
 
-def _joint_groups(free: set) -> list[tuple[str, list[sp.Symbol]]]:
+def _joint_groups(free: set, n: int | None = None) -> list[tuple[str, list[sp.Symbol]]]:
     """The joint symbols in the expressions, as array arguments ``q``, ``qd``, ``qdd``
-    (each up to the highest index found)."""
+    (each of length n: given, or the highest index found); ``q`` always."""
     import re
 
-    found: dict[str, int] = {}
+    found: dict[str, int] = {"q": 0}
     for s in free:
         m = re.fullmatch(r"(qdd|qd|q)([1-9][0-9]*)", s.name)
         if m and s.is_real:
             found[m.group(1)] = max(found.get(m.group(1), 0), int(m.group(2)))
-    n = max(found.values(), default=0)
+    highest = max(found.values())
+    if n is not None and highest > n:
+        raise InputError(f"lambdify: the expression uses joint {highest} of a {n}-joint robot")
+    n = highest if n is None else n
     groups = []
     for prefix in ("q", "qd", "qdd"):
-        if prefix in found:
+        if prefix in found and n:
             groups.append((prefix, [sp.Symbol(f"{prefix}{i}", real=True) for i in range(1, n + 1)]))
     return groups
 
@@ -750,7 +758,9 @@ def lambdify(
             :class:`DynamicsFunction`).
         args: the arguments, each a symbol or a list of symbols (an array argument); by
             default the joint symbols found, grouped: ``f(q)``, ``f(q, qd)`` or
-            ``f(q, qd, qdd)``, each of length n (the highest joint index found).
+            ``f(q, qd, qdd)``, each of length n, the highest joint index found; or a robot
+            (or n): the same groups of that robot's n joints (the Jacobian of link 3 of a
+            6-joint arm does not contain q4..q6, but takes all six).
         values: numbers for the other symbols (e.g. :func:`parameter_values`); for
             equations of motion with symbolic parameters, their robot's values are used
             when not given.
@@ -772,8 +782,8 @@ def lambdify(
         return _lambdify_eom(expr, values, backend, check)
     flat, shapes, structure = _flatten(expr)
     free = free_symbols(*flat)
-    if args is None:
-        groups = _joint_groups(free)
+    if args is None or _robot_size(args) is not None:
+        groups = _joint_groups(free, None if args is None else _robot_size(args))
         arg_spec = [(name, len(syms)) for name, syms in groups]
         inputs = [s for _, syms in groups for s in syms]
     else:
@@ -793,7 +803,8 @@ def lambdify(
         dup = sorted({s.name for s in inputs if inputs.count(s) > 1})
         if dup:
             raise InputError(f"lambdify: each symbol may be one argument only; repeated: {dup}")
-    subs = _values(values, "lambdify")
+    by_name = {s.name: s for s in free}  # values by name: a plain Symbol('m') is this m
+    subs = {by_name.get(k.name, k): v for k, v in _values(values, "lambdify").items()}
     flat = [e.xreplace(subs) if subs else e for e in flat]
     prog = Program(inputs, flat)
     if prog.free:
@@ -803,6 +814,19 @@ def lambdify(
             "numbers with values={...} or name them in args"
         )
     return CompiledFunction(prog, arg_spec, shapes, backend, structure)
+
+
+def _robot_size(args: Any) -> int | None:
+    from ..model import Robot
+    from .model import SymbolicRobot
+
+    if isinstance(args, (Robot, SymbolicRobot)):
+        return args.n
+    if isinstance(args, (int, np.integer)) and not isinstance(args, bool):
+        if args < 1:
+            raise InputError(f"lambdify: a number of joints must be >= 1; got {args}")
+        return int(args)
+    return None
 
 
 def _values(values: dict | None, where: str) -> dict:
@@ -821,7 +845,6 @@ def _values(values: dict | None, where: str) -> dict:
         if not math.isfinite(x):
             raise InputError(f"{where}: values[{k}] must be finite; got {v!r}")
         out[k] = sp.Float(x)
-    # a plain Symbol('m1') and a positive one are the same parameter to a user
     return out
 
 

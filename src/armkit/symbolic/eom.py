@@ -156,8 +156,11 @@ class EquationsOfMotion:
         """Per k: ``(dL/dqd_k, d/dt dL/dqd_k, dL/dq_k)``."""
         if self.steps is not None:
             return self.steps
+        from .trig import simplify
+
         L = self.K - self.P
         q, qd, qdd = self.q, self.qd, self.qdd
+        collect = self.robot.masses if self.robot is not None else ()
         out = []
         for k in range(self.n):
             p = sp.diff(L, qd[k])
@@ -165,8 +168,9 @@ class EquationsOfMotion:
                 (sp.diff(p, q[j]) * qd[j] + sp.diff(p, qd[j]) * qdd[j] for j in range(self.n)),
                 sp.S.Zero,
             )
-            out.append((p, dt, sp.diff(L, q[k])))
-        return tuple(out)
+            out.append(tuple(simplify([p, dt, sp.diff(L, q[k])], collect=collect)))
+        self.steps = tuple(out)
+        return self.steps
 
     def explain(self) -> str:
         """The notes' steps: ``L = K - P``, then for each k ``dL/dqd_k``,

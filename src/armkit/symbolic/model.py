@@ -180,7 +180,7 @@ class SymbolicRobot:
                 geo = f"theta = {th}, d = {d}, {head[0]} = {lk.a}, {head[1]} = {lk.alpha}"
             inert = "" if lk.mass is None else f"; m = {lk.mass}, com = {list(lk.com)}"
             lines.append(f"  {i} {lk.name} ({lk.joint}): {geo}{inert}")
-        lines.append(f"gravity: {list(self.gravity)}")
+        lines.append(f"gravity: [{', '.join(sp.sstr(x, full_prec=False) for x in self.gravity)}]")
         if self.values:
             lines.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in self.values.items()))
         return "\n".join(lines)

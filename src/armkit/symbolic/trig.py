@@ -331,6 +331,7 @@ class TrigPolynomial:
         dom = self.domain
         acc: dict[tuple, dict] = defaultdict(lambda: defaultdict(lambda: dom.zero))
         conv: dict[Fraction, Any] = {}
+        limit = 2 * len(p) + 8
 
         def d(f: Fraction) -> Any:
             got = conv.get(f)
@@ -347,6 +348,8 @@ class TrigPolynomial:
                 basis = {(*k1, k2): c1 * c2 for k1, c1 in basis.items() for k2, c2 in part.items()}
             for key, c in basis.items():
                 acc[key][plain] += coeff * d(c)
+            if len(acc) > limit:
+                raise TooBig  # more trig terms than the polynomial: not a simpler form
         if not self.exact:
             big = max(
                 (
@@ -571,34 +574,36 @@ def _simplify_one(
         tp = TrigPolynomial(e, max_terms)
     except TooBig:
         return e
-    candidates = []
     try:
         ps = tp.reduced("s")
-        if not ps:
-            return sp.S.Zero
-        forms = [
-            lambda: tp.grouped(ps),
-            lambda: tp.fourier(ps),
-            lambda: tp.grouped(tp.reduced("c")),
-        ]
-        if any(len(g) > 1 for g in groups) and len(tp.order) > 1:
-            forms.insert(1, lambda: tp.series(ps, groups))
-        for form in forms:
-            candidates.append(form())
-            if time.perf_counter() - t0 > budget:
-                break
-        if len(ps) <= 16 and time.perf_counter() - t0 < budget:
-            candidates.append(_factor(candidates[0]))
-        if collect and time.perf_counter() - t0 < budget:
-            for c in list(candidates[: len(forms)]):
-                got = _collect(c, collect)
-                if got is not None:
-                    candidates.append(got)
-                if time.perf_counter() - t0 > budget:
-                    break
     except TooBig:
-        if not candidates:
-            return e
+        return e
+    if not ps:
+        return sp.S.Zero
+    forms = [lambda: tp.grouped(ps), lambda: tp.fourier(ps), lambda: tp.grouped(tp.reduced("c"))]
+    if any(len(g) > 1 for g in groups) and len(tp.order) > 1:
+        forms.insert(1, lambda: tp.series(ps, groups))
+    candidates: list[sp.Expr] = []
+
+    def left() -> bool:
+        return time.perf_counter() - t0 < budget
+
+    for form in forms:  # each form may be too long to be worth it (TooBig): skip it
+        if candidates and not left():
+            break
+        try:
+            candidates.append(form())
+        except TooBig:
+            continue
+    shapes = list(candidates)
+    if candidates and len(ps) <= 16 and left():
+        candidates.append(_factor(candidates[0]))
+    for c in shapes if collect else ():
+        if not left():
+            break
+        got = _collect(c, collect)
+        if got is not None:
+            candidates.append(got)
     if tp.opaque:  # not only a trig polynomial: let sympy try too, in the time left
         got = _sympy_simplify(e, budget - (time.perf_counter() - t0))
         if got is not None:

@@ -1,0 +1,76 @@
+"""``armkit derive`` through a real subprocess."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import sympy as sp
+
+from clirun import assert_user_error, run
+
+RPR = """\
+name: rpr
+convention: standard
+angles: degrees
+links:
+  - {joint: revolute}
+  - {joint: prismatic, d: 10, a: 9, alpha: 90}
+  - {joint: revolute, a: 5}
+"""
+
+
+@pytest.fixture(scope="module")
+def rpr_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("robots") / "rpr.yaml"
+    path.write_text(RPR)
+    return str(path)
+
+
+def test_det_of_the_rpr_arm_and_where_it_vanishes(rpr_file):
+    out = run("derive", rpr_file, "--what", "det").stdout
+    assert "det J = -5*(5*cos(q3) + 9)*sin(q3)" in out
+    assert "sin(q3) = 0: q3 in {0, pi}" in out
+    assert "5*cos(q3) + 9 = 0: never (no real solution)" in out
+
+
+def test_dynamics_of_the_elbow_arm_as_json_and_christoffel_symbols_as_latex():
+    data = json.loads(run("derive", "planar-2r", "--what", "dynamics", "--json").stdout)
+    q2 = sp.Symbol("q2")
+    assert sp.simplify(sp.sympify(data["D"][0][0]) - (sp.Rational(5, 3) + sp.cos(q2))) == 0
+    assert data["joint_symbols"]["qd"] == ["qd1", "qd2"]
+    assert len(data["C"]) == 2 and len(data["g"]) == 2 and len(data["tau"]) == 2
+    tex = run("derive", "planar-2r", "--what", "christoffel", "--latex").stdout
+    assert r"c_{121} &= - \frac{\sin{\left(q_{2} \right)}}{2}" in tex
+
+
+def test_symbolic_parameters_and_the_jacobian_of_a_point_as_text():
+    out = run(
+        "derive",
+        "planar-2r",
+        "--what",
+        "jacobian",
+        "--link",
+        "1",
+        "--point",
+        "0.5,0,0",
+        "--symbolic-parameters",
+    ).stdout
+    assert "J[vx,1] = (-a1 - 1/2)*sin(q1)" in out and "J[wz,2] = 0" in out
+    assert "parameters: a1 = 1" in out
+
+
+@pytest.mark.parametrize(
+    "args, fragments, code",
+    [
+        (["derive", "planar-2r", "--what", "speed"], ["invalid choice"], 2),
+        (["derive", "planar-2r", "--what", "det", "--rows", "x,y,z"], ["square matrix"], 2),
+        (["derive", "planar-2r", "--what", "fk", "--latex", "--json"], ["not allowed"], 2),
+        (["derive", "scara", "--what", "dynamics"], ["inertial parameters", "scara"], 1),
+        (["derive", "nosuchrobot"], ["no built-in robot or file named 'nosuchrobot'"], 1),
+    ],
+)
+def test_user_mistakes_are_one_line_errors(args, fragments, code):
+    proc = run(*args, check=False)
+    assert_user_error(proc, *fragments)
+    assert proc.returncode == code  # 2: the command's options; 1: the robot (as elsewhere)
