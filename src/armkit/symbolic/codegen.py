@@ -453,7 +453,9 @@ def _compile_numba(prog: Program) -> tuple[Any, Any, str]:
     module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
     sys.modules[name] = module
     spec.loader.exec_module(module)  # type: ignore[union-attr]
-    return getattr(module, name), getattr(module, f"{name}_batch"), src
+    single = getattr(module, name)
+    single.compile("void(float64[::1], float64[::1])")  # now, not at the first call
+    return single, getattr(module, f"{name}_batch"), src
 
 
 def _compile_symengine(prog: Program) -> tuple[Any, str]:
