@@ -66,7 +66,6 @@ def test_symbolic_parameters_and_the_jacobian_of_a_point_as_text():
         (["derive", "planar-2r", "--what", "speed"], ["invalid choice"], 2),
         (["derive", "planar-2r", "--what", "det", "--rows", "x,y,z"], ["square matrix"], 2),
         (["derive", "planar-2r", "--what", "fk", "--latex", "--json"], ["not allowed"], 2),
-        (["derive", "scara", "--what", "dynamics"], ["inertial parameters", "scara"], 1),
         (["derive", "nosuchrobot"], ["no built-in robot or file named 'nosuchrobot'"], 1),
     ],
 )

@@ -185,6 +185,11 @@ class SymbolicRobot:
             lines.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in self.values.items()))
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:
+        import html
+
+        return "<pre>" + html.escape(repr(self)) + "</pre>"
+
 
 def joint_symbols(robot: Robot | SymbolicRobot | int) -> JointSymbols:
     """``(q, qd, qdd)``: the real symbols ``q1..qn``, ``qd1..qdn``, ``qdd1..qddn`` of a robot

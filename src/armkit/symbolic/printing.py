@@ -53,7 +53,9 @@ def latex(expr: Any, **options: Any) -> str:
     if hasattr(expr, "latex") and callable(expr.latex) and not isinstance(expr, sp.Basic):
         return expr.latex()
     if isinstance(expr, (list, tuple)):
-        expr = sp.Matrix(expr)
+        expr = sp.ImmutableMatrix(expr)
+    if isinstance(expr, sp.MatrixBase):
+        expr = sp.ImmutableMatrix(expr)
     if not isinstance(expr, sp.Basic):
         from ._numbers import to_expr
 
