@@ -7,6 +7,7 @@ import json
 import pytest
 import sympy as sp
 
+import armkit
 from clirun import assert_user_error, run
 
 RPR = """\
@@ -73,3 +74,27 @@ def test_user_mistakes_are_one_line_errors(args, fragments, code):
     proc = run(*args, check=False)
     assert_user_error(proc, *fragments)
     assert proc.returncode == code  # 2: the command's options; 1: the robot (as elsewhere)
+
+
+def test_long_formulas_are_printed_as_common_subexpressions(monkeypatch, capsys):
+    # in-process, with the threshold lowered: a 7-joint arm's dynamics take seconds
+    from armkit.cli import derive, main
+
+    monkeypatch.setattr(derive, "_SHARED", 50)
+    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify"]) == 0
+    out = capsys.readouterr().out
+    assert "common subexpressions named x0, x1" in out and "D[1,1]" not in out
+    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    names = {name for name, _ in data["subexpressions"]}
+    assert len(names) > 10 and set(data["D"][0][0].replace("*", " ").split()) & names
+    q = sp.symbols("q1:4")
+    expr = sp.sympify(data["D"][0][0])
+    for name, value in reversed(data["subexpressions"]):
+        expr = expr.subs(sp.Symbol(name), sp.sympify(value))
+    value = float(expr.subs(dict(zip(q, (0.1, 0.2, 0.3), strict=True))))
+    assert value == pytest.approx(
+        armkit.mass_matrix(armkit.load("planar-3r"), [0.1, 0.2, 0.3])[0, 0]
+    )
+    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify", "--full"]) == 0
+    assert "  x0 = " in capsys.readouterr().out

@@ -12,6 +12,7 @@ from ._common import UsageError, add_robot, emit, load_robot, vector_arg
 WHAT = ("fk", "jacobian", "det", "dynamics", "christoffel")
 _ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 _LONG = 2000  # characters: longer entries are summarised in text output (unless --full)
+_SHARED = 20_000  # operations written out: more are printed as common subexpressions
 
 
 def register(sub: Any) -> None:
@@ -74,11 +75,10 @@ def cmd_derive(args: argparse.Namespace) -> int:
     params = "symbolic" if args.symbolic_parameters else "numeric"
     simplify: Any = False if args.no_simplify else "auto"
     srobot = S.symbolic_robot(robot, params)
-    q = srobot.q
     head = (
         f"{robot.name} ({robot.structure}), {robot.convention} "
         f"{'DH' if robot.convention != 'general' else 'chain'}; joint symbols "
-        f"{', '.join(map(str, q))}"
+        f"{', '.join(map(str, srobot.q))}"
     )
     data: dict[str, Any] = {
         "robot": robot.name,
@@ -87,59 +87,58 @@ def cmd_derive(args: argparse.Namespace) -> int:
     }
     if srobot.values:
         data["parameters"] = {str(k): v for k, v in srobot.values.items()}
+    # the results: (JSON key, text label of each entry, sympy value); notes after them
+    results: list[tuple[str, list[str], Any]] = []
     lines = [head]
-    latex: list[str] = []
+    after: list[str] = []
+    latex: Any = None  # the LaTeX of a result short enough to write out
     try:
         if args.what == "fk":
             T = S.fk(srobot, simplify=simplify)
-            data["T_world_ee"] = [[str(x) for x in row] for row in T.tolist()]
             lines.append("T_world_ee = base A_1(q1) ... A_n(qn) tool:")
-            lines += _entries("T", T, args.full)
-            latex.append(rf"T^{{world}}_{{ee}} = {S.latex(T)}")
+            results.append(("T_world_ee", _labels("T", T), T))
+            latex = lambda: rf"T^{{world}}_{{ee}} = {S.latex(T)}"  # noqa: E731
         elif args.what == "jacobian":
             point = vector_arg(args.point, "--point", 3) if args.point else None
             J = S.jacobian(srobot, _link(args.link), point, args.frame, simplify=simplify)
-            data["jacobian"] = [[str(x) for x in row] for row in J.tolist()]
             where = "the end effector" if args.link is None else f"link {args.link}"
             lines.append(
                 f"J = [J_v; J_w] ({J.rows} x {J.cols}) of {where}, {args.frame} axes; "
                 "column i: the velocity when joint i alone moves at unit speed"
             )
-            lines += _entries("J", J, args.full, rows=_ROWS)
-            latex.append(rf"J = {S.latex(J)}")
+            results.append(("jacobian", _labels("J", J, rows=_ROWS), J))
+            latex = lambda: rf"J = {S.latex(J)}"  # noqa: E731
         elif args.what == "det":
             det = S.jacobian_det(srobot, args.rows, simplify=not args.no_simplify)
-            data["det"] = str(det)
+            results.append(("det", ["det J"], det))
+            latex = lambda: rf"\det J = {S.latex(det)}"  # noqa: E731
             zeros = S.where_zero(det)
             data["zero_when"] = [
                 {"factor": str(f), "solutions": None if sol is None else str(sol)}
                 for f, sol in zeros
             ]
-            lines.append(f"det J = {_text(det, args.full)}")
-            latex.append(rf"\det J = {S.latex(det)}")
             if zeros:
-                lines.append("det J = 0 when:")
+                after.append("det J = 0 when:")
             for f, sol in zeros:
                 if sol is None:
-                    lines.append(f"  {f} = 0")
+                    after.append(f"  {f} = 0")
                 elif sol == sp.S.EmptySet:
-                    lines.append(f"  {f} = 0: never (no real solution)")
+                    after.append(f"  {f} = 0: never (no real solution)")
                 else:
-                    lines.append(f"  {f} = 0: {next(iter(f.free_symbols))} in {sol}")
+                    after.append(f"  {f} = 0: {next(iter(f.free_symbols))} in {sol}")
             if not zeros:
-                lines.append("det J is never 0" if det != 0 else "det J is 0 everywhere")
+                after.append("det J is never 0" if det != 0 else "det J is 0 everywhere")
         elif args.what == "dynamics":
             eom = S.equations_of_motion(srobot, simplify=simplify)
-            data["D"] = [[str(x) for x in row] for row in eom.D.tolist()]
-            data["C"] = [[str(x) for x in row] for row in eom.C.tolist()]
-            data["g"] = [str(x) for x in eom.g]
-            data["tau"] = [str(x) for x in eom.tau]
             lines.append("D(q) qdd + C(q, qd) qd + g(q) = tau (notes §5):")
-            lines += _entries("D", eom.D, args.full)
-            lines += _entries("C", eom.C, args.full)
-            lines += [f"  g[{k + 1}] = {_text(x, args.full)}" for k, x in enumerate(eom.g)]
-            lines += [f"  tau{k + 1} = {_text(x, args.full)}" for k, x in enumerate(eom.tau)]
-            latex.append(eom.latex())
+            n = srobot.n
+            results += [
+                ("D", _labels("D", eom.D), eom.D),
+                ("C", _labels("C", eom.C), eom.C),
+                ("g", [f"g[{k + 1}]" for k in range(n)], list(eom.g)),
+                ("tau", [f"tau{k + 1}" for k in range(n)], list(eom.tau)),
+            ]
+            latex = eom.latex
         else:
             c = S.christoffel(srobot, simplify=simplify)
             n = srobot.n
@@ -149,33 +148,104 @@ def cmd_derive(args: argparse.Namespace) -> int:
                     for k in range(n):
                         if c[i, j, k] != 0:
                             found[f"c_{i + 1}{j + 1}{k + 1}"] = c[i, j, k]
-            data["christoffel"] = {k: str(v) for k, v in found.items()}
             lines.append(
                 "Christoffel symbols c_ijk = 1/2 (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k), "
                 "c_ijk = c_jik; the nonzero ones with i <= j:"
             )
-            lines += [f"  {k} = {_text(v, args.full)}" for k, v in found.items()]
+            results.append(("christoffel", list(found), found))
+
+            def latex() -> str:
+                rows = [rf"c_{{{k[2:]}}} &= {S.latex(v)}" for k, v in found.items()]
+                return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
+
             if not found:
-                lines.append("  (all zero)")
-            latex += [rf"c_{{{k[2:]}}} &= {S.latex(v)}" for k, v in found.items()]
+                after.append("  (all zero)")
     except InputError as e:  # a mistake in the options (rows, link, point)
         raise UsageError(str(e)) from None
     if srobot.values:
-        lines.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in srobot.values.items()))
-    if args.latex:
-        body = latex[0] if len(latex) == 1 else "\\begin{aligned}\n" + " \\\\\n".join(latex)
-        if len(latex) > 1:
-            body += "\n\\end{aligned}"
-        print(body)
-        return 0
-    emit(args, data, "\n".join(lines))
+        after.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in srobot.values.items()))
+    _show(args, data, results, lines, after, latex)
     return 0
 
 
-def _entries(name: str, M: Any, full: bool, rows: tuple[str, ...] | None = None) -> list[str]:
-    out = []
-    for i in range(M.rows):
-        for j in range(M.cols):
-            r = rows[i] if rows else str(i + 1)
-            out.append(f"  {name}[{r},{j + 1}] = {_text(M[i, j], full)}")
-    return out
+def _labels(name: str, M: Any, rows: tuple[str, ...] | None = None) -> list[str]:
+    return [
+        f"{name}[{rows[i] if rows else i + 1},{j + 1}]"
+        for i in range(M.rows)
+        for j in range(M.cols)
+    ]
+
+
+def _values(value: Any) -> list[Any]:
+    if isinstance(value, dict):
+        return list(value.values())
+    if isinstance(value, list):
+        return value
+    if hasattr(value, "tolist") and hasattr(value, "rows"):  # a matrix, row by row
+        return [x for row in value.tolist() for x in row]
+    return [value]
+
+
+def _rebuild(value: Any, items: list[str]) -> Any:
+    """The JSON form of a result with its entries (as text) in place."""
+    if isinstance(value, dict):
+        return dict(zip(value, items, strict=True))
+    if isinstance(value, list):
+        return items
+    if hasattr(value, "rows"):
+        c = value.cols
+        return [items[r * c : (r + 1) * c] for r in range(value.rows)]
+    return items[0]
+
+
+def _show(
+    args: argparse.Namespace, data: dict, results: list, lines: list, after: list, latex: Any
+) -> None:
+    """Print the results: each entry written out, or, when written out they would be too
+    long to read (a 6- or 7-joint arm's dynamics), the common subexpressions x0, x1, ...
+    and the entries in them."""
+    from .. import symbolic as S
+    from ..symbolic._tape import cse, operation_count
+
+    exprs = [x for _, _, value in results for x in _values(value)]
+    size = operation_count(exprs)
+    shared = size > _SHARED
+    subexpressions: list[tuple[Any, Any]] = []
+    if shared:
+        subexpressions, exprs = cse(exprs)
+    k = 0
+    labels_text = []
+    for key, labels, value in results:
+        count = len(labels)
+        part = exprs[k : k + count]
+        k += count
+        data[key] = (
+            _rebuild(value, [str(x) for x in part])
+            if (not shared or args.json or args.full)
+            else None
+        )
+        labels_text += list(zip(labels, part, strict=True))
+    if args.latex and not shared and latex is not None:
+        print(latex())
+        return
+    if args.latex:
+        rows = [rf"{S.latex(s)} &= {S.latex(e)}" for s, e in subexpressions]
+        rows += [rf"\text{{{label}}} &= {S.latex(e)}" for label, e in labels_text]
+        print("\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}")
+        return
+    if shared:
+        data["subexpressions"] = [[str(s), str(e)] for s, e in subexpressions]
+        data.update({key: data[key] for key, _, _ in results})
+    if args.json:
+        emit(args, data, "")
+        return
+    if shared and not args.full:
+        lines.append(
+            f"  (written out, these formulas have {size:,} operations; with their "
+            f"{len(subexpressions):,} common subexpressions named x0, x1, ... --full prints "
+            "them, --json gives them, armkit.symbolic.lambdify compiles them)"
+        )
+    else:
+        lines += [f"  {s} = {e}" for s, e in subexpressions]
+        lines += [f"  {label} = {_text(e, args.full)}" for label, e in labels_text]
+    print("\n".join(lines + after))

@@ -324,7 +324,7 @@ def cse(
                     stack.append((a, False))
     repl: list[tuple[sp.Symbol, sp.Expr]] = []
     new: dict[sp.Basic, sp.Expr] = {}
-    used = {s.name for e in items for s in e.free_symbols}
+    used = {s.name for s in free_symbols(*items)}
     counter = 0
     for node in order:  # children before parents
         args = [new.get(a, a) for a in node.args]

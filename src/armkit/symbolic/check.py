@@ -19,7 +19,7 @@ import sympy as sp
 
 from ..errors import InputError
 from ._numbers import to_expr
-from ._tape import array_items, free_symbols
+from ._tape import array_items, free_symbols, operation_count
 from .trig import TooBig, TrigPolynomial
 
 __all__ = ["Comparison", "Difference", "compare"]
@@ -54,11 +54,16 @@ class Difference:
         return f"entry {i}"
 
     def __str__(self) -> str:
-        text = f"{self.where}: yours {self.yours}, expected {self.expected}"
+        text = f"{self.where}: yours {_brief(self.yours)}, expected {_brief(self.expected)}"
         if self.point is not None:
             at = ", ".join(f"{s} = {v:.4g}" for s, v in self.point.items()) or "any point"
             text += f"; at {at}: yours {self.your_value:.6g}, expected {self.expected_value:.6g}"
         return text
+
+
+def _brief(e: sp.Expr) -> str:
+    ops = operation_count([e])
+    return str(e) if ops <= 400 else f"<{ops:,} operations>"
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from typing import Any
 
 import sympy as sp
 
-from ._tape import cse
+from ._tape import cse, operation_count
 from .printing import latex as _latex
 
 __all__ = ["EquationsOfMotion"]
@@ -20,10 +20,11 @@ _SHOW = 600  # characters: longer expressions are summarised in explain()
 
 
 def _short(e: Any) -> str:
-    s = str(e)
-    if len(s) <= _SHOW:
+    ops = operation_count([e])  # before printing: a 7-joint arm's entries are huge trees
+    s = str(e) if ops <= _SHOW else ""
+    if s and len(s) <= _SHOW:
         return s
-    return f"<{sp.count_ops(e)} operations; see .D, .C, .g or .tau>"
+    return f"<{ops:,} operations written out; see .D, .C, .g, .tau or .cse()>"
 
 
 class EquationsOfMotion:
@@ -190,7 +191,7 @@ class EquationsOfMotion:
             ]
         lines.append(f"  K = {_short(self.K)}")
         lines.append(f"  P = {_short(self.P)}")
-        big = sum(len(str(x)) for x in self.D) > 20 * _SHOW
+        big = operation_count(list(self.D)) > 4 * _SHOW
         steps = None if big else self._steps()
         for k in range(self.n):
             lines.append(f"k = {k + 1}:")
