@@ -88,13 +88,10 @@ def test_long_formulas_are_printed_as_common_subexpressions(monkeypatch, capsys)
     data = json.loads(capsys.readouterr().out)
     names = {name for name, _ in data["subexpressions"]}
     assert len(names) > 10 and set(data["D"][0][0].replace("*", " ").split()) & names
-    q = sp.symbols("q1:4")
-    expr = sp.sympify(data["D"][0][0])
-    for name, value in reversed(data["subexpressions"]):
-        expr = expr.subs(sp.Symbol(name), sp.sympify(value))
-    value = float(expr.subs(dict(zip(q, (0.1, 0.2, 0.3), strict=True))))
-    assert value == pytest.approx(
-        armkit.mass_matrix(armkit.load("planar-3r"), [0.1, 0.2, 0.3])[0, 0]
-    )
+    values = dict(zip(sp.symbols("q1:4 qd1:4 qdd1:4"), [0.1, 0.2, 0.3] * 3, strict=True))
+    for name, text in data["subexpressions"]:  # each in terms of the ones before it
+        values[sp.Symbol(name)] = float(sp.sympify(text).subs(values))
+    d11 = float(sp.sympify(data["D"][0][0]).subs(values))
+    assert d11 == pytest.approx(armkit.mass_matrix(armkit.load("planar-3r"), [0.1, 0.2, 0.3])[0, 0])
     assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify", "--full"]) == 0
     assert "  x0 = " in capsys.readouterr().out
