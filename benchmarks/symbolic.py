@@ -137,8 +137,6 @@ def armkit_derive(name: str) -> dict:
     tape = time.perf_counter() - t
     D, C, g = eom.D, eom.C, eom.g
     seconds = time.perf_counter() - t
-    from armkit.symbolic._tape import operation_count
-
     f = S.lambdify([D, C, g], robot, backend="python")
     q, qd = state(robot)
     import armkit
@@ -153,7 +151,7 @@ def armkit_derive(name: str) -> dict:
         "seconds": seconds,
         "tape_seconds": tape,
         "operations": f.operations,
-        "operations_as_trees": operation_count([*D, *C, *g]),
+        "operations_as_trees": S.operation_count([*D, *C, *g]),
     }
 
 

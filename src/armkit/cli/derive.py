@@ -205,14 +205,13 @@ def _show(
     long to read (a 6- or 7-joint arm's dynamics), the common subexpressions x0, x1, ...
     and the entries in them."""
     from .. import symbolic as S
-    from ..symbolic._tape import cse, operation_count
 
     exprs = [x for _, _, value in results for x in _values(value)]
-    size = operation_count(exprs)
+    size = S.operation_count(exprs)
     shared = size > _SHARED
     subexpressions: list[tuple[Any, Any]] = []
     if shared:
-        subexpressions, exprs = cse(exprs)
+        subexpressions, exprs = S.cse(exprs)
     k = 0
     labels_text = []
     for key, labels, value in results:

@@ -27,6 +27,8 @@ Kinematics: :func:`fk`, :func:`fk_all`, :func:`jacobian`, :func:`jacobian_of`,
 :func:`equations_of_motion`; from any energies: :func:`euler_lagrange`. Forms:
 :func:`simplify` (textbook forms, structurally first), :func:`latex`. Checking:
 :func:`compare`. Numbers: :func:`lambdify` (compiled, checked against armkit's kernels).
+Large results: :func:`cse` (their common subexpressions named, as ``sympy.cse`` gives them,
+in one walk over their graph) and :func:`operation_count` (their size written out).
 
 Derivations are written on a tape of small named subexpressions, so a 7-joint arm's D, C
 and g take seconds; small arms are simplified by default (``simplify="auto"``), large ones
@@ -36,6 +38,7 @@ stay as derived with their repeated parts shared.
 from __future__ import annotations
 
 from ._numbers import exact
+from ._tape import cse, operation_count
 from .check import Comparison, Difference, compare
 from .codegen import CompiledFunction, DynamicsFunction, LambdifyCheckError, lambdify
 from .dynamics import (
@@ -77,6 +80,7 @@ __all__ = [
     "christoffel",
     "compare",
     "coriolis_matrix",
+    "cse",
     "equations_of_motion",
     "euler_lagrange",
     "exact",
@@ -92,6 +96,7 @@ __all__ = [
     "lambdify",
     "latex",
     "mass_matrix",
+    "operation_count",
     "parameter_values",
     "potential_energy",
     "robot_from_dh",
