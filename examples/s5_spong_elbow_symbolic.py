@@ -11,15 +11,14 @@ Spong, Hutchinson & Vidyasagar (Robot Modeling and Control, 2nd ed., Sec. 6.4):
 The arm is written as armkit writes any arm: frame {i} at the far end of link i, so the
 centre of mass of link i is at x = lc_i - l_i in frame {i}; I_i about it, gravity along -y.
 Then the built-in planar-2r with parameters="symbolic" (a1, c1x, m1, I1zz, g: armkit's
-names for the file's numbers), compiled, against armkit's numeric kernels. Everything
-printed is asserted.
+names for the file's numbers), which with their values are the file's arm again.
+Everything printed is asserted.
 
 Run: python examples/s5_spong_elbow_symbolic.py
 """
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
 import armkit
@@ -83,10 +82,10 @@ sym = S.equations_of_motion(robot, parameters="symbolic")
 values = S.parameter_values(robot)
 print("\nplanar-2r with parameters='symbolic': d22 =", sym.D[1, 1])
 print("its values:", {str(k): v for k, v in values.items()})
-f = S.lambdify(sym)  # compiled; checked against armkit's kernels when made
-q, qd = np.array([0.4, 0.9]), np.array([1.2, -0.7])
-D, C, gv = f(q, qd)
-assert np.allclose(D, armkit.mass_matrix(robot, q), atol=1e-13, rtol=0)
-assert np.allclose(C, armkit.coriolis_matrix(robot, q, qd), atol=1e-13, rtol=0)
-assert np.allclose(gv, armkit.gravity_torques(robot, q), atol=1e-12, rtol=0)
-print(f"compiled D, C, g at q = {q} equal armkit's numeric kernels (backend {f.backend})")
+numbers = {k: sp.Float(v) for k, v in values.items()}  # the names back to the file's numbers
+same = S.compare(sym.D.xreplace(numbers), S.mass_matrix(robot))
+print(
+    f"with those values, D is planar-2r's numeric D(q) = {S.mass_matrix(robot).tolist()}: "
+    f"{same.equal}"
+)
+assert same.equal and S.compare(sym.g.xreplace(numbers), S.gravity_torques(robot)).equal

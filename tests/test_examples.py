@@ -49,7 +49,7 @@ EXPECTED = {
         "C - Spong's closed form simplifies to 0: True",
         "g - Spong's closed form simplifies to 0: True",
         "c_121 = -l1*lc2*m2*sin(q2)",
-        "equal armkit's numeric kernels",
+        "with those values, D is planar-2r's numeric D(q)",
     ],
     "s4_statics.py": [
         "sliding the force along its line of action changes no torque",

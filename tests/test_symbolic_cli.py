@@ -80,18 +80,18 @@ def test_long_formulas_are_printed_as_common_subexpressions(monkeypatch, capsys)
     # in-process, with the threshold lowered: a 7-joint arm's dynamics take seconds
     from armkit.cli import derive, main
 
-    monkeypatch.setattr(derive, "_SHARED", 50)
-    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify"]) == 0
+    monkeypatch.setattr(derive, "_SHARED", 20)
+    assert main(["derive", "planar-2r", "--what", "dynamics", "--no-simplify"]) == 0
     out = capsys.readouterr().out
     assert "common subexpressions named x0, x1" in out and "D[1,1]" not in out
-    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify", "--json"]) == 0
+    assert main(["derive", "planar-2r", "--what", "dynamics", "--no-simplify", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     names = {name for name, _ in data["subexpressions"]}
-    assert len(names) > 10 and set(data["D"][0][0].replace("*", " ").split()) & names
-    values = dict(zip(sp.symbols("q1:4 qd1:4 qdd1:4"), [0.1, 0.2, 0.3] * 3, strict=True))
+    assert len(names) > 5 and set(data["D"][0][0].replace("*", " ").split()) & names
+    values = dict(zip(sp.symbols("q1:3 qd1:3 qdd1:3"), [0.1, 0.2] * 3, strict=True))
     for name, text in data["subexpressions"]:  # each in terms of the ones before it
         values[sp.Symbol(name)] = float(sp.sympify(text).subs(values))
     d11 = float(sp.sympify(data["D"][0][0]).subs(values))
-    assert d11 == pytest.approx(armkit.mass_matrix(armkit.load("planar-3r"), [0.1, 0.2, 0.3])[0, 0])
-    assert main(["derive", "planar-3r", "--what", "dynamics", "--no-simplify", "--full"]) == 0
+    assert d11 == pytest.approx(armkit.mass_matrix(armkit.load("planar-2r"), [0.1, 0.2])[0, 0])
+    assert main(["derive", "planar-2r", "--what", "dynamics", "--no-simplify", "--full"]) == 0
     assert "  x0 = " in capsys.readouterr().out

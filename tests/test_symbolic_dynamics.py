@@ -120,6 +120,35 @@ def test_every_quantity_equals_the_kernels(name):
         assert rel(P, armkit.potential_energy(robot, q)) < 1e-12
 
 
+def evaluate(exprs: list, values: dict) -> list[float]:
+    """The expressions at numbers, through their common subexpressions (each small)."""
+    repl, reduced = S.cse(exprs)
+    values = dict(values)
+    for s, e in repl:
+        values[s] = sp.Float(e.xreplace(values))
+    return [float(e.xreplace(values)) for e in reduced]
+
+
+def test_written_out_expressions_equal_the_kernels():
+    # lambdify compiles the tape a robot's results were written out from; here the written-
+    # out expressions themselves are evaluated
+    robot = builtin("stanford")
+    D, C, g = (
+        S.mass_matrix(robot, simplify=False),
+        S.coriolis_matrix(robot, simplify=False),
+        S.gravity_torques(robot, simplify=False),
+    )
+    q, qd = S.joint_symbols(robot).q, S.joint_symbols(robot).qd
+    qv, qdv = robot.random_q(seed=9), np.linspace(-1, 1, 6)
+    at = dict(zip(q, map(sp.Float, qv), strict=True)) | dict(
+        zip(qd, map(sp.Float, qdv), strict=True)
+    )
+    got = evaluate([*D, *C, *g], at)
+    assert rel(np.reshape(got[:36], (6, 6)), armkit.mass_matrix(robot, qv)) < 1e-12
+    assert rel(np.reshape(got[36:72], (6, 6)), armkit.coriolis_matrix(robot, qv, qdv)) < 1e-12
+    assert rel(got[72:], armkit.gravity_torques(robot, qv)) < 1e-12
+
+
 def test_equations_of_motion_compiled_equal_inverse_dynamics():
     robot = builtin("stanford")  # prismatic boom; friction left out, as D qdd + C qd + g has none
     f = S.lambdify(S.equations_of_motion(robot))  # checked against the kernels when made

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import math
 import re
+import warnings
 from collections.abc import Iterable
 from fractions import Fraction
 from typing import Any
@@ -115,7 +116,9 @@ def parse(text: str, where: str) -> sp.Expr:
     if len(text) > 2000:
         raise InputError(f"{where}: formula too long ({len(text)} characters)")
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        with warnings.catch_warnings():  # "invalid decimal literal" and the like: ours to say
+            warnings.simplefilter("ignore", SyntaxWarning)
+            tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError:
         raise InputError(f"{where}: not a formula: {text!r}") from None
 

@@ -17,12 +17,15 @@ Line symbols are sympy Dummies, so they can never clash with a user's symbols.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Iterable, Sequence
 from typing import Any
 
 import sympy as sp
 
-__all__ = ["Tape"]
+__all__ = ["Tape", "cse", "free_symbols", "operation_count", "source_tape"]
+
+_TAPES: weakref.WeakSet = weakref.WeakSet()  # the live tapes, for source_tape
 
 
 def _is_leaf(e: sp.Basic) -> bool:
@@ -41,6 +44,8 @@ class Tape:
         self._absorbed: dict[sp.Basic, sp.Expr] = {}
         self._uses: dict[sp.Dummy, list[sp.Dummy]] = {}  # the lines each line refers to
         self._order: dict[sp.Dummy, int] = {}
+        self._line_of: dict[int, sp.Dummy] = {}  # id of a written-out line -> the line
+        _TAPES.add(self)
 
     # ------------------------------------------------------------------ writing
     def let(self, e: Any) -> sp.Expr:
@@ -131,7 +136,13 @@ class Tape:
         todo = self._closure(e.free_symbols, skip=full)
         for s in sorted(todo, key=self._order.__getitem__):
             full[s] = _substitute(self.defs[s], full)
+            self._line_of[id(full[s])] = s
         return _substitute(e, full)
+
+    def line_of(self, e: sp.Basic) -> sp.Dummy | None:
+        """The line that ``e`` is the written-out form of (:meth:`full`), or None."""
+        s = self._line_of.get(id(e))
+        return s if s is not None and self._full.get(s) is e else None
 
     # ------------------------------------------------------------------ derivatives
     def derivatives(
@@ -411,3 +422,33 @@ def array_items(a: sp.NDimArray) -> list[sp.Expr]:
     """The entries of a sympy N-dimensional array in row-major order (iterating over an
     array gives its sub-arrays)."""
     return list(sp.flatten(a.tolist())) if a.rank() else [a[()]]
+
+
+def source_tape(exprs: Sequence[sp.Basic]) -> tuple[Tape, list[sp.Expr]] | None:
+    """The tape the expressions were written out from (:meth:`Tape.full`), and each as an
+    expression of its lines, when they all come from one tape (as a robot's results do);
+    None otherwise. Compiling that tape is quicker than taking the written-out expressions
+    apart again, and gives the same lines."""
+    tape: Tape | None = None
+
+    def as_line(e: sp.Basic) -> sp.Basic | None:
+        nonlocal tape
+        if e.is_Atom or e.is_number:
+            return e
+        for t in [tape] if tape is not None else list(_TAPES):
+            s = t.line_of(e)
+            if s is not None:
+                tape = t
+                return s
+        return None
+
+    out = []
+    for e in exprs:
+        got = as_line(e)
+        if got is None and (e.is_Add or e.is_Mul):  # -x, 2*x, x/2 of a line
+            args = [as_line(a) for a in e.args]
+            got = None if any(a is None for a in args) else e.func(*args)
+        if got is None:
+            return None
+        out.append(got)
+    return (tape, out) if tape is not None else None

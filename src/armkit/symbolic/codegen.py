@@ -39,7 +39,7 @@ from ..errors import InputError
 from ._llvm import cache_dir, compile_llvm
 from ._program import Program, Unsupported
 from ._pysource import compile_numba, compile_python, compile_symengine
-from ._tape import array_items, free_symbols
+from ._tape import array_items, free_symbols, source_tape
 from .eom import EquationsOfMotion
 
 __all__ = [
@@ -380,8 +380,11 @@ def lambdify(
             raise InputError(f"lambdify: each symbol may be one argument only; repeated: {dup}")
     by_name = {s.name: s for s in free}  # values by name: a plain Symbol('m') is this m
     subs = {by_name.get(k.name, k): v for k, v in _values(values, "lambdify").items()}
-    flat = [e.xreplace(subs) if subs else e for e in flat]
-    prog = Program(inputs, flat)
+    source = source_tape(flat)
+    if source is not None:  # a robot's results as derived: compile the tape they came from
+        prog = Program(inputs, source[1], tape=source[0], subs=subs)
+    else:
+        prog = Program(inputs, [e.xreplace(subs) if subs else e for e in flat])
     if prog.free:
         names = ", ".join(sorted(s.name for s in prog.free))
         raise InputError(

@@ -26,6 +26,7 @@ from cancellations and are dropped.
 
 from __future__ import annotations
 
+import functools
 import math
 import signal
 import threading
@@ -483,6 +484,7 @@ def _linear(arg: sp.Expr) -> tuple[dict, sp.Expr] | None:
     return coeffs, const
 
 
+@functools.lru_cache(maxsize=4096)
 def _nice(e: sp.Expr) -> sp.Expr:
     """A coefficient with common factors taken out, factored when that is cheap and
     shorter."""
@@ -502,6 +504,7 @@ def _nice(e: sp.Expr) -> sp.Expr:
     return f if _cost(f) < _cost(e) else e
 
 
+@functools.lru_cache(maxsize=4096)
 def _factor(e: sp.Expr) -> sp.Expr:
     """``sympy.factor`` with each float kept as the number it is (factor would otherwise
     turn them into rationals and back, scaling them: ``1.0*cos(q2)``)."""
