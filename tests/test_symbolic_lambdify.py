@@ -75,6 +75,11 @@ def test_compiled_code_is_cached_on_disk(cache_dir):
     q = np.array([0.3, 0.7])
     np.testing.assert_array_equal(first(q), again(q))
     np.testing.assert_allclose(first(q), [[np.sin(0.3) * 0.7, np.cos(1.0)]], rtol=1e-15)
+    (obj,) = cache_dir.glob("symbolic/*.o")
+    obj.write_bytes(obj.read_bytes()[:-100])  # a damaged cache file is compiled again
+    third = S.lambdify(expr)
+    assert not third.cached
+    np.testing.assert_array_equal(third(q), first(q))
 
 
 def test_numba_backend_can_be_called_from_numba():

@@ -226,6 +226,34 @@ def cache_dir() -> Path | None:
     return path if os.access(path, os.W_OK) else None
 
 
+_MAGIC = b"armkit-llvm-object-1\n"
+
+
+def _read_cached(path: Path | None) -> bytes | None:
+    """A cached object file, if it is there whole: it is stored after its SHA-256, so a
+    truncated or damaged file is compiled again instead of being handed to LLVM."""
+    if path is None:
+        return None
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    head = len(_MAGIC) + 32
+    if len(data) <= head or not data.startswith(_MAGIC):
+        return None
+    digest, obj = data[len(_MAGIC) : head], data[head:]
+    return obj if hashlib.sha256(obj).digest() == digest else None
+
+
+def _write_cached(path: Path, obj: bytes) -> None:
+    try:
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_bytes(_MAGIC + hashlib.sha256(obj).digest() + obj)
+        os.replace(tmp, path)  # whole or not at all
+    except OSError:
+        pass
+
+
 def compile_llvm(prog: Program) -> tuple[Any, Any, str, bool]:
     """``(single, batch, ir, cached)``: ctypes functions of the compiled program."""
     llvm = _llvm()
@@ -245,9 +273,10 @@ def compile_llvm(prog: Program) -> tuple[Any, Any, str, bool]:
     obj_path = where / f"{key}.o" if where else None
     cached = False
     with _LLVM_LOCK:
-        if obj_path is not None and obj_path.exists():
+        obj = _read_cached(obj_path)
+        if obj is not None:
             engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), tm)
-            engine.add_object_file(llvm.ObjectFileRef.from_data(obj_path.read_bytes()))
+            engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
             cached = True
         else:
             mod = llvm.parse_assembly(ir)
@@ -255,12 +284,7 @@ def compile_llvm(prog: Program) -> tuple[Any, Any, str, bool]:
             _optimize(llvm, tm, mod)
             engine = llvm.create_mcjit_compiler(mod, tm)
             if obj_path is not None:
-                try:
-                    tmp = obj_path.with_suffix(f".{os.getpid()}.tmp")
-                    tmp.write_bytes(tm.emit_object(mod))
-                    os.replace(tmp, obj_path)
-                except OSError:
-                    pass
+                _write_cached(obj_path, tm.emit_object(mod))
         engine.finalize_object()
         _ENGINES.append(engine)
         one = engine.get_function_address(name)
