@@ -9,7 +9,8 @@ import sympy as sp
 
 import armkit
 import armkit.symbolic as S
-from symbolic_robots import builtin, rel
+from conftest import random_chain
+from symbolic_robots import builtin, general_chain, rel
 
 q1, q2 = sp.symbols("q1 q2", real=True)
 qd1, qd2 = sp.symbols("qd1 qd2", real=True)
@@ -112,6 +113,38 @@ def test_every_quantity_equals_the_kernels(name):
         if not dyn:
             continue
         D, c, C, g, K, P = dyn
+        assert rel(D, armkit.mass_matrix(robot, q)) < 1e-12
+        assert rel(c, armkit.christoffel(robot, q)) < 1e-12
+        assert rel(C, armkit.coriolis_matrix(robot, q, qd)) < 1e-12
+        assert rel(g[:, 0], armkit.gravity_torques(robot, q)) < 1e-12
+        assert rel(K, armkit.kinetic_energy(robot, q, qd)) < 1e-12
+        assert rel(P, armkit.potential_energy(robot, q)) < 1e-12
+
+
+# a 3-joint chain is simplified ("auto"), a 4-joint one is not: both paths, on geometry
+# that is neither planar nor exact
+CHAINS = {
+    "modified-3": lambda: random_chain(12, 3, "modified"),
+    "general-4": lambda: general_chain(5),
+}
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_random_chains_with_base_tool_and_armature(name):
+    robot = CHAINS[name]()
+    outputs = [
+        S.mass_matrix(robot),
+        S.christoffel(robot),
+        S.coriolis_matrix(robot),
+        S.gravity_torques(robot),
+        S.kinetic_energy(robot),
+        S.potential_energy(robot),
+    ]
+    f = S.lambdify(outputs, robot)
+    rng = np.random.default_rng(8)
+    for q in robot.random_q(2, seed=rng):
+        qd = rng.normal(size=robot.n)
+        D, c, C, g, K, P = f(q, qd)
         assert rel(D, armkit.mass_matrix(robot, q)) < 1e-12
         assert rel(c, armkit.christoffel(robot, q)) < 1e-12
         assert rel(C, armkit.coriolis_matrix(robot, q, qd)) < 1e-12

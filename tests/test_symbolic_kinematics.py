@@ -12,8 +12,8 @@ import sympy as sp
 
 import armkit
 import armkit.symbolic as S
-from conftest import random_chain, random_inertia, random_transform
-from symbolic_robots import builtin, rel
+from conftest import random_chain
+from symbolic_robots import builtin, general_chain, rel
 
 q1, q2, q3 = sp.symbols("q1 q2 q3", real=True)
 
@@ -100,31 +100,6 @@ def test_jacobian_of_any_point_in_any_axes(link, point, frame):
     for q in robot.random_q(2, seed=3):
         want = armkit.jacobian(robot, q, link=link, point=point, frame=frame)
         assert rel(f(q), want) < 1e-12
-
-
-def general_chain(seed: int) -> armkit.Robot:
-    rng = np.random.default_rng(seed)
-    n = 4
-    placements = [random_transform(rng) for _ in range(n)]
-    axes = [[0, 0, 1], [1, 0, 0], rng.normal(size=3), [0, -1, 0]]
-    links = [
-        dict(
-            mass=rng.uniform(0.5, 2),
-            com=rng.uniform(-0.2, 0.2, 3),
-            inertia=random_inertia(rng),
-            armature=0.01 * k,
-        )
-        for k in range(n)
-    ]
-    return armkit.Robot.from_placements(
-        placements,
-        axes,
-        "RPRP",
-        links=links,
-        base=random_transform(rng),
-        tool=random_transform(rng),
-        gravity=[0.5, -2.0, -9.0],
-    )
 
 
 @pytest.mark.parametrize(

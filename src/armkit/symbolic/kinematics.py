@@ -160,9 +160,10 @@ def _robot(robot: Any, parameters: str | None) -> SymbolicRobot:
 
 
 # "auto" simplifies kinematics up to 6 joints (a 7-joint arm's entries are long in any
-# form), dynamics up to 4 (a 6-joint arm's D, C and g take tens of seconds)
+# form), dynamics up to 3 (a general 4-joint arm's Christoffel symbols and C take tens of
+# seconds, a 6-joint arm's more)
 AUTO_KINEMATICS_JOINTS = 6
-AUTO_DYNAMICS_JOINTS = 4
+AUTO_DYNAMICS_JOINTS = 3
 
 
 def finish(

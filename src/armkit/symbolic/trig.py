@@ -37,7 +37,7 @@ from fractions import Fraction
 from typing import Any
 
 import sympy as sp
-from sympy.polys.domains import EX, QQ
+from sympy.polys.domains import EX, QQ, RR
 from sympy.polys.rings import ring
 
 from ..errors import InputError
@@ -48,6 +48,7 @@ __all__ = ["TrigPolynomial", "normal_form", "simplify", "simplify_matrix"]
 MAX_TERMS = 2000  # "auto": entries whose expanded form is larger stay as derived
 BUDGET = 2.0  # seconds per entry
 CHOP = 1e-13
+MANY_FLOATS = 16  # more distinct float coefficients than this: arithmetic in floats
 FACTOR_GENERATORS = 12  # factor only polynomials in this many symbols, floats, sin, cos
 
 
@@ -113,7 +114,10 @@ class TrigPolynomial:
         # Floats are taken at their exact binary value (a rational), so that arithmetic is
         # exact and fast; coefficients with large denominators become floats again on the
         # way out, while 5/3 beside 9.81 stays 5/3.
-        self.domain = EX if irrational else QQ
+        # ... unless there are many of them (a random arm's), whose exact products grow
+        # into huge rationals: then floating point (RR), rounding dropped by the chop below.
+        many = len({c for c in coefficients if isinstance(c, sp.Float)}) > MANY_FLOATS
+        self.domain = EX if irrational else (RR if many else QQ)
         self.exact = not floats
 
     def _build(self, expr: sp.Expr) -> None:
@@ -494,7 +498,7 @@ def _nice(e: sp.Expr) -> sp.Expr:
     if len(terms) == 1:
         return e
     f = sp.factor_terms(e)
-    if len(terms) <= 6:
+    if len(terms) <= 6 and not e.has(sp.Float):  # factor_terms did what floats allow
         try:
             g = _factor(e)
         except (sp.PolynomialError, NotImplementedError):  # pragma: no cover
