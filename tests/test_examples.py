@@ -46,6 +46,24 @@ EXPECTED = {
         "its semi-axes are the singular values of J_v",
         "the velocity ellipse collapses to a segment, the force ellipse is unbounded",
         "31 frames of the hand moving",
+    "s1_rpr_singularities.py": [
+        "det J_v = -5*(5*cos(q3) + 9)*sin(q3)",
+        "d o_3 / d q equals the column-by-column J_v: True",
+        "entry [1, 2] (row 2, column 3)",
+        "the rank of J_v is 2",
+    ],
+    "s5_euler_lagrange_from_energies.py": [
+        "3*qdd1 + 4*qdd2 + 10 = tau2",
+        "K is not a valid kinetic energy",
+        "= armkit's from the DH table: True",
+        "refused: euler_lagrange: K must be quadratic",
+    ],
+    "s5_spong_elbow_symbolic.py": [
+        "D - Spong's closed form simplifies to 0: True",
+        "C - Spong's closed form simplifies to 0: True",
+        "g - Spong's closed form simplifies to 0: True",
+        "c_121 = -l1*lc2*m2*sin(q2)",
+        "with those values, D is planar-2r's numeric D(q)",
     ],
     "s4_statics.py": [
         "sliding the force along its line of action changes no torque",

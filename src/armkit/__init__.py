@@ -22,7 +22,8 @@ Conventions (the notes' own; every one is pinned by a test):
   ``(..., n, n)`` or ``(..., n)``. A batched call equals a loop of single calls.
 
 ``import armkit`` loads only NumPy; the compiled kernels (numba), SciPy and PyYAML load on
-first use, and matplotlib with ``armkit.plot`` (pictures), on its first use.
+first use; matplotlib with ``armkit.plot`` (pictures) and sympy with ``armkit.symbolic``
+(the formulas), each on its first use.
 """
 
 from __future__ import annotations
@@ -110,11 +111,12 @@ __version__ = "0.1.0"
 
 
 def __getattr__(name: str) -> object:
-    """``armkit.plot`` is imported on first use, so that ``import armkit`` stays light."""
-    if name == "plot":
+    """``armkit.plot`` and ``armkit.symbolic`` are imported on first use, so that ``import
+    armkit`` stays light."""
+    if name in ("plot", "symbolic"):
         import importlib
 
-        return importlib.import_module(".plot", __name__)
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
