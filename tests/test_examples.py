@@ -46,6 +46,7 @@ EXPECTED = {
         "its semi-axes are the singular values of J_v",
         "the velocity ellipse collapses to a segment, the force ellipse is unbounded",
         "31 frames of the hand moving",
+    ],
     "s1_rpr_singularities.py": [
         "det J_v = -5*(5*cos(q3) + 9)*sin(q3)",
         "d o_3 / d q equals the column-by-column J_v: True",
