@@ -144,7 +144,7 @@ def _one(**link) -> Robot:
         (dict(mass=-1.0), r"link 1 \('link1'\): mass must be a finite number >= 0"),
         (dict(mass=1.0, inertia=[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]), "inertia must be symmetric"),
         (dict(mass=1.0, inertia=np.diag([1.0, 1.0, -0.1])), "positive semi-definite"),
-        (dict(mass=1.0, inertia=np.diag([0.1, 0.1, 0.5])), "triangle inequality"),
+        (dict(mass=1.0, inertia=np.diag([0.1, np.nan, 0.5])), "inertia must be a finite 3x3"),
         (dict(mass=1.0, com=[0, np.nan, 0]), "com must be 3 finite numbers"),
         (dict(inertia=np.eye(3)), "inertia given without a mass"),
         (dict(qlim=(1.0, -1.0)), "lower < upper"),

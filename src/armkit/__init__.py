@@ -45,6 +45,7 @@ from .errors import (
     FileFormatError,
     InputError,
     ModelError,
+    PhysicallyImplausibleWarning,
     RobotNotFoundError,
     SingularityError,
 )
@@ -122,6 +123,7 @@ __all__ = [
     "Motion",
     "PathScan",
     "Payload",
+    "PhysicallyImplausibleWarning",
     "Robot",
     "RobotNotFoundError",
     "SingularityError",

@@ -14,6 +14,7 @@ batch path, and a word on stderr while a kernel compiles.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 import threading
@@ -24,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from . import _batch
+from ._inputs import overflow_error
 
 # name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
 # function of armkit._kernels.entry.
@@ -87,27 +89,78 @@ def kernels() -> Any:
     return _modules
 
 
-def run_batch(what: str, work: Callable[[int, int], int], N: int) -> tuple[int, int]:
+def run_batch(
+    what: str,
+    work: Callable[[int, int], int],
+    N: int,
+    *,
+    max_rows: int | None = None,
+    stop: np.ndarray | None = None,
+) -> tuple[int, int]:
     """``armkit._batch.run(work, N)``, announcing the kernel's compile on its first use."""
     with announce(what):
-        return _batch.run(work, N, what=what)
+        return _batch.run(work, N, what=what, max_rows=max_rows, stop=stop)
 
 
-def call(what: str, kernel: Any, N: int, model: np.ndarray, *args: Any) -> tuple[int, int]:
+#: The status of a chunk whose result has a NaN or an infinity in its row b: OVERFLOW - b.
+OVERFLOW = -2
+
+
+def first_nonfinite(a: np.ndarray) -> int:
+    """The first row of ``a`` with a NaN or an infinity, or -1 (one vectorised sum when all
+    is well: a NaN or an infinity anywhere makes the sum non-finite)."""
+    flat = a.reshape(-1)
+    if flat.size == 0 or math.isfinite(float(np.add.reduce(flat))):
+        return -1
+    bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
+    return int(np.argmax(bad)) if bad.any() else -1  # else a finite sum past 1.8e308
+
+
+def call(
+    what: str,
+    kernel: Any,
+    N: int,
+    model: np.ndarray,
+    *args: Any,
+    results: int = 1,
+    names: tuple[str, ...] = (),
+    batch: tuple[int, ...] = (),
+    max_rows: int | None = None,
+    stop: np.ndarray | None = None,
+) -> tuple[int, int]:
     """Run ``kernel(model, *args)`` over a batch of N rows: every array argument of two or
     more dimensions with N rows is cut into the driver's chunks; the others (scalars, 1-d
     arrays, arrays of one row shared by all rows, such as a wrench or a point) are passed
-    whole. Returns ``(status, row)`` as :func:`armkit._batch.run`, the row
-    absolute; a status of -1 (an array that does not fit) is a bug in armkit and raises."""
+    whole. The last ``results`` arguments are the results: a chunk whose results hold a NaN
+    or an infinity (finite inputs too large for float64) raises an InputError
+    (:func:`armkit._inputs.overflow_error`) naming the configuration (in ``batch``, the
+    batch shape) and how large the first ``len(names)`` arguments were there. Returns
+    ``(status, row)`` as :func:`armkit._batch.run`, the row absolute; a status of -1 (an
+    array that does not fit) is a bug in armkit and raises. ``max_rows`` and ``stop`` go
+    to the driver (see :mod:`armkit._batch`)."""
 
     def work(lo: int, hi: int) -> int:
         cut = [a[lo:hi] if isinstance(a, np.ndarray) and a.ndim > 1 and a.shape[0] == N else a
                for a in args]  # fmt: skip
-        return int(kernel(model, *cut))
+        status = int(kernel(model, *cut))
+        if status == 0:
+            for a in cut[len(cut) - results :]:
+                b = first_nonfinite(a)
+                if b >= 0:
+                    return OVERFLOW - b
+        return status
 
-    status, lo = run_batch(what, work, N)
+    status, lo = run_batch(what, work, N, max_rows=max_rows, stop=stop)
     if status == -1:
         raise RuntimeError(f"armkit bug: {what} got arrays that do not fit the robot")
+    if status <= OVERFLOW:
+        row = lo + OVERFLOW - status
+        inputs = {name: (a[row] if isinstance(a, np.ndarray) and a.ndim > 1 and a.shape[0] == N
+                         else a) for name, a in zip(names, args, strict=False)}  # fmt: skip
+        where = None
+        if batch:
+            where = f"configuration {tuple(int(i) for i in np.unravel_index(row, batch))}"
+        raise overflow_error(what, inputs, where)
     return status, lo
 
 

@@ -10,7 +10,8 @@
 
    Nothing a caller passes can crash the process: the only function pointer called is the
    address of a numba cfunc of exactly SIGNATURE (checked by its type and signature), every
-   array is checked (exact ndarray, float64, C-contiguous, aligned, its length), the kernel
+   array is checked (exact ndarray, float64 in native byte order, C-contiguous, aligned, its
+   length), the kernel
    gets every array with its real rows and columns and checks them against the robot, and
    unused input slots point at an empty array of 0 rows. The GIL is held throughout. */
 #define PY_SSIZE_T_CLEAN
@@ -141,12 +142,15 @@ static int bind(Kernel *self) {
     return 0;
 }
 
-/* A float64, C-contiguous, aligned ndarray (exactly, not a subclass) of ndim dimensions. */
+/* A float64, C-contiguous, aligned ndarray in the machine's byte order (exactly an
+   ndarray, not a subclass) of ndim dimensions. A byte-swapped array ('>f8' on this
+   machine) has the type NPY_DOUBLE too, but its bytes would be read as other numbers. */
 static PyArrayObject *plain_array(PyObject *o, int ndim) {
     if (Py_TYPE(o) != &PyArray_Type) return NULL;
     PyArrayObject *a = (PyArrayObject *)o;
     if (PyArray_NDIM(a) != ndim || PyArray_TYPE(a) != NPY_DOUBLE) return NULL;
     if (!PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISALIGNED(a)) return NULL;
+    if (!PyArray_ISNOTSWAPPED(a)) return NULL;
     return a;
 }
 

@@ -3,16 +3,26 @@
 Arrays reach the kernels as C-contiguous float64, batches flattened to ``(N, n)``; the
 caller reshapes the results back to the batch shape. Every check raises
 :class:`armkit.errors.InputError` naming the argument, its expected and actual shape, and
-the first offending entry.
+the first offending entry; values a message repeats are shortened (:func:`brief`).
+
+What counts as a number: real integers and floats of any NumPy width (and Python's
+``int``, ``float``, ``Fraction``, ``Decimal``), finite. Booleans, complex numbers, strings,
+dates and times, masked entries and objects that are not numbers are refused, never
+converted: ``True`` is not 1 kg, and ``1 + 2j`` is not 1. Results are checked too:
+:func:`finite_result` refuses to return a NaN or an infinity that finite inputs made
+(inputs so large that float64 arithmetic overflows).
 """
 
 from __future__ import annotations
 
+import decimal
+import math
+import numbers
 from typing import Any
 
 import numpy as np
 
-from .errors import InputError, ModelError
+from .errors import InputError, ModelError, brief
 from .model import Robot
 from .transforms import transform
 
@@ -22,17 +32,30 @@ def check_robot(robot: Any) -> None:
     checks, before anything reads it)."""
     if isinstance(robot, Robot):
         return
-    hint = f"; use armkit.load({robot!r})" if isinstance(robot, str) else ""
-    raise InputError(f"robot must be an armkit.Robot, got {type(robot).__name__}{hint}")
+    raise robot_error(robot)
+
+
+def robot_error(robot: Any) -> InputError:
+    """The error for something that is not a Robot where one is expected."""
+    hint = ""
+    if isinstance(robot, str):
+        hint = f"; use armkit.load({brief(robot, 60)}) to get one"
+    elif isinstance(robot, np.ndarray):
+        hint = " (the robot comes first: f(robot, q, ...))"
+    return InputError(f"robot must be an armkit.Robot, got {type(robot).__name__}{hint}")
 
 
 def require_masses(robot: Robot, what: str) -> None:
     """A ModelError unless every link has inertial parameters."""
-    missing = [f"{i} ({lk.name!r})" for i, lk in enumerate(robot.links, 1) if not lk.has_inertia]
+    missing = [f"{i} ({brief(lk.name, 40)})" for i, lk in enumerate(robot.links, 1)
+               if not lk.has_inertia]  # fmt: skip
     if missing:
+        shown = ", ".join(missing[:8]) + (
+            f" and {len(missing) - 8} more" if len(missing) > 8 else ""
+        )
         raise ModelError(
-            f"{what} needs the inertial parameters of every link; robot {robot.name!r} has "
-            f"none for link(s) {', '.join(missing)} (give them mass, com and inertia)"
+            f"{what} needs the inertial parameters of every link; robot {brief(robot.name, 40)} "
+            f"has none for link(s) {shown} (give them mass, com and inertia)"
         )
 
 
@@ -50,13 +73,63 @@ def point_target(robot: Robot, link: Any, point: Any) -> tuple[int, np.ndarray]:
     return k, np.ascontiguousarray(X)
 
 
+_REFUSED_KINDS = {
+    "b": "booleans (True/False), not numbers",
+    "c": "complex numbers (pass x.real if the imaginary parts are zero)",
+    "U": "text (armkit does not convert strings to numbers)",
+    "S": "bytes",
+    "M": "dates (datetime64), not numbers",
+    "m": "time spans (timedelta64; give seconds as numbers)",
+    "V": "structured records, not numbers",
+}
+
+
 def as_float_array(x: Any, name: str) -> np.ndarray:
-    """``x`` as a float64 array, or an InputError naming ``name``."""
+    """``x`` as a float64 array, or an InputError naming ``name``: see the module
+    docstring for what counts as a number. Non-finite values pass (see check_finite)."""
+    if isinstance(x, np.ma.MaskedArray):
+        if np.ma.is_masked(x):
+            raise InputError(
+                f"{name} has masked entries; fill them first (x.filled(value)) or pass the "
+                "numbers themselves"
+            )
+        x = np.ma.getdata(x)
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        return x
+    if isinstance(x, (bool, np.bool_)):
+        raise InputError(f"{name} must be numeric; got {x!r} (a boolean, not a number)")
     try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numeric; got {x!r}") from None
-    return arr
+        arr = np.asarray(x)
+    except (TypeError, ValueError, OverflowError, RecursionError, MemoryError) as e:
+        why = "lists of unequal lengths" if "inhomogeneous" in str(e) else type(e).__name__
+        raise InputError(
+            f"{name} must be numeric, an array of regular shape; got {brief(x)} ({why})"
+        ) from None
+    kind = arr.dtype.kind
+    if kind in "fiu":
+        with np.errstate(over="ignore"):  # a longdouble beyond float64: inf, refused later
+            return arr.astype(np.float64, copy=False)
+    if kind in _REFUSED_KINDS:
+        raise InputError(f"{name} must be numeric (real numbers); got {_REFUSED_KINDS[kind]}: "
+                         f"{brief(x)}")  # fmt: skip
+    # dtype object: Python numbers one by one (ints too large for float64 are refused)
+    flat = arr.ravel()
+    out = np.empty(flat.shape)
+    for i, v in enumerate(flat):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Real, decimal.Decimal)):
+            where = (
+                f"{name}[{', '.join(map(str, np.unravel_index(i, arr.shape)))}]"
+                if arr.ndim
+                else name
+            )
+            raise InputError(f"{name} must be numeric (real numbers); {where} is {brief(v)}")
+        try:
+            out[i] = float(v)
+        except (OverflowError, ValueError, TypeError):
+            raise InputError(
+                f"{name}: {brief(v, 40)} is too large for a float64 (at most about 1.8e308)"
+            ) from None
+    return out.reshape(arr.shape)
 
 
 def check_finite(arr: np.ndarray, name: str) -> None:
@@ -67,7 +140,134 @@ def check_finite(arr: np.ndarray, name: str) -> None:
 def nonfinite_error(arr: np.ndarray, name: str) -> InputError:
     where = np.argwhere(~np.isfinite(arr))[0]
     idx = ", ".join(str(int(i)) for i in where)
-    return InputError(f"{name} must be finite; {name}[{idx}] is {arr[tuple(where)]}")
+    at = f"{name}[{idx}]" if arr.ndim else name
+    return InputError(f"{name} must be finite; {at} is {arr[tuple(where)]}")
+
+
+def number(
+    x: Any,
+    name: str,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    above: float | None = None,
+    below: float | None = None,
+) -> float:
+    """A finite real number (not a boolean), within the bounds given: ``minimum <= x <=
+    maximum``, ``above < x < below``; an InputError that says what was expected."""
+    bounds = []
+    if minimum is not None:
+        bounds.append(f">= {minimum:g}")
+    if above is not None and above != 0:
+        bounds.append(f"> {above:g}")
+    if maximum is not None:
+        bounds.append(f"<= {maximum:g}")
+    if below is not None:
+        bounds.append(f"< {below:g}")
+    kind = "a positive number" if above == 0 else "a finite number"
+    want = f"{name} must be {kind}" + (f" {' and '.join(bounds)}" if bounds else "")
+    if isinstance(x, (bool, np.bool_)) or not isinstance(
+        x, (numbers.Real, decimal.Decimal, np.ndarray)
+    ):
+        raise InputError(f"{want}; got {brief(x)}")
+    if isinstance(x, np.ndarray):
+        if x.shape != () or x.dtype.kind not in "fiu":
+            raise InputError(f"{want}; got {brief(x)}")
+        x = x[()]
+    try:
+        v = float(x)
+    except (OverflowError, ValueError, TypeError):
+        raise InputError(f"{want}; got {brief(x)}") from None
+    if not math.isfinite(v) or (
+        (minimum is not None and v < minimum)
+        or (maximum is not None and v > maximum)
+        or (above is not None and not v > above)
+        or (below is not None and not v < below)
+    ):
+        raise InputError(f"{want}; got {brief(x)}")
+    return v
+
+
+def integer(x: Any, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """An integer (Python or NumPy, not a boolean or a float) within the bounds given."""
+    if minimum == 1:
+        want = f"{name} must be a positive integer"
+    else:
+        want = f"{name} must be an integer" + (f" >= {minimum}" if minimum is not None else "")
+    if maximum is not None:
+        want += f" (at most {maximum:,})"
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        raise InputError(f"{want}; got {brief(x)}")
+    v = int(x)
+    if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
+        raise InputError(f"{want}; got {brief(v)}")
+    return v
+
+
+def flag(x: Any, name: str) -> bool:
+    """``True`` or ``False`` (Python or NumPy), nothing else: ``"no"`` is not False."""
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    raise InputError(f"{name} must be True or False; got {brief(x)}")
+
+
+def finite_result(result: Any, what: str, inputs: dict[str, Any] | None = None) -> None:
+    """An InputError unless every entry of ``result`` is finite: finite inputs so large that
+    float64 arithmetic overflows (results beyond about 1.8e308) are refused, never returned
+    as NaN or infinity. ``inputs`` (name: array) say how large the inputs were."""
+    arr = np.asarray(result)
+    if arr.dtype.kind != "f":
+        return
+    flat = arr.reshape(-1)
+    if flat.size == 0 or math.isfinite(float(np.add.reduce(flat))):
+        return
+    if np.all(np.isfinite(flat)):  # a sum of finite numbers past 1.8e308
+        return
+    raise overflow_error(what, {k: np.asarray(v, dtype=float) for k, v in (inputs or {}).items()},
+                         None)  # fmt: skip
+
+
+def overflow_error(what: str, inputs: dict[str, Any] | None, where: str | None) -> InputError:
+    """The error for a result that is not finite although the inputs are: it names the
+    inputs that are large (beyond 1e6), the largest first."""
+    sizes = []
+    for name, v in (inputs or {}).items():
+        if not name or not isinstance(v, np.ndarray) or v.dtype.kind != "f" or not v.size:
+            continue
+        a = np.abs(v[np.isfinite(v)])
+        if a.size and a.max() > 1e6:
+            sizes.append((float(a.max()), name))
+    big = ", ".join(f"|{name}| up to {m:.3g}" for m, name in sorted(sizes, reverse=True)[:3])
+    at = f" at {where}" if where else ""
+    why = f"inputs this large ({big})" if big else "this robot's parameters and these inputs"
+    return InputError(
+        f"{what}: the result{at} is beyond float64's range (NaN or |x| > 1.8e308) for {why}; "
+        "scale them down (SI units: m, rad, kg, N)"
+    )
+
+
+def rigid_transforms(x: Any, name: str) -> np.ndarray:
+    """A stack of rigid transforms ``(..., 4, 4)``: finite, last row ``[0, 0, 0, 1]``,
+    rotation part orthonormal with det +1 (to 1e-6, as :func:`armkit.ik` checks)."""
+    T = as_float_array(x, name)
+    if T.ndim < 2 or T.shape[-2:] != (4, 4):
+        raise InputError(
+            f"{name} must be a homogeneous transform of shape (4, 4) or (..., 4, 4); "
+            f"got shape {T.shape}"
+        )
+    check_finite(T, name)
+    R = T[..., :3, :3]
+    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
+    row = np.abs(T[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+    bad = (err > 1e-6) | (row > 1e-12) | ~(np.linalg.det(R) > 0)
+    if np.any(bad):
+        b = np.unravel_index(int(np.flatnonzero(bad)[0]), bad.shape) if bad.ndim else ()
+        at = f"{name}[{', '.join(map(str, b))}]" if b else name
+        raise InputError(
+            f"{at} must be a rigid transform: rotation part orthonormal with det +1 (to 1e-6) "
+            f"and last row [0, 0, 0, 1]; got {brief(np.round(T[b], 6).tolist(), 120)}"
+        )
+    return T
 
 
 def joint_array(robot: Robot, q: Any, name: str = "q") -> tuple[np.ndarray, tuple[int, ...]]:
@@ -79,7 +279,7 @@ def joint_array(robot: Robot, q: Any, name: str = "q") -> tuple[np.ndarray, tupl
     n = robot.n
     if arr.ndim == 0 or arr.shape[-1] != n:
         raise InputError(
-            f"{name} must have shape ({n},) or (..., {n}) for robot {robot.name!r} "
+            f"{name} must have shape ({n},) or (..., {n}) for robot {brief(robot.name, 40)} "
             f"({n} joints: {robot.structure}); got shape {arr.shape}"
         )
     check_finite(arr, name)
@@ -166,14 +366,18 @@ def link_index(robot: Robot, link: Any) -> int:
     if isinstance(link, str):
         if link in robot.link_names:
             return robot.link_names.index(link) + 1
+        names = ", ".join(brief(x, 30) for x in robot.link_names[:12])
+        more = f" and {robot.n - 12} more" if robot.n > 12 else ""
         raise InputError(
-            f"robot {robot.name!r} has no link named {link!r}; links: {list(robot.link_names)}"
+            f"robot {brief(robot.name, 40)} has no link named {brief(link, 40)}; links: "
+            f"{names}{more}"
         )
     if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)):
-        raise InputError(f"link must be a link number 1..{robot.n} or a name; got {link!r}")
+        raise InputError(f"link must be a link number 1..{robot.n} or a name; got {brief(link)}")
     if not 0 <= int(link) <= robot.n:
         raise InputError(
-            f"link must be between 1 and {robot.n} for robot {robot.name!r} (0 is the base); "
+            f"link must be between 1 and {robot.n} for robot {brief(robot.name, 40)} (0 is the "
+            "base); "
             f"got {link}"
         )
     return int(link)
@@ -217,8 +421,14 @@ def task_rows(rows: Any, m: int = 6, name: str = "rows") -> tuple[int, ...]:
     """
     if rows is None:
         return tuple(range(m))
-    if isinstance(rows, str):
-        items: list[Any] = [r.strip() for r in rows.split(",") if r.strip()]
+    if isinstance(rows, slice):
+        items: list[Any] = list(range(m))[rows]
+        if not items:
+            raise InputError(f"{name}: the slice {rows} selects no row of {m}")
+    elif isinstance(rows, str):
+        if len(rows) > 200:
+            raise InputError(f"{name}: too long ({len(rows)} characters): {brief(rows)}")
+        items = [r.strip() for r in rows.split(",") if r.strip()]
     else:
         try:
             items = (
@@ -227,7 +437,7 @@ def task_rows(rows: Any, m: int = 6, name: str = "rows") -> tuple[int, ...]:
                 else list(rows)
             )
         except Exception:  # pragma: no cover - np.asarray accepts nearly anything
-            raise InputError(f"{name} must be row names or indices; got {rows!r}") from None
+            raise InputError(f"{name} must be row names or indices; got {brief(rows)}") from None
         if items and all(isinstance(r, (bool, np.bool_)) for r in items):
             if len(items) != m:
                 raise InputError(
@@ -236,6 +446,10 @@ def task_rows(rows: Any, m: int = 6, name: str = "rows") -> tuple[int, ...]:
             items = [i for i, keep in enumerate(items) if keep]
             if not items:
                 raise InputError(f"{name}: the mask selects no row")
+    if len(items) > m:
+        raise InputError(
+            f"{name}: {len(items)} rows asked for, but there are only {m}; some repeat"
+        )
     out: list[int] = []
     for r in items:
         if isinstance(r, (str, np.str_)):
@@ -243,7 +457,7 @@ def task_rows(rows: Any, m: int = 6, name: str = "rows") -> tuple[int, ...]:
             if key not in _ROW_ALIASES or m != 6:
                 known = ", ".join(TWIST_ROWS)
                 raise InputError(
-                    f"{name}: unknown task row {r!r}; rows of a twist are {known} "
+                    f"{name}: unknown task row {brief(r, 30)}; rows of a twist are {known} "
                     "(or x, y, z, position, orientation), or give indices 0..5"
                     if m == 6
                     else f"{name}: row names need a 6-row twist; this matrix has {m} rows: "
@@ -255,10 +469,12 @@ def task_rows(rows: Any, m: int = 6, name: str = "rows") -> tuple[int, ...]:
                 raise InputError(f"{name}: row index {int(r)} is out of range 0..{m - 1}")
             out.append(int(r))
         else:
-            raise InputError(f"{name}: a row must be a name or an integer index; got {r!r}")
+            raise InputError(f"{name}: a row must be a name or an integer index; got {brief(r)}")
     if not out:
-        raise InputError(f"{name}: no task row selected (got {rows!r})")
-    dup = sorted({TWIST_ROWS[i] if m == 6 else str(i) for i in out if out.count(i) > 1})
+        raise InputError(f"{name}: no task row selected (got {brief(rows)})")
+    seen: set[int] = set()
+    repeated = {i for i in out if i in seen or seen.add(i)}  # type: ignore[func-returns-value]
+    dup = sorted(TWIST_ROWS[i] if m == 6 else str(i) for i in repeated)
     if dup:
         raise InputError(f"{name}: rows repeated: {', '.join(dup)}")
     return tuple(out)

@@ -50,7 +50,10 @@ from ._dispatch import call, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
     check_robot,
+    finite_result,
+    flag,
     joint_array,
+    number,
     output,
     point_target,
     require_masses,
@@ -58,7 +61,7 @@ from ._inputs import (
     writable,
 )
 from ._packed import link_inertial, with_changes
-from .errors import InputError, SingularityError
+from .errors import InputError, SingularityError, brief
 from .model import Robot
 from .statics import Wrench, wrench_vectors
 
@@ -97,10 +100,13 @@ class Payload:
     point: ArrayLike | None = None
 
     def __post_init__(self) -> None:
-        m = float(self.mass)
-        if not np.isfinite(m) or m < 0:
-            raise InputError(f"payload mass must be a finite number >= 0 (kg); got {self.mass!r}")
+        m = number(self.mass, "payload mass", minimum=0.0)
         object.__setattr__(self, "mass", m)
+        if self.link is not None and (
+            isinstance(self.link, (bool, np.bool_))
+            or not isinstance(self.link, (int, np.integer, str))
+        ):
+            raise InputError(f"payload link must be a link number or name; got {brief(self.link)}")
         if self.point is not None:
             p = vector(self.point, 3, "payload point").copy()
             p.setflags(write=False)
@@ -114,9 +120,8 @@ def _model(
     (no friction, no armature, a payload joined to the link that holds it)."""
     check_robot(robot)
     require_masses(robot, what)
-    for name, flag in (("friction", friction), ("armature", armature)):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise InputError(f"{what}: {name} must be True or False; got {flag!r}")
+    friction = flag(friction, f"{what}: friction")
+    armature = flag(armature, f"{what}: armature")
     if payload is None and friction and armature:
         return robot.packed
     changed = None
@@ -133,7 +138,7 @@ def _payload(payload: Any) -> Payload:
         payload, (bool, np.bool_)
     ):
         return Payload(float(payload))
-    raise InputError(f"payload must be a mass in kg or an armkit.Payload; got {payload!r}")
+    raise InputError(f"payload must be a mass in kg or an armkit.Payload; got {brief(payload)}")
 
 
 def _with_payload(robot: Robot, payload: Payload) -> Any:
@@ -146,8 +151,10 @@ def _with_payload(robot: Robot, payload: Payload) -> Any:
     mp, p = payload.mass, X[:3, 3]
     m = m0 + mp
     c = (m0 * c0 + mp * p) / m
-    for mass, r in ((m0, c0 - c), (mp, p - c)):  # parallel axes to the new centre of mass
-        I = I + mass * (r @ r * np.eye(3) - np.outer(r, r))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for mass, r in ((m0, c0 - c), (mp, p - c)):  # parallel axes to the new centre of mass
+            I = I + mass * (r @ r * np.eye(3) - np.outer(r, r))
+    finite_result(I, "payload", {"payload mass": np.array([mp]), "payload point": p})
     return k, m, c, I
 
 
@@ -156,8 +163,7 @@ def _joint_inputs(
 ) -> tuple[list[Array], tuple[int, ...], Array]:
     """Validate and broadcast the joint arrays (and the wrench): the ``(N, n)`` arrays, the
     batch shape, and the end-effector wrenches ``(N, 6)`` (or ``(1, 6)`` zeros)."""
-    if not isinstance(applied, (bool, np.bool_)):
-        raise InputError(f"applied must be True or False; got {applied!r}")
+    applied = flag(applied, "applied")
     flat, bshape = broadcast_joint_arrays(robot, **arrays)
     if wrench is None:
         return flat, bshape, _NO_WRENCH
@@ -178,11 +184,12 @@ def _energy(
     if qd is None:
         Q, bshape = joint_array(robot, q)
         out = np.empty((Q.shape[0], 1))
-        call(what, dyn.potential_energy, Q.shape[0], model, Q, out)
+        call(what, dyn.potential_energy, Q.shape[0], model, Q, out, names=("q",), batch=bshape)
     else:
         (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
         out = np.empty((Q.shape[0], 1))
-        call(what, dyn.kinetic_energy, Q.shape[0], model, Q, QD, out)
+        call(what, dyn.kinetic_energy, Q.shape[0], model, Q, QD, out, names=("q", "qd"),
+             batch=bshape)  # fmt: skip
     return out.reshape(bshape)[()]
 
 
@@ -256,7 +263,8 @@ def mass_matrix(
     Q, bshape = joint_array(robot, q)
     n = robot.n
     D = output(out, (*bshape, n, n), "mass_matrix", Q)
-    call("mass_matrix", kernels().dynamics.mass_matrix, Q.shape[0], model, Q, D.reshape(-1, n, n))
+    call("mass_matrix", kernels().dynamics.mass_matrix, Q.shape[0], model, Q, D.reshape(-1, n, n),
+         names=("q",), batch=bshape)  # fmt: skip
     return D
 
 
@@ -281,7 +289,8 @@ def christoffel(
     n = robot.n
     c = output(out, (*bshape, n, n, n), "christoffel", Q)
     flat = c.reshape(-1, n, n, n)
-    call("christoffel", kernels().dynamics.christoffel, Q.shape[0], model, Q, flat)
+    call("christoffel", kernels().dynamics.christoffel, Q.shape[0], model, Q, flat, names=("q",),
+         batch=bshape)  # fmt: skip
     return c
 
 
@@ -301,7 +310,8 @@ def coriolis_matrix(
     n = robot.n
     C = output(out, (*bshape, n, n), "coriolis_matrix", Q, QD)
     flat = C.reshape(-1, n, n)
-    call("coriolis_matrix", kernels().dynamics.coriolis_matrix, Q.shape[0], model, Q, QD, flat)
+    call("coriolis_matrix", kernels().dynamics.coriolis_matrix, Q.shape[0], model, Q, QD, flat,
+         names=("q", "qd"), batch=bshape)  # fmt: skip
     return C
 
 
@@ -414,7 +424,9 @@ def _newton_euler(
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)
     kernel = dyn.forward_dynamics if "tau" in third else dyn.inverse_dynamics
-    status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n))
+    third_name = "tau" if "tau" in third else "qdd"
+    status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n),
+                       names=("q", "qd", third_name, "wrench"), batch=bshape)  # fmt: skip
     if status:  # the inputs were checked: only forward dynamics fails, where D is singular
         _singular(robot, model, Q, row + status - 1, bshape)
     return result
@@ -424,16 +436,23 @@ def _singular(robot: Robot, model: Array, Q: Array, b: int, bshape: tuple) -> No
     D = np.empty((1, robot.n, robot.n))
     kernels().dynamics.mass_matrix(model, Q[b : b + 1], D)
     D = D[0]
-    still = [i + 1 for i in range(robot.n) if not D[i, i] > 1e-12 * max(np.abs(D).max(), 1e-300)]
     where = (
         "" if not bshape else f" at configuration {tuple(map(int, np.unravel_index(b, bshape)))}"
     )
+    if not np.all(np.isfinite(D)):
+        raise InputError(
+            f"forward_dynamics: the mass matrix D(q) of robot {brief(robot.name, 40)} is beyond "
+            f"float64's range{where} (|q| up to {np.abs(Q[b]).max():.3g}): the inputs or the "
+            "robot's parameters are too large; scale them down"
+        )
+    still = [i + 1 for i in range(robot.n) if not D[i, i] > 1e-12 * max(np.abs(D).max(), 1e-300)]
     why = (
         f"joint(s) {still} move no inertia (massless links and no armature)"
         if still
         else f"its smallest eigenvalue is {np.linalg.eigvalsh(D)[0]:.3g}"
     )
     raise SingularityError(
-        f"forward_dynamics: the mass matrix D(q) of robot {robot.name!r} is not positive "
-        f"definite{where} (q = {np.round(Q[b], 6).tolist()}): {why}, so qdd is not determined"
+        f"forward_dynamics: the mass matrix D(q) of robot {brief(robot.name, 40)} is not "
+        f"positive definite{where} (q = {brief(np.round(Q[b], 6).tolist(), 100)}): {why}, so qdd "
+        "is not determined"
     )

@@ -25,11 +25,13 @@ from ._inputs import (
     as_float_array,
     check_finite,
     check_robot,
+    finite_result,
     joint_array,
+    number,
     output,
     point_target,
 )
-from .errors import InputError, SingularityError
+from .errors import InputError, SingularityError, brief
 from .model import Robot
 from .transforms import rpy_from_matrix, vee, zyz_from_matrix
 
@@ -67,7 +69,8 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     result = output(out, (*bshape, 4, 4), "fk", Q)
-    call("fk", kernels().chain.fk, Q.shape[0], robot.packed, Q, result.reshape(-1, 4, 4))
+    call("fk", kernels().chain.fk, Q.shape[0], robot.packed, Q, result.reshape(-1, 4, 4),
+         names=("q",), batch=bshape)  # fmt: skip
     return result
 
 
@@ -82,7 +85,8 @@ def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     shape = (robot.n + 1, 4, 4)
     result = output(out, (*bshape, *shape), "fk_all", Q)
     flat = result.reshape(-1, *shape)
-    call("fk_all", kernels().chain.fk_all, Q.shape[0], robot.packed, Q, flat)
+    call("fk_all", kernels().chain.fk_all, Q.shape[0], robot.packed, Q, flat, names=("q",),
+         batch=bshape)  # fmt: skip
     return result
 
 
@@ -93,7 +97,7 @@ def _axes(frame: str) -> int:
     if isinstance(frame, str) and frame in _AXES:
         return _AXES[frame]
     raise InputError(
-        f"frame must be one of {sorted(_AXES)} (the axes J is expressed in); got {frame!r}"
+        f"frame must be one of {sorted(_AXES)} (the axes J is expressed in); got {brief(frame)}"
     )
 
 
@@ -139,7 +143,8 @@ def jacobian(
     result = output(out, (*bshape, 6, n), "jacobian", Q)
     X12 = np.ascontiguousarray(X[:3].reshape(1, 12))
     flat = result.reshape(-1, 6, n)
-    call("jacobian", kernels().chain.jacobian, Q.shape[0], robot.packed, Q, k, X12, axes, flat)
+    call("jacobian", kernels().chain.jacobian, Q.shape[0], robot.packed, Q, k, X12, axes, flat,
+         names=("q", "", "point"), batch=bshape)  # fmt: skip
     return result
 
 
@@ -163,12 +168,15 @@ def jacobian_numeric(
 
     ``J_v = d p / d q`` by central differences; the angular rows from
     ``[omega_i]x = (dR/dq_i) R^T``. Same arguments and result as :func:`jacobian`; accurate
-    to about ``1e-9``. Use it to check :func:`jacobian`, not in a loop.
+    to about ``1e-9``. Use it to check :func:`jacobian`, not in a loop. ``step`` (rad or m)
+    is between 1e-10 and 0.1: smaller, rounding errors win; larger, the differences stop
+    being derivatives.
     """
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     kk, X = point_target(robot, link, point)
     axes = _axes(frame)
+    step = number(step, "step", minimum=1e-10, maximum=0.1)
     n, N = robot.n, Q.shape[0]
     E = np.eye(n) * step
     Qs = np.concatenate([Q[:, None, :] + E, Q[:, None, :] - E], axis=1)  # (N, 2n, n)
@@ -183,6 +191,7 @@ def jacobian_numeric(
         R = T0[:, :3, :3] if axes == 1 else fk(robot, Q)[:, :3, :3]
         Rt = np.swapaxes(R, -1, -2)
         J = np.concatenate([Rt @ J[:, :3], Rt @ J[:, 3:]], axis=1)
+    finite_result(J, "jacobian_numeric", {"q": Q})
     return J.reshape(*bshape, 6, n)
 
 
@@ -202,19 +211,34 @@ def jacobian_of(
         ``(..., m, n)``: entry ``[j, i]`` is ``df_j / dq_i``; column i is the task velocity
         when ``q_i`` alone changes at unit speed.
     """
+    if not callable(f):
+        raise InputError(
+            f"jacobian_of(f, q): f must be a function of q (R^n -> R^m); got {brief(f)}"
+        )
     Q = as_float_array(q, "q")
-    if Q.ndim == 0:
-        raise InputError(f"q must have shape (n,) or (..., n); got a scalar {q!r}")
+    if Q.ndim == 0 or Q.shape[-1] == 0:
+        raise InputError(f"q must have shape (n,) or (..., n) with n >= 1; got {brief(q)}")
     check_finite(Q, "q")
-    h0 = np.finfo(float).eps ** (1 / 3) if step is None else float(step)
-    if not h0 > 0:
-        raise InputError(f"step must be positive; got {step}")
+    h0 = np.finfo(float).eps ** (1 / 3) if step is None else number(step, "step", minimum=1e-10,
+                                                                    maximum=0.1)  # fmt: skip
     bshape, n = Q.shape[:-1], Q.shape[-1]
     flat = Q.reshape(-1, n)
+    m: int | None = None
 
     def call(x: Array) -> Array:
-        y = np.asarray(f(x), dtype=float)
-        return y.reshape(-1) if y.ndim else y.reshape(1)
+        nonlocal m
+        y = as_float_array(f(x), "f(q)")
+        y = y.reshape(-1) if y.ndim else y.reshape(1)
+        if m is None:
+            m = y.shape[0]
+        if y.shape[0] != m or m == 0:
+            raise InputError(
+                f"f must return the same number (>= 1) of values at every q; got {y.shape[0]} "
+                f"after {m}"
+            )
+        if not np.all(np.isfinite(y)):
+            raise InputError(f"f returned a NaN or an infinity at q = {brief(x.tolist())}")
+        return y
 
     rows = []
     for x in flat:
@@ -224,10 +248,14 @@ def jacobian_of(
             xp, xm = x.copy(), x.copy()
             xp[i] += h
             xm[i] -= h
-            cols.append((call(xp) - call(xm)) / (2 * h))
+            with np.errstate(over="ignore", invalid="ignore"):
+                cols.append((call(xp) - call(xm)) / (2 * h))
         rows.append(np.stack(cols, axis=-1))
-    m = rows[0].shape[0]
-    return np.stack(rows).reshape(*bshape, m, n)
+    if not rows:
+        return np.zeros((*bshape, 1 if m is None else m, n))
+    out = np.stack(rows).reshape(*bshape, rows[0].shape[0], n)
+    finite_result(out, "jacobian_of", {"q": Q})
+    return out
 
 
 def euler_rate_matrix(angles: ArrayLike, representation: str = "rpy") -> Array:
@@ -244,6 +272,7 @@ def euler_rate_matrix(angles: ArrayLike, representation: str = "rpy") -> Array:
     a = as_float_array(angles, "angles")
     if a.shape[-1:] != (3,):
         raise InputError(f"angles must have shape (..., 3); got {a.shape}")
+    check_finite(a, "angles")
     B = np.zeros((*a.shape[:-1], 3, 3))
     if representation == "rpy":
         p, y = a[..., 1], a[..., 2]
@@ -258,7 +287,7 @@ def euler_rate_matrix(angles: ArrayLike, representation: str = "rpy") -> Array:
         B[..., 0, 1], B[..., 1, 1] = -sph, cph
         B[..., 0, 2], B[..., 1, 2], B[..., 2, 2] = cph * sth, sph * sth, cth
     else:
-        raise InputError(f"representation must be 'rpy' or 'zyz'; got {representation!r}")
+        raise InputError(f"representation must be 'rpy' or 'zyz'; got {brief(representation)}")
     return B
 
 
@@ -278,6 +307,9 @@ def analytic_jacobian(
     (``|det B| < tol``: pitch = +-pi/2 for rpy, theta = 0 or pi for zyz) no analytic
     Jacobian exists and :class:`armkit.errors.SingularityError` says so.
     """
+    if not isinstance(representation, str) or representation not in ("rpy", "zyz"):
+        raise InputError(f"representation must be 'rpy' or 'zyz'; got {brief(representation)}")
+    tol = number(tol, "tol", minimum=0.0, below=1.0)
     J = jacobian(robot, q, link=link, point=point)
     Q, bshape = joint_array(robot, q)
     kk, X = point_target(robot, link, point)

@@ -30,10 +30,15 @@ inertia (``armature``), ``viscous`` and ``coulomb`` friction, and the limits ``q
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import html
 import math
-from collections.abc import Iterable, Mapping, Sequence
+import numbers
+import warnings
+from collections import Counter
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -41,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._packed import pack
-from .errors import ModelError
+from .errors import InputError, ModelError, PhysicallyImplausibleWarning, brief
 
 __all__ = ["Convention", "JointType", "Link", "Robot"]
 
@@ -53,10 +58,77 @@ DH_FIELDS = ("a", "alpha", "d", "theta")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
-def _readonly(a: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
-    arr = np.array(a, dtype=float, copy=True).reshape(shape)
+def _real(x: Any, what: str) -> float:
+    """A real number (not a boolean, a string or a complex number) as a float."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+        if not (isinstance(x, np.ndarray) and x.shape == () and x.dtype.kind in "fiu"):
+            raise ModelError(f"{what} must be a number; got {brief(x)}")
+    try:
+        return float(x)
+    except (OverflowError, ValueError, TypeError):
+        raise ModelError(
+            f"{what} must be a number within float64's range; got {brief(x)}"
+        ) from None
+
+
+def _readonly(a: ArrayLike, shape: tuple[int, ...], what: str = "value") -> NDArray[np.float64]:
+    """``a`` as a read-only float array of ``shape``; a ModelError naming ``what`` if it is
+    not numbers of that shape."""
+    if isinstance(a, (str, bytes, Mapping)):
+        raise ModelError(f"{what} must be numbers of shape {shape}; got {brief(a)}")
+    try:
+        raw = np.asarray(a)
+        if raw.dtype.kind not in "fiu" and raw.dtype != object:
+            raise TypeError
+        arr = np.array([_real(v, what) for v in raw.ravel()] if raw.dtype == object else raw,
+                       dtype=float)  # fmt: skip
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(f"{what} must be numbers of shape {shape}; got {brief(a)}") from None
+    if arr.shape != shape:
+        if arr.size != math.prod(shape):
+            raise ModelError(f"{what} must have shape {shape}; got shape {arr.shape}: {brief(a)}")
+        arr = arr.reshape(shape)
+    arr = arr.copy()
     arr.setflags(write=False)
     return arr
+
+
+#: Names of an inertia tensor's entries in a mapping (robot files, Link): ``xx`` or
+#: ``ixx`` (as URDF writes them), any case; entries not given are 0.
+INERTIA_NAMES = {
+    "xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2),
+}  # fmt: skip
+
+
+def inertia_matrix(value: Any, what: str = "inertia") -> NDArray[np.float64]:
+    """An inertia tensor ``(3, 3)`` from a 3x3 matrix, three moments ``[Ixx, Iyy, Izz]``
+    (a diagonal tensor) or a mapping of named entries (``{zz: 0.35}``, ``{ixx: .., iyz:
+    ..}``; the products of inertia are mirrored, entries not given are 0)."""
+    if isinstance(value, Mapping):
+        I = np.zeros((3, 3))
+        for key, v in value.items():
+            k = str(key).lower()
+            k = k[1:] if len(k) == 3 and k[0] == "i" else k
+            if k not in INERTIA_NAMES:
+                raise ModelError(
+                    f"{what}: unknown entry {brief(key, 30)}; entries are xx, yy, zz, xy, xz, "
+                    "yz (or ixx, ...)"
+                )
+            r, c = INERTIA_NAMES[k]
+            I[r, c] = I[c, r] = _real(v, f"{what} {k}")
+        return _readonly(I, (3, 3), what)
+    try:
+        size = np.size(value) if not isinstance(value, (str, bytes)) else -1
+    except Exception:
+        size = -1
+    if size == 3 and np.ndim(value) == 1:
+        return _readonly(np.diag(_readonly(value, (3,), what)), (3, 3), what)
+    if size != 9:
+        raise ModelError(
+            f"{what} must be a 3x3 matrix, three moments [Ixx, Iyy, Izz] or named entries "
+            f"{{xx: .., zz: ..}}; got {brief(value)}"
+        )
+    return _readonly(value, (3, 3), what)
 
 
 def _dh_matrix(kind: str, a: float, alpha: float, d: float, theta: float) -> np.ndarray:
@@ -91,7 +163,7 @@ def _check_rigid(T: np.ndarray, what: str) -> None:
         raise ModelError(f"{what} contains NaN or infinite values")
     R = T[:3, :3]
     if not np.allclose(T[3], [0, 0, 0, 1], atol=1e-12):
-        raise ModelError(f"{what}: the last row must be [0, 0, 0, 1]; got {T[3].tolist()}")
+        raise ModelError(f"{what}: the last row must be [0, 0, 0, 1]; got {brief(T[3].tolist())}")
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
         raise ModelError(f"{what}: the rotation part must be orthonormal with det +1")
 
@@ -144,23 +216,36 @@ class Link:
     axis: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
-        # Normalise types so that a Link is immutable and comparable; validation of values
-        # happens in Robot, where the link's index is known for the message.
+        # Normalise types so that a Link is immutable and comparable (a ModelError names the
+        # field that is not a number of the right shape); validation of values happens in
+        # Robot, where the link's index is known for the message.
         set_ = object.__setattr__
+        where = (
+            f"Link {brief(self.name, 40)}" if isinstance(self.name, str) and self.name else "Link"
+        )
+        if not isinstance(self.name, str):
+            raise ModelError(f"{where}: name must be a string; got {brief(self.name)}")
+        if not isinstance(self.joint, str):
+            raise ModelError(
+                f"{where}: joint must be 'revolute' or 'prismatic'; got {brief(self.joint)}"
+            )
         if self.placement is not None:
-            set_(self, "placement", _readonly(self.placement, (4, 4)))
+            set_(self, "placement", _readonly(self.placement, (4, 4), f"{where}: placement"))
         if self.axis is not None:
-            set_(self, "axis", _readonly(self.axis, (3,)))
+            set_(self, "axis", _readonly(self.axis, (3,), f"{where}: axis"))
         for f in ("a", "alpha", "d", "theta", "armature", "viscous", "coulomb"):
-            set_(self, f, float(getattr(self, f)))
+            set_(self, f, _real(getattr(self, f), f"{where}: {f}"))
         for f in ("mass", "qd_max", "tau_max"):
             v = getattr(self, f)
-            set_(self, f, None if v is None else float(v))
+            set_(self, f, None if v is None else _real(v, f"{where}: {f}"))
         if self.qlim is not None:
-            lo, hi = self.qlim
-            set_(self, "qlim", (float(lo), float(hi)))
-        set_(self, "com", _readonly(self.com, (3,)))
-        set_(self, "inertia", _readonly(self.inertia, (3, 3)))
+            lim = self.qlim
+            if isinstance(lim, (str, bytes, Mapping)) or np.size(lim) != 2:
+                raise ModelError(f"{where}: qlim must be (lower, upper) or None; got {brief(lim)}")
+            lo, hi = np.ravel(np.asarray(lim, dtype=object))
+            set_(self, "qlim", (_real(lo, f"{where}: qlim"), _real(hi, f"{where}: qlim")))
+        set_(self, "com", _readonly(self.com, (3,), f"{where}: com"))
+        set_(self, "inertia", inertia_matrix(self.inertia, f"{where}: inertia"))
 
     @property
     def is_revolute(self) -> bool:
@@ -187,7 +272,17 @@ class Link:
     __hash__ = None  # type: ignore[assignment]
 
     def replace(self, **changes: Any) -> Link:
-        """A copy with some fields changed."""
+        """A copy with some fields changed. ``mass=None`` (no inertial parameters) clears
+        ``com`` and ``inertia`` too, unless they are given."""
+        if "mass" in changes and changes["mass"] is None:
+            changes.setdefault("com", np.zeros(3))
+            changes.setdefault("inertia", np.zeros((3, 3)))
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise ModelError(
+                f"Link.replace: unknown field(s) {brief(unknown)}; fields are "
+                f"{', '.join(f.name for f in dataclasses.fields(self))}"
+            )
         return dataclasses.replace(self, **changes)
 
 
@@ -226,43 +321,56 @@ class Robot:
     # ------------------------------------------------------------------ construction
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        if self.convention not in CONVENTIONS:
+        if not isinstance(self.name, str):
+            raise ModelError(f"a robot's name must be a string; got {brief(self.name)}")
+        me = f"robot {brief(self.name, 40)}"
+        if not isinstance(self.convention, str) or self.convention not in CONVENTIONS:
             raise ModelError(
-                f"robot {self.name!r}: convention must be 'standard' (DH, the notes), "
+                f"{me}: convention must be 'standard' (DH, the notes), "
                 f"'modified' (DH, Craig) or 'general' (placements and axes); "
-                f"got {self.convention!r}"
+                f"got {brief(self.convention)}"
             )
+        if isinstance(self.links, (Link, str, bytes, Mapping)) or not isinstance(
+            self.links, Iterable
+        ):
+            raise ModelError(f"{me}: links must be a sequence of Link; got {brief(self.links)}")
         links = tuple(self.links)
         if not links:
-            raise ModelError(f"robot {self.name!r}: a robot needs at least one link")
+            raise ModelError(f"{me}: a robot needs at least one link")
         named = []
         for i, link in enumerate(links, start=1):
             if not isinstance(link, Link):
-                raise ModelError(f"robot {self.name!r}: link {i} must be a Link; got {link!r}")
+                raise ModelError(f"{me}: link {i} must be a Link; got {brief(link)}")
             if not link.name:
-                link = link.replace(name=f"link{i}")
-            where = f"robot {self.name!r}, link {i} ({link.name!r})"
+                link = dataclasses.replace(link, name=f"link{i}")
+            where = f"{me}, link {i} ({brief(link.name, 40)})"
             validate_link(link, where)
             link = _chain_fields(link, self.convention, where)
             named.append(link)
-        names = [lk.name for lk in named]
-        dup = sorted({x for x in names if names.count(x) > 1})
+        counts = Counter(lk.name for lk in named)  # O(n): a file may hold many links
+        dup = sorted(x for x, c in counts.items() if c > 1)
         if dup:
-            raise ModelError(f"robot {self.name!r}: link names must be unique; repeated: {dup}")
+            raise ModelError(f"{me}: link names must be unique; repeated: {brief(dup)}")
         set_(self, "links", tuple(named))
         for what in ("base", "tool"):
-            T = np.array(getattr(self, what), dtype=float)
-            _check_rigid(T, f"robot {self.name!r}: {what}")
-            T.setflags(write=False)
+            T = _readonly(getattr(self, what), (4, 4), f"{me}: {what}")
+            _check_rigid(T, f"{me}: {what}")
             set_(self, what, T)
-        g = np.array(self.gravity, dtype=float)
-        if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise ModelError(
-                f"robot {self.name!r}: gravity must be 3 finite numbers; got {self.gravity!r}"
-            )
-        g.setflags(write=False)
+        try:
+            g = _readonly(self.gravity, (3,), f"{me}: gravity")
+        except ModelError:
+            g = np.full(3, np.nan)
+        if not np.all(np.isfinite(g)):
+            raise ModelError(f"{me}: gravity must be 3 finite numbers; got {brief(self.gravity)}")
         set_(self, "gravity", g)
-        set_(self, "sources", tuple(str(x) for x in self.sources))
+        if not isinstance(self.description, str):
+            raise ModelError(f"{me}: description must be a string; got {brief(self.description)}")
+        src = self.sources
+        if isinstance(src, str):
+            src = (src,)
+        if not isinstance(src, Iterable) or not all(isinstance(x, str) for x in src):
+            raise ModelError(f"{me}: sources must be strings; got {brief(self.sources)}")
+        set_(self, "sources", tuple(src))
         self._pack()
 
     def _pack(self) -> None:
@@ -295,18 +403,28 @@ class Robot:
         """Build a robot from DH rows given as :class:`Link` objects or mappings of Link
         fields, e.g. ``{"joint": "revolute", "a": 1.0, "alpha": 0.0, "d": 0.0}``."""
         links = []
+        me = f"robot {brief(name, 40)}"
+        if isinstance(rows, (str, bytes, Mapping)) or not isinstance(rows, Iterable):
+            raise ModelError(
+                f"{me}: rows must be a sequence of Link or mappings; got {brief(rows)}"
+            )
         for i, row in enumerate(rows, start=1):
             if isinstance(row, Link):
                 links.append(row)
                 continue
+            if not isinstance(row, Mapping):
+                raise ModelError(f"{me}, link {i}: expected a Link or a mapping; got {brief(row)}")
             known = {f.name for f in dataclasses.fields(Link)}
-            unknown = sorted(set(row) - known)
+            unknown = sorted(str(k) for k in set(row) - known)
             if unknown:
                 raise ModelError(
-                    f"robot {name!r}, link {i}: unknown field(s) {unknown}; "
+                    f"{me}, link {i}: unknown field(s) {brief(unknown)}; "
                     f"expected some of {sorted(known)}"
                 )
-            links.append(Link(**row))
+            try:
+                links.append(Link(**row))
+            except ModelError as e:
+                raise ModelError(f"{me}, link {i}: {e}") from None
         return cls(
             links=tuple(links),
             convention=convention,
@@ -350,30 +468,39 @@ class Robot:
         ``T_{i-1,i}(q_i) = placement_i @ Rot(axis_i, q_i)`` (revolute) or ``placement_i @
         Trans(q_i axis_i)`` (prismatic); ``T_world_ee = base @ T_{0,1} ... T_{n-1,n} @ tool``.
         """
+        me = f"robot {brief(name, 40)}"
+        for what, value in (("placements", placements), ("axes", axes), ("links", links)):
+            if value is not None and (
+                isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable)
+            ):
+                raise ModelError(
+                    f"{me}: {what} must be a sequence, one per joint; got {brief(value)}"
+                )
         placements = list(placements)
         n = len(placements)
         if axes is not None:
             axes = list(axes)
             if len(axes) != n:
-                raise ModelError(
-                    f"robot {name!r}: {len(axes)} axes for {n} placements; give one per joint"
-                )
+                raise ModelError(f"{me}: {len(axes)} axes for {n} placements; give one per joint")
         if joints is None:
             kinds = ["revolute"] * n
         else:
             letters = {"R": "revolute", "P": "prismatic"}
-            kinds = [letters.get(j, j) for j in (joints if not isinstance(joints, str) else
-                                                  list(joints))]  # fmt: skip
+            if not isinstance(joints, (str, Sequence)):
+                raise ModelError(f"{me}: joints must be 'RRP...' or a list of joint types; "
+                                 f"got {brief(joints)}")  # fmt: skip
+            given = list(joints) if isinstance(joints, str) else joints
+            kinds = [letters.get(j, j) if isinstance(j, str) else j for j in given]
             if len(kinds) != n:
                 raise ModelError(
-                    f"robot {name!r}: {len(kinds)} joint types for {n} placements; "
-                    "give one per joint"
+                    f"{me}: {len(kinds)} joint types for {n} placements; give one per joint"
                 )
         extra = list(links) if links is not None else [{}] * n
+        if not all(isinstance(x, Mapping) for x in extra):
+            raise ModelError(f"{me}: links must be mappings of Link fields; got {brief(extra)}")
         if len(extra) != n:
             raise ModelError(
-                f"robot {name!r}: {len(extra)} link descriptions for {n} placements; "
-                "give one per joint"
+                f"{me}: {len(extra)} link descriptions for {n} placements; give one per joint"
             )
         rows = []
         for i in range(n):
@@ -381,7 +508,7 @@ class Robot:
             for f in ("joint", "placement", "axis", *DH_FIELDS):
                 if f in row:
                     raise ModelError(
-                        f"robot {name!r}, link {i + 1}: {f!r} is given by from_placements' "
+                        f"{me}, link {i + 1}: {f!r} is given by from_placements' "
                         "own arguments, not in links"
                     )
             row["joint"] = kinds[i]
@@ -448,6 +575,12 @@ class Robot:
 
     def replace(self, **changes: Any) -> Robot:
         """A copy with some fields changed (validated again)."""
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise ModelError(
+                f"Robot.replace: unknown field(s) {brief(unknown)}; fields are "
+                f"{', '.join(f.name for f in dataclasses.fields(self))}"
+            )
         return dataclasses.replace(self, **changes)
 
     def to_dh(self) -> Robot:
@@ -469,12 +602,35 @@ class Robot:
         Joints without limits draw from ``[-pi, pi]`` (revolute) or ``[-1, 1]`` m
         (prismatic).
         """
-        rng = np.random.default_rng(seed)
+
+        def count(k: Any) -> int:
+            if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or k < 0:
+                raise InputError(f"random_q: size must be an integer >= 0 or a tuple of them; "
+                                 f"got {brief(size)}")  # fmt: skip
+            return int(k)
+
+        if size is None:
+            shape: tuple[int, ...] = ()
+        elif isinstance(size, (tuple, list)):
+            shape = tuple(count(k) for k in size)
+        else:
+            shape = (count(size),)
+        if math.prod(shape) * self.n > 2**31:
+            raise InputError(
+                f"random_q: {math.prod(shape):,} configurations of {self.n} joints are too many "
+                "for one array (at most 2**31 numbers); draw them in parts"
+            )
+        try:
+            rng = np.random.default_rng(seed)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"random_q: seed must be None, an integer >= 0 or a numpy Generator; got "
+                f"{brief(seed)}"
+            ) from None
         lim = self.qlim.copy()
         for i, lk in enumerate(self.links):
             if not np.all(np.isfinite(lim[i])):
                 lim[i] = (-math.pi, math.pi) if lk.is_revolute else (-1.0, 1.0)
-        shape = () if size is None else ((size,) if isinstance(size, int) else tuple(size))
         return lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((*shape, self.n))
 
     # ------------------------------------------------------------------ comparison
@@ -496,36 +652,42 @@ class Robot:
     __hash__ = None  # type: ignore[assignment]
 
     # ------------------------------------------------------------------ display
-    def _table(self) -> tuple[list[str], list[list[str]]]:
+    def _table(self, degrees: bool = False) -> tuple[list[str], list[list[str]]]:
         if self.convention == "general":
-            return self._placement_table()
+            return self._placement_table(degrees)
         mod = self.convention == "modified"
+        unit = " (deg)" if degrees else ""
         head = (
-            ["i", "name", "joint", "a_{i-1}", "alpha_{i-1}", "d_i", "theta_i", "qlim"]
+            ["i", "name", "joint", "a_{i-1}", f"alpha_{{i-1}}{unit}", "d_i", f"theta_i{unit}",
+             "qlim"]
             if mod
-            else ["i", "name", "joint", "theta_i", "d_i", "a_i", "alpha_i", "qlim"]
-        )
+            else ["i", "name", "joint", f"theta_i{unit}", "d_i", "a_i", f"alpha_i{unit}", "qlim"]
+        )  # fmt: skip
+        ang = math.degrees if degrees else float
         rows = []
         for i, lk in enumerate(self.links, start=1):
-            th = _offset(f"q{i}", lk.theta) if lk.is_revolute else _num(lk.theta)
+            th = _offset(f"q{i}", ang(lk.theta)) if lk.is_revolute else _num(ang(lk.theta))
             d = _offset(f"q{i}", lk.d) if not lk.is_revolute else _num(lk.d)
-            lim = "-" if lk.qlim is None else f"[{_num(lk.qlim[0])}, {_num(lk.qlim[1])}]"
             geo = (
-                [_num(lk.a), _num(lk.alpha), d, th] if mod else [th, d, _num(lk.a), _num(lk.alpha)]
+                [_num(lk.a), _num(ang(lk.alpha)), d, th]
+                if mod
+                else [th, d, _num(lk.a), _num(ang(lk.alpha))]
             )
-            rows.append([str(i), lk.name, lk.joint, *geo, lim])
+            rows.append([str(i), _short(lk.name, 40), lk.joint, *geo,
+                         _limits(lk, degrees)])  # fmt: skip
         return head, rows
 
-    def _placement_table(self) -> tuple[list[str], list[list[str]]]:
+    def _placement_table(self, degrees: bool = False) -> tuple[list[str], list[list[str]]]:
         from .transforms import rpy_from_matrix
 
-        head = ["i", "name", "joint", "xyz", "rpy", "axis", "qlim"]
+        head = ["i", "name", "joint", "xyz", "rpy (deg)" if degrees else "rpy", "axis", "qlim"]
         rows = []
         for i, lk in enumerate(self.links, start=1):
             P = lk.placement
-            lim = "-" if lk.qlim is None else f"[{_num(lk.qlim[0])}, {_num(lk.qlim[1])}]"
-            rows.append([str(i), lk.name, lk.joint, _vec(P[:3, 3]),
-                         _vec(rpy_from_matrix(P[:3, :3])), _vec(lk.axis), lim])  # fmt: skip
+            rpy = rpy_from_matrix(P[:3, :3])
+            rows.append([str(i), _short(lk.name, 40), lk.joint, _vec(P[:3, 3]),
+                         _vec(np.degrees(rpy) if degrees else rpy), _vec(lk.axis),
+                         _limits(lk, degrees)])  # fmt: skip
         return head, rows
 
     def _summary(self) -> str:
@@ -534,7 +696,7 @@ class Robot:
             "standard": "standard DH (Spong, the notes: joint i about z_{i-1})",
             "general": "general chain (joint placements and axes)",
         }[self.convention]
-        return f"Robot {self.name!r}: {self.n} joints ({self.structure}), {conv}"
+        return f"Robot {brief(self.name, 60)}: {self.n} joints ({self.structure}), {conv}"
 
     def _footer(self) -> list[str]:
         lines = []
@@ -549,14 +711,21 @@ class Robot:
         )
         return lines
 
-    def __repr__(self) -> str:
-        head, rows = self._table()
+    def describe(self, degrees: bool = False) -> str:
+        """The robot as text: its convention, its DH table (or joint placements and axes)
+        with the limits, base, tool, gravity and how many links have inertial parameters.
+        ``degrees=True`` writes the angles (alpha, theta, rpy, revolute limits) in degrees;
+        ``repr(robot)`` is ``describe()``, in radians."""
+        head, rows = self._table(bool(degrees))
         widths = [max(len(r[j]) for r in [head, *rows]) for j in range(len(head))]
         fmt = "  ".join(f"{{:<{w}}}" for w in widths)
         lines = [self._summary(), "  " + fmt.format(*head)]
         lines += ["  " + fmt.format(*r) for r in rows]
         lines += self._footer()
         return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return self.describe()
 
     __str__ = __repr__
 
@@ -586,10 +755,25 @@ def _offset(var: str, off: float) -> str:
     return f"{var} {'+' if off > 0 else '-'} {_num(abs(off))}"
 
 
+def _short(text: str, limit: int) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _limits(lk: Link, degrees: bool) -> str:
+    if lk.qlim is None:
+        return "-"
+    lo, hi = lk.qlim
+    if degrees and lk.is_revolute:
+        lo, hi = math.degrees(lo), math.degrees(hi)
+    return f"[{_num(lo)}, {_num(hi)}]"
+
+
 def validate_link(lk: Link, where: str) -> None:
-    """Raise ModelError, its message starting with ``where``, unless the link is valid."""
+    """Raise ModelError, its message starting with ``where``, unless the link is valid; warn
+    (:class:`~armkit.PhysicallyImplausibleWarning`) about an inertia no real body has, as
+    :func:`check_inertia` says."""
     if lk.joint not in JOINT_TYPES:
-        raise ModelError(f"{where}: joint must be 'revolute' or 'prismatic'; got {lk.joint!r}")
+        raise ModelError(f"{where}: joint must be 'revolute' or 'prismatic'; got {brief(lk.joint)}")
     for f in ("a", "alpha", "d", "theta", "armature", "viscous", "coulomb"):
         if not math.isfinite(getattr(lk, f)):
             raise ModelError(f"{where}: {f} must be a finite number; got {getattr(lk, f)}")
@@ -613,31 +797,88 @@ def validate_link(lk: Link, where: str) -> None:
     if not math.isfinite(lk.mass) or lk.mass < 0:
         raise ModelError(f"{where}: mass must be a finite number >= 0; got {lk.mass}")
     if not np.all(np.isfinite(lk.com)):
-        raise ModelError(f"{where}: com must be 3 finite numbers; got {lk.com.tolist()}")
+        raise ModelError(f"{where}: com must be 3 finite numbers; got {brief(lk.com.tolist())}")
     check_inertia(lk.inertia, where)
 
 
+#: What :func:`check_inertia` does with a tensor no real body has (the triangle
+#: inequality broken): ``"warn"`` (PhysicallyImplausibleWarning), ``"error"`` (ModelError)
+#: or ``"ignore"``; set for a block of code by :func:`implausible_inertia`.
+_IMPLAUSIBLE: contextvars.ContextVar[str] = contextvars.ContextVar(
+    "armkit_implausible_inertia", default="warn"
+)
+
+
+@contextlib.contextmanager
+def implausible_inertia(action: str) -> Iterator[None]:
+    """Within the block, an inertia tensor that breaks the triangle inequality is
+    ``"warn"``-ed about (the default), an ``"error"`` (strict loading) or ``"ignore"``-d
+    (a robot checked already). Per thread and task (a context variable)."""
+    if action not in ("warn", "error", "ignore"):
+        raise ValueError(f"action must be 'warn', 'error' or 'ignore'; got {action!r}")
+    token = _IMPLAUSIBLE.set(action)
+    try:
+        yield
+    finally:
+        _IMPLAUSIBLE.reset(token)
+
+
 def check_inertia(I: ArrayLike, where: str) -> None:
-    """Raise ModelError unless ``I`` is a physically valid inertia tensor about a centre of
-    mass: finite, symmetric, positive semi-definite, principal moments obeying the
-    triangle inequality ``I1 + I2 >= I3``."""
+    """Raise ModelError unless ``I`` is an inertia tensor the dynamics can use: finite,
+    symmetric and positive semi-definite (then ``D(q)`` is positive semi-definite and the
+    equations of motion are defined). A tensor whose principal moments break the triangle
+    inequality ``I1 + I2 >= I3`` is that of no real body, but textbooks give such tensors
+    (only the moment about the joint axis, ``[0, 0, I]``) and so do published models (the
+    PUMA 560's link 1, ``[0, 0.35, 0]``): it is accepted with a
+    :class:`~armkit.PhysicallyImplausibleWarning`, or refused in strict mode
+    (:func:`implausible_inertia`)."""
     I = np.asarray(I, dtype=float)
     if I.shape != (3, 3) or not np.all(np.isfinite(I)):
         raise ModelError(f"{where}: inertia must be a finite 3x3 matrix")
-    scale = max(float(np.abs(I).max()), 1e-300)
+    scale = float(np.abs(I).max())
+    if scale == 0.0:
+        return
     tol = 1e-9 * scale
     if not np.allclose(I, I.T, rtol=0, atol=tol):
-        raise ModelError(f"{where}: inertia must be symmetric; got {I.tolist()}")
-    moments = np.linalg.eigvalsh(I)
+        raise ModelError(f"{where}: inertia must be symmetric; got {brief(I.tolist(), 160)}")
+    moments = np.linalg.eigvalsh(I / scale) * scale  # scaled: no overflow near 1e308
+    shown = ", ".join(f"{m + 0.0:.6g}" for m in moments)
     if moments[0] < -tol:
         raise ModelError(
-            f"{where}: inertia must be positive semi-definite; principal moments {moments.tolist()}"
+            f"{where}: inertia must be positive semi-definite (no negative principal moment); "
+            f"principal moments {shown}"
         )
     if moments[0] + moments[1] < moments[2] - tol:
-        raise ModelError(
-            f"{where}: inertia violates the triangle inequality (I1 + I2 >= I3) of a real "
-            f"body; principal moments {moments.tolist()}"
+        action = _IMPLAUSIBLE.get()
+        if action == "ignore":
+            return
+        text = (
+            f"{where}: inertia is not that of a real body: principal moments {shown} break "
+            f"the triangle inequality I1 + I2 >= I3 ({moments[0] + moments[1] + 0.0:.6g} < "
+            f"{moments[2] + 0.0:.6g})"
         )
+        if action == "error":
+            raise ModelError(text + " (strict mode refuses it)")
+        warnings.warn(
+            text + "; the dynamics use it as given. Textbook and some published models do "
+            "this; silence with warnings.filterwarnings('ignore', "
+            "category=armkit.PhysicallyImplausibleWarning), refuse with strict=True",
+            PhysicallyImplausibleWarning,
+            stacklevel=_caller_level(),
+        )
+
+
+def _caller_level() -> int:
+    """The ``stacklevel`` of the first frame outside armkit: a warning then names the line
+    of the user's ``armkit.load(...)`` or ``Robot(...)``, not armkit's own."""
+    import os
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    frame, level = sys._getframe(1), 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(here):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def axis_rotation(axis: ArrayLike) -> np.ndarray:
@@ -687,5 +928,7 @@ def _chain_fields(lk: Link, convention: str, where: str) -> Link:
     _check_rigid(P, f"{where}: placement")
     a = np.array([0.0, 0.0, 1.0]) if lk.axis is None else np.array(lk.axis)
     if not np.all(np.isfinite(a)) or not np.linalg.norm(a) > 1e-12:
-        raise ModelError(f"{where}: axis must be a nonzero finite 3-vector; got {a.tolist()}")
+        raise ModelError(
+            f"{where}: axis must be a nonzero finite 3-vector; got {brief(a.tolist())}"
+        )
     return lk.replace(placement=P, axis=a / np.linalg.norm(a))

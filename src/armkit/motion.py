@@ -21,8 +21,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_float_array, joint_array, row_labels, task_rows
-from .errors import InputError
+from ._inputs import (
+    as_float_array,
+    check_robot,
+    flag,
+    joint_array,
+    number,
+    rigid_transforms,
+    row_labels,
+    task_rows,
+)
+from .errors import InputError, brief
 from .model import Robot
 from .transforms import skew
 from .velocity import solve_velocity
@@ -128,6 +137,7 @@ def resolved_rate(
     """
     from .kinematics import fk, jacobian
 
+    check_robot(robot)
     Q, bshape = joint_array(robot, q0, "q0")
     if bshape != (1,) and bshape != ():
         raise InputError(f"q0 must be one configuration ({robot.n},); got shape {Q.shape}")
@@ -135,24 +145,33 @@ def resolved_rate(
         raise InputError("give exactly one of target (a pose to reach) or xdot (a velocity)")
     idx = list(task_rows(rows))
     labels = tuple(row_labels(tuple(idx)))
-    tol = (1e-6 if target is not None else 1e-3) if tol is None else float(tol)
-    for name, v in (("dt", dt), ("gain", gain), ("tol", tol)):
-        if not (np.isfinite(v) and v > 0):
-            raise InputError(f"{name} must be a positive number; got {v}")
+    tol = (1e-6 if target is not None else 1e-3) if tol is None else number(tol, "tol", above=0)
+    dt = number(dt, "dt", above=0.0)
+    gain = number(gain, "gain", minimum=0.0)
+    cond_warn = number(cond_warn, "cond_warn", minimum=1.0)
+    joint_limits = flag(joint_limits, "joint_limits")
+    speed_limits = flag(speed_limits, "speed_limits")
+    if damping is not None:
+        damping = number(damping, "damping", minimum=0.0)
     q = Q[0].copy()
     T_d = fk(robot, q)
     if target is not None:
         T_d = as_float_array(target, "target")
         if T_d.shape != (4, 4) or not np.all(np.isfinite(T_d)):
             raise InputError(f"target must be a finite (4, 4) transform; got shape {T_d.shape}")
+        T_d = rigid_transforms(T_d, "target")
         duration = 10.0 if duration is None else duration
         velocity: Callable[[float], Array] = lambda t: np.zeros(len(idx))  # noqa: E731
     else:
         duration = 1.0 if duration is None else duration
         velocity = _velocity_function(xdot, len(idx), labels)
-    if not (np.isfinite(duration) and duration > 0):
-        raise InputError(f"duration must be a positive number; got {duration}")
+    duration = number(duration, "duration", above=0.0)
     steps = int(np.ceil(duration / dt - 1e-9))
+    if steps > MAX_STEPS:
+        raise InputError(
+            f"duration / dt = {duration / dt:.3g} steps; resolved_rate takes at most "
+            f"{MAX_STEPS:,} (a longer dt, or a shorter duration)"
+        )
     n = robot.n
     lim = robot.qlim if joint_limits else np.tile([-np.inf, np.inf], (n, 1))
     qd_max = np.array([lk.qd_max if lk.qd_max else np.inf for lk in robot.links])
@@ -195,14 +214,27 @@ def resolved_rate(
             worst = np.max(np.abs(qd) / qd_max)
             if worst > 1.0:
                 qd = qd / worst
-            q = np.clip(q + qd * dt, lim[:, 0], lim[:, 1])
+            with np.errstate(over="ignore", invalid="ignore"):
+                q = np.clip(q + qd * dt, lim[:, 0], lim[:, 1])
+            if not np.all(np.isfinite(q)):
+                raise InputError(
+                    f"resolved_rate: at t = {t:.4g} s the joint values left float64's range "
+                    f"(|qdot| up to {np.abs(qd).max():.3g}): the task velocity, the gain or "
+                    "dt is too large"
+                )
         else:
             cond = float(solve_velocity(J, np.zeros(len(idx))).condition)
         conds.append(cond)
         qds.append(qd)
         lims.append(held)
         if xdot is not None:  # the desired pose moves with the commanded twist
-            T_d = _advance(T_d, xd, idx, dt)
+            with np.errstate(over="ignore", invalid="ignore"):
+                T_d = _advance(T_d, xd, idx, dt)
+            if not np.all(np.isfinite(T_d)):
+                raise InputError(
+                    f"resolved_rate: at t = {t:.4g} s the desired pose left float64's range: "
+                    f"xdot (up to {np.abs(xd).max():.3g}) is too large"
+                )
         if reached:
             break
     cond_arr = np.array(conds)
@@ -221,6 +253,10 @@ def resolved_rate(
     )
 
 
+#: Most steps of one resolved-rate motion.
+MAX_STEPS = 1_000_000
+
+
 def _velocity_function(xdot: Any, m: int, labels: tuple[str, ...]) -> Callable[[float], Array]:
     def check(v: Any) -> Array:
         a = as_float_array(v, "xdot")
@@ -228,7 +264,7 @@ def _velocity_function(xdot: Any, m: int, labels: tuple[str, ...]) -> Callable[[
             a = a[[["vx", "vy", "vz", "wx", "wy", "wz"].index(lb) for lb in labels]]
         if a.shape != (m,) or not np.all(np.isfinite(a)):
             raise InputError(
-                f"xdot must be {m} finite numbers (rows {', '.join(labels)}); got {v!r}"
+                f"xdot must be {m} finite numbers (rows {', '.join(labels)}); got {brief(v)}"
             )
         return a
 

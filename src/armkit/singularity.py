@@ -26,8 +26,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import joint_array, matrix_stack, row_labels, task_rows
-from ._linalg import CONDITION_CAP, condition, rcond_value
+from ._inputs import (
+    check_robot,
+    finite_result,
+    flag,
+    joint_array,
+    matrix_stack,
+    robot_error,
+    row_labels,
+    task_rows,
+)
+from ._linalg import CONDITION_CAP, condition, power_of_two, rcond_value
 from .errors import InputError
 from .model import Robot
 
@@ -69,11 +78,24 @@ def _matrix(
             return J, ALL_ROWS, 6
         idx = task_rows(rows)
         return J[..., list(idx), :], idx, 6
+    if isinstance(source, str) or (
+        q is not None and not isinstance(source, (np.ndarray, list, tuple))
+    ):
+        raise robot_error(source)
     if q is not None or link is not None or point is not None:
         raise InputError("q, link and point go with a robot; with a matrix J pass J alone")
     J = matrix_stack(source, "J")
     idx = task_rows(rows, J.shape[-2])
     return J[..., list(idx), :], idx, J.shape[-2]
+
+
+def _svd_values(J: Array) -> tuple[Array, Array]:
+    """``(s', scale)``: the singular values of ``J / scale`` (descending) and ``scale (...,
+    1)``, the largest entry of each matrix, so that no entry squared overflows inside the
+    SVD; the singular values of J are ``s' * scale``."""
+    scale = np.abs(J).max(axis=(-1, -2)) if J.size else np.ones(J.shape[:-2])
+    scale = power_of_two(scale)[..., None]
+    return np.linalg.svd(J / scale[..., None], compute_uv=False), scale
 
 
 def singular_values(
@@ -86,7 +108,11 @@ def singular_values(
 ) -> Array:
     """Singular values of J, descending: ``(..., m, n)`` -> ``(..., min(m, n))``."""
     J, _, _ = _matrix(source, q, rows, link, point)
-    return np.linalg.svd(J, compute_uv=False)
+    s, scale = _svd_values(J)
+    with np.errstate(over="ignore"):
+        out = s * scale
+    finite_result(out, "singular_values", {"J": J})
+    return out
 
 
 def manipulability(
@@ -101,7 +127,15 @@ def manipulability(
     values, ``(...)``: the volume of the velocity ellipsoid (up to a constant), 0 exactly at
     a singularity. For a tall J (``m > n``, where ``det(J J^T)`` is always 0) it is
     ``sqrt(det(J^T J))``."""
-    return np.prod(singular_values(source, q, rows=rows, link=link, point=point), axis=-1)
+    J, _, _ = _matrix(source, q, rows, link, point)
+    s, scale = _svd_values(J)
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        direct = np.prod(s * scale, axis=-1)
+        # where a partial product overflows but the product does not: by logarithms
+        logs = np.sum(np.log(s), axis=-1) + s.shape[-1] * np.log(scale[..., 0])
+        w = np.where(np.isfinite(direct), direct, np.exp(logs))
+    finite_result(w, "manipulability", {"J": J})
+    return w
 
 
 def condition_number(
@@ -114,7 +148,8 @@ def condition_number(
 ) -> Array:
     """``s_max / s_min`` of J, ``(...)``; capped at ``1/eps`` (about 4.5e15), its value at
     and numerically at a singularity."""
-    return condition(singular_values(source, q, rows=rows, link=link, point=point))
+    J, _, _ = _matrix(source, q, rows, link, point)
+    return condition(_svd_values(J)[0])
 
 
 def is_singular(
@@ -129,7 +164,7 @@ def is_singular(
     """True where J has rank ``< min(m, n)``: singular values ``<= rcond * s_max`` count as
     zero (default ``rcond = max(m, n) * eps``). A bool, or a bool array ``(...)``."""
     J, _, _ = _matrix(source, q, rows, link, point)
-    s = np.linalg.svd(J, compute_uv=False)
+    s, _ = _svd_values(J)
     out = s[..., -1] <= rcond_value(rcond, *J.shape[-2:]) * s[..., 0]
     return bool(out) if out.ndim == 0 else out
 
@@ -189,8 +224,7 @@ class SingularityReport:
         """Rank below ``min(m, n)``: a direction is lost."""
         return self.rank < len(self.singular_values)
 
-    def explain(self) -> str:
-        """The report in words."""
+    def _lines(self) -> list[str]:
         k = len(self.singular_values)
         s = np.array2string(self.singular_values, precision=4, suppress_small=False)
         lines = [
@@ -206,6 +240,29 @@ class SingularityReport:
             v = self.null_motions[:, j]
             names = tuple(f"q{i + 1}" for i in range(len(v)))
             lines.append(f"  joint motion that moves nothing: {_labelled(v, names)}")
+        return lines
+
+    def explain(self) -> str:
+        """The report in words. For a full twist Jacobian, also the reports of ``J_v`` and
+        ``J_omega``; for an arm of fewer than six joints, which rows were judged: its
+        ``6 x n`` J has rank at most n, so "rank n of n" says only that the columns are
+        independent, while the rows the arm is meant to control (its position, say) can
+        still be singular: ask for them (``rows="position"``) or read J_v below."""
+        lines = self._lines()
+        linear, angular = self.linear, self.angular
+        if linear is None or angular is None:
+            return "\n".join(lines)
+        m, n = self.jacobian.shape
+        if n < m:
+            lines.append(
+                f"  (judged on all six rows [v; w]: with {n} joint{'s' if n > 1 else ''} the "
+                f"arm moves in at most {n} of the 6 task directions, so rank {self.rank} of "
+                f"{len(self.singular_values)} is about its {n} columns; for the rows it "
+                'controls ask for them, e.g. singularity(robot, q, rows="position"), or '
+                "read J_v and J_w below)"
+            )
+        lines += ["J_v (linear rows vx, vy, vz):", *("  " + x for x in linear._lines())]
+        lines += ["J_w (angular rows wx, wy, wz):", *("  " + x for x in angular._lines())]
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -227,16 +284,21 @@ def _signed(M: Array) -> Array:
 
 def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
     m, n = J.shape
-    U, s, Vt = np.linalg.svd(J, full_matrices=True)
+    scale = float(power_of_two(np.abs(J).max()))
+    U, s, Vt = np.linalg.svd(J / scale, full_matrices=True)  # no entry squared overflows
     k = min(m, n)
     tol = rcond_value(rcond, m, n) * s[0]
     rank = int(np.count_nonzero(s > tol))
+    w = manipulability(J)
+    with np.errstate(over="ignore"):
+        s, tol = s * scale, tol * scale
+    finite_result(s, "singularity", {"J": J})
     return SingularityReport(
         rows=labels,
         rank=rank,
         singular_values=s,
         tolerance=float(tol),
-        manipulability=float(np.prod(s)),
+        manipulability=float(w),
         condition=float(condition(s)),
         lost_directions=_signed(U[:, rank:].copy()),
         null_motions=_signed(Vt[rank:].T.copy()),
@@ -300,6 +362,32 @@ class PathScan:
     singular: bool
     report: SingularityReport
 
+    def explain(self) -> str:
+        """A summary in words (the arrays stay in the attributes)."""
+        N = len(self.sigma_min)
+        at = f"path point {self.index}" if self.t == self.index else f"t = {self.t:.4g}"
+        head = (
+            f"{N} path point{'s' if N != 1 else ''}: the nearest singularity is at {at} "
+            f"(between points {max(int(np.floor(self.t)), 0)} and "
+            f"{min(int(np.ceil(self.t)), N - 1)}), smallest singular value {self.sigma:.3g}"
+        )
+        verdict = (
+            "the path passes through a singularity there"
+            if self.singular
+            else "the path does not pass through a singularity (within 1e-9 of s_max)"
+        )
+        q = np.array2string(self.q, precision=4, suppress_small=True)
+        return f"{head}; {verdict}\nq there = {q}\n{self.report._lines()[0]}"
+
+    def __str__(self) -> str:
+        return self.explain()
+
+    def __repr__(self) -> str:
+        return (
+            f"PathScan({len(self.sigma_min)} points, t={self.t:.4g}, sigma={self.sigma:.3g}, "
+            f"singular={self.singular})"
+        )
+
 
 def nearest_singularity(
     robot: Robot,
@@ -320,9 +408,14 @@ def nearest_singularity(
     """
     from .kinematics import jacobian
 
-    P, _ = joint_array(robot, path, "path")
-    if P.shape[0] < 1:
-        raise InputError("path must hold at least one configuration, shape (N, n)")
+    check_robot(robot)
+    P, pshape = joint_array(robot, path, "path")
+    if len(pshape) != 1 or P.shape[0] < 1:
+        raise InputError(
+            f"path must be configurations one after another, shape (N, {robot.n}) with N >= 1; "
+            f"got shape {(*pshape, robot.n)}"
+        )
+    refine = flag(refine, "refine")
     idx = list(task_rows(rows))
 
     def smin(Q: Array) -> Array:

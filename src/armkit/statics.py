@@ -29,13 +29,16 @@ from ._inputs import (
     as_float_array,
     check_finite,
     check_robot,
+    finite_result,
+    flag,
     joint_array,
+    number,
     point_target,
     require_masses,
     task_rows,
     vector,
 )
-from .errors import InputError, ModelError
+from .errors import InputError, ModelError, brief
 from .kinematics import fk_all, jacobian
 from .model import Robot
 
@@ -91,6 +94,8 @@ class Wrench:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
+        if not isinstance(self.frame, str):
+            raise InputError(f"Wrench: frame must be a name (a string); got {brief(self.frame)}")
         for name in ("force", "moment"):
             arr = vector(getattr(self, name), 3, name).copy()
             arr.setflags(write=False)
@@ -140,7 +145,7 @@ class Wrench:
     def __add__(self, other: Wrench) -> Wrench:
         """Wrenches about the same point add (in the same axes)."""
         if not isinstance(other, Wrench):
-            return NotImplemented
+            raise InputError(f"a Wrench adds only to a Wrench; got {brief(other)}")
         same_point = (self.point is None and other.point is None) or (
             self.point is not None and other.point is not None
             and np.allclose(self.point, other.point, rtol=0, atol=1e-12)
@@ -160,6 +165,9 @@ class Wrench:
         """True when both have the same effect on a rigid body: the same resultant force and
         the same moment about a common point (notes §4: a force anywhere on its line of
         action is equivalent)."""
+        if not isinstance(other, Wrench):
+            raise InputError(f"equivalent compares two Wrench objects; got {brief(other)}")
+        atol = number(atol, "atol", minimum=0.0)
         a, b = self.in_world(), other.in_world()
         if a.point is not None and b.point is not None:
             b = b.at(a.point)
@@ -195,7 +203,9 @@ def wrench_vectors(
         k, X = point_target(robot, link, point)
         frames = fk_all(robot, Q)[:, k] @ X  # (N, 4, 4)
         p_jac = frames[:, :3, 3]
-        moments = vec[3:] + np.cross(w.point - p_jac, vec[:3])
+        with np.errstate(over="ignore", invalid="ignore"):
+            moments = vec[3:] + np.cross(w.point - p_jac, vec[:3])
+        finite_result(moments, "the wrench moved to the Jacobian's point", {"F": vec})
         return np.concatenate([np.broadcast_to(vec[:3], moments.shape), moments], 1), Q, bshape
     arr = as_float_array(F, "F")
     if arr.ndim == 0 or arr.shape[-1] != 6:
@@ -249,8 +259,7 @@ def joint_torques(
         tau = _JOINT_TORQUES(robot.packed, q, F)
         if tau is not None:
             return tau
-    if not isinstance(applied, (bool, np.bool_)):
-        raise InputError(f"applied must be True or False; got {applied!r}")
+    applied = flag(applied, "applied")
     Q, bshape = joint_array(robot, q)
     Fw, Qb, shape = wrench_vectors(robot, Q, bshape, F, link, point)
     k, X = point_target(robot, link, point)
@@ -259,7 +268,7 @@ def joint_torques(
     tau = np.empty((Qb.shape[0], robot.n))
     Qb = np.ascontiguousarray(Qb)
     call("joint_torques", kernels().statics.joint_torques, Qb.shape[0], robot.packed, Qb, k,
-         X12, Fw, tau)  # fmt: skip
+         X12, Fw, tau, names=("q", "", "point", "F"), batch=shape)  # fmt: skip
     return tau.reshape(*shape, robot.n)
 
 
@@ -283,7 +292,8 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     require_masses(robot, "gravity_torques")
     Q, bshape = joint_array(robot, q)
     out = np.empty((Q.shape[0], robot.n))
-    call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out)
+    call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out,
+         names=("q",), batch=bshape)  # fmt: skip
     return out.reshape(*bshape, robot.n)
 
 
@@ -301,10 +311,11 @@ def payload_torques(
     Returns:
         ``(..., n)``.
     """
-    m = float(mass)
-    if not np.isfinite(m) or m < 0:
-        raise InputError(f"mass must be a finite number >= 0 (kg); got {mass!r}")
-    weight = np.concatenate([m * robot.gravity, np.zeros(3)])  # applied to the robot
+    check_robot(robot)
+    m = number(mass, "mass", minimum=0.0)
+    with np.errstate(over="ignore"):
+        weight = np.concatenate([m * robot.gravity, np.zeros(3)])  # applied to the robot
+    finite_result(weight, "payload_torques", {"mass": np.array([m])})
     return joint_torques(robot, q, weight, link=link, point=point, applied=True)
 
 
@@ -348,7 +359,7 @@ def _limits(robot: Robot, tau_max: ArrayLike | None) -> Array:
         return np.array([lk.tau_max for lk in robot.links], dtype=float)
     lim = vector(tau_max, robot.n, "tau_max")
     if np.any(lim <= 0):
-        raise InputError(f"tau_max must be positive; got {lim.tolist()}")
+        raise InputError(f"tau_max must be positive; got {brief(lim.tolist())}")
     return lim
 
 
@@ -378,6 +389,7 @@ def _capacity(robot: Robot, q: Any, per_unit: Array, tau_max: Any, gravity: bool
 
 
 def _single_q(robot: Robot, q: Any) -> Array:
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     if bshape:
         raise InputError(
@@ -403,7 +415,7 @@ def payload_capacity(
     ``tau_max`` defaults to the robot's ``tau_max`` limits.
     """
     q1 = _single_q(robot, q)
-    if include_gravity:
+    if flag(include_gravity, "include_gravity"):
         require_masses(robot, "payload_capacity with include_gravity=True")
     per_kg = payload_torques(robot, q1, 1.0, link=link, point=point)
     return _capacity(robot, q1, per_kg, tau_max, include_gravity)
@@ -428,10 +440,11 @@ def force_capacity(
     """
     q1 = _single_q(robot, q)
     u = vector(direction, 3, "direction")
+    u = u / np.abs(u).max() if np.any(u) else u  # no overflow in the norm
     norm = np.linalg.norm(u)
     if norm == 0:
         raise InputError("direction must be a nonzero 3-vector")
-    if include_gravity:
+    if flag(include_gravity, "include_gravity"):
         require_masses(robot, "force_capacity with include_gravity=True")
     F = np.concatenate([u / norm, np.zeros(3)])
     per_newton = joint_torques(robot, q1, F, link=link, point=point)
@@ -459,15 +472,18 @@ def force_ellipsoid(
     robot: Robot,
     q: ArrayLike,
     *,
-    rows: Any = slice(0, 3),
+    rows: Any = "position",
     link: int | str | None = None,
     point: ArrayLike | None = None,
     rtol: float = 1e-10,
 ) -> ForceEllipsoid:
-    """The force ellipsoid at q (default: forces, rows ``J_v``; ``rows=slice(0, 6)`` for
-    wrenches). Radii are ``1 / sigma_i`` of the singular values of the selected rows of J."""
+    """The force ellipsoid at q (default: forces, rows ``J_v``; ``rows="all"`` for
+    wrenches; any task rows, see :func:`armkit.joint_velocity`). Radii are ``1 / sigma_i``
+    of the singular values of the selected rows of J."""
     q1 = _single_q(robot, q)
-    J = jacobian(robot, q1, link=link, point=point)[rows]
+    sel = list(task_rows(rows))
+    rtol = number(rtol, "rtol", above=0.0, below=1.0)
+    J = jacobian(robot, q1, link=link, point=point)[sel]
     U, sigma, _ = np.linalg.svd(J)
     m = J.shape[0]
     sig = np.zeros(m)

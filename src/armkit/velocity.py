@@ -35,14 +35,17 @@ from numpy.typing import ArrayLike, NDArray
 from ._dispatch import kernels, run_batch
 from ._inputs import (
     as_float_array,
+    check_robot,
+    finite_result,
     joint_array,
     matrix_stack,
     nonfinite_error,
+    number,
     row_labels,
     task_rows,
 )
-from ._linalg import EPS, rcond_value
-from .errors import InputError, SingularityError
+from ._linalg import EPS, ILL_CONDITIONED, power_of_two, rcond_value
+from .errors import InputError, SingularityError, brief
 from .model import Robot
 
 __all__ = [
@@ -151,18 +154,37 @@ class VelocitySolution:
                 f"but J qdot = xdot is not exact (residual {r:.3g})"
             )
         if meth != "damped" and not self.exact and meth in ("inverse", "right_pinv"):
-            text += f"; residual {r:.3g}"
+            text += f"; but J qdot = xdot is not exact: residual {r:.3g}"
+        if meth in ("inverse", "left_pinv", "right_pinv") and self.condition > ILL_CONDITIONED:
+            c = self.condition
+            text += (
+                f". Note: J is ill-conditioned (condition number {c:.3g}), near a singularity: "
+                f"some task velocity needs joint speeds {c:.3g} times larger than another of "
+                f"the same size, and errors in J or xdot grow by up to {c:.3g} times"
+            )
         if np.any(self.qdot_null):
             text += "; plus a null-space motion (I - J^+ J) z that moves no task row"
         return text
 
     def __str__(self) -> str:
         if self.shape:
-            return f"VelocitySolution(batch {self.shape}, {np.mean(self.exact):.0%} exact)"
+            return (
+                f"VelocitySolution(batch {self.shape}: {np.mean(self.exact):.0%} exact, "
+                f"methods {', '.join(sorted(set(np.ravel(self.method).tolist())))})"
+            )
         return (
             f"qdot = {np.array2string(self.qdot, precision=4, suppress_small=True)}\n"
             f"method {self.method}, exact {self.exact}, residual {self.residual:.3g}, "
             f"rank {self.rank}, condition {self.condition:.3g}\n{self.explain()}"
+        )
+
+    def __repr__(self) -> str:
+        if self.shape:
+            return self.__str__()
+        return (
+            f"VelocitySolution(qdot={np.array2string(self.qdot, precision=4, separator=', ')}, "
+            f"method={self.method!r}, exact={self.exact}, residual={self.residual:.3g}, "
+            f"rank={self.rank}, condition={self.condition:.3g})"
         )
 
 
@@ -220,12 +242,10 @@ def solve_velocity(
             f"xdot must have shape ({m},) or (..., {m}) to match J of shape {Jm.shape} "
             f"(one entry per row of J); got shape {xd.shape}"
         )
-    if method not in METHODS:
-        raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    if not isinstance(method, str) or method not in METHODS:
+        raise InputError(f"method must be one of {', '.join(METHODS)}; got {brief(method)}")
     if damping is not None:
-        damping = float(damping)
-        if not (np.isfinite(damping) and damping >= 0.0):
-            raise InputError(f"damping must be a finite number >= 0; got {damping}")
+        damping = number(damping, "damping", minimum=0.0)
         if method not in ("auto", "damped"):
             raise InputError(
                 f"damping is used by method 'damped' (or 'auto'); got method {method!r}"
@@ -233,10 +253,7 @@ def solve_velocity(
     rc = rcond_value(rcond, m, n)
     if method in ("inverse", "left_pinv", "right_pinv"):
         _check_case(method, m, n, np.full(1, min(m, n)), ())  # the shape; rank comes later
-    cm = float(cond_max)
-    if not cm >= 1.0:
-        raise InputError(f"cond_max must be a number >= 1; got {cond_max}")
-    cond_max = cm
+    cond_max = number(cond_max, "cond_max", minimum=1.0)
     arrays = [Jm.shape[:-2], xd.shape[:-1]]
     zz = None
     if z is None and Jm.ndim == 2 and xd.ndim == 1:
@@ -302,7 +319,7 @@ def solve_velocity(
 
     status, _ = run_batch("solve_velocity", work, N)
     if status:
-        raise _nonfinite(status % 4, Jm, xd, zz)
+        raise _nonfinite(status % 5, Jm, xd, zz)
     if code in (0, 1, 2):
         _check_case(method, m, n, info[:, 3].reshape(batch), batch)
     info = info.reshape(*batch, 7)
@@ -321,6 +338,15 @@ def solve_velocity(
 
 
 def _nonfinite(status: int, J: Array, xdot: Array, z: Array | None) -> InputError:
+    if status == 4:
+        inputs = {"J": J, "xdot": xdot} if z is None else {"J": J, "xdot": xdot, "z": z}
+        sizes = ", ".join(
+            f"|{k}| from {np.abs(v).min():.3g} to {np.abs(v).max():.3g}" for k, v in inputs.items()
+        )
+        return InputError(
+            f"solve_velocity: the answer is beyond float64's range (|qdot| or the residual "
+            f"> 1.8e308) for these inputs ({sizes}); scale them"
+        )
     arr, name = {1: (J, "J"), 2: (xdot, "xdot"), 3: (z, "z")}[status]
     return nonfinite_error(arr, name)
 
@@ -359,8 +385,11 @@ def left_pinv(J: ArrayLike) -> Array:
         raise InputError(
             f"left_pinv needs J tall or square (m >= n); J is {m} x {n}: use right_pinv"
         )
-    Jt = np.swapaxes(Jm, -1, -2)
-    return _solve_gram(Jt @ Jm, Jt, "J^T J")
+    Js, scale = _scaled(Jm)  # J = scale J_s, J^+ = J_s^+ / scale: no entry squared overflows
+    Jt = np.swapaxes(Js, -1, -2)
+    out = _solve_gram(Jt @ Js, Jt, "J^T J") / scale
+    finite_result(out, "left_pinv", {"J": Jm})
+    return out
 
 
 def right_pinv(J: ArrayLike) -> Array:
@@ -376,9 +405,20 @@ def right_pinv(J: ArrayLike) -> Array:
         raise InputError(
             f"right_pinv needs J fat or square (m <= n); J is {m} x {n}: use left_pinv"
         )
-    Jt = np.swapaxes(Jm, -1, -2)
+    Js, scale = _scaled(Jm)
+    Jt = np.swapaxes(Js, -1, -2)
     # J^T (J J^T)^-1 = ((J J^T)^-1 J)^T since J J^T is symmetric.
-    return np.swapaxes(_solve_gram(Jm @ Jt, Jm, "J J^T"), -1, -2)
+    out = np.swapaxes(_solve_gram(Js @ Jt, Js, "J J^T"), -1, -2) / scale
+    finite_result(out, "right_pinv", {"J": Jm})
+    return out
+
+
+def _scaled(J: Array) -> tuple[Array, Array]:
+    """``(J / s, s)`` with ``s (..., 1, 1)`` the largest entry of each matrix (1 for a zero
+    matrix)."""
+    s = np.abs(J).max(axis=(-1, -2), keepdims=True) if J.size else np.ones((*J.shape[:-2], 1, 1))
+    s = power_of_two(s)
+    return J / s, s
 
 
 def _solve_gram(G: Array, B: Array, what: str) -> Array:
@@ -405,7 +445,9 @@ def null_space(J: ArrayLike, *, rcond: float | None = None) -> Array:
     """
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
-    _, s, Vt = np.linalg.svd(Jm, full_matrices=True)  # Vt (..., n, n)
+    if Jm.size == 0:
+        raise InputError(f"null_space needs at least one matrix; got an empty stack {Jm.shape}")
+    _, s, Vt = np.linalg.svd(_scaled(Jm)[0], full_matrices=True)  # Vt (..., n, n)
     tol = rcond_value(rcond, m, n) * s[..., :1]
     rank = np.count_nonzero(s > tol, axis=-1)
     r = np.unique(rank)
@@ -422,7 +464,7 @@ def null_space_projector(J: ArrayLike, *, rcond: float | None = None) -> Array:
     the motions that leave every row of ``J qdot`` unchanged."""
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
-    _, s, Vt = _svd(Jm)
+    _, s, Vt = _svd(_scaled(Jm)[0])
     keep = s > rcond_value(rcond, m, n) * s[..., :1]
     Vr = Vt * keep[..., None]
     return np.eye(n) - np.einsum("...kn,...kp->...np", Vr, Vr)
@@ -436,12 +478,15 @@ def joint_limit_gradient(robot: Robot, q: ArrayLike) -> Array:
     Moving along it (in the null space) pulls joints toward the middle of their ranges;
     joints without limits contribute 0.
     """
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     lim = robot.qlim
     finite = np.all(np.isfinite(lim), axis=1)
-    mid = np.where(finite, lim.mean(axis=1), 0.0)
-    width = np.where(finite, lim[:, 1] - lim[:, 0], 1.0)
+    safe = np.where(finite[:, None], lim, 0.0)  # no inf - inf for joints without limits
+    mid = np.where(finite, safe.mean(axis=1), 0.0)
+    width = np.where(finite, safe[:, 1] - safe[:, 0], 1.0)
     g = np.where(finite, -(Q - mid) / (robot.n * width**2), 0.0)
+    finite_result(g, "joint_limit_gradient", {"q": Q})
     return g.reshape(*bshape, robot.n)
 
 
@@ -460,14 +505,18 @@ def manipulability_gradient(
     from .kinematics import jacobian
     from .singularity import manipulability
 
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     idx = list(task_rows(rows))
+    step = number(step, "step", minimum=1e-10, maximum=0.1)
     n, N = robot.n, Q.shape[0]
     E = np.eye(n) * step
     Qs = np.concatenate([Q[:, None, :] + E, Q[:, None, :] - E], axis=1).reshape(-1, n)
     w = manipulability(jacobian(robot, Qs, link=link, point=point)[:, idx, :])
     w = w.reshape(N, 2, n)
-    return ((w[:, 0] - w[:, 1]) / (2 * step)).reshape(*bshape, n)
+    g = (w[:, 0] - w[:, 1]) / (2 * step)
+    finite_result(g, "manipulability_gradient", {"q": Q})
+    return g.reshape(*bshape, n)
 
 
 Secondary = Literal["joint_limits", "manipulability"]
@@ -513,6 +562,7 @@ def joint_velocity(
     """
     from .kinematics import jacobian
 
+    check_robot(robot)
     idx = list(task_rows(rows))
     xd = as_float_array(xdot, "xdot")
     if xd.ndim and xd.shape[-1] == 6 and len(idx) != 6:
@@ -533,12 +583,13 @@ def joint_velocity(
             else:
                 raise InputError(
                     "secondary must be 'joint_limits', 'manipulability' or a joint-space "
-                    f"vector; got {secondary!r}"
+                    f"vector; got {brief(secondary)}"
                 )
         else:
             z = as_float_array(secondary, "secondary")
-        g = float(gain)
-        if not np.isfinite(g):
-            raise InputError(f"gain must be finite; got {gain}")
-        z = g * z
+        g = number(gain, "gain")
+        with np.errstate(over="ignore"):
+            z = g * z
+        if not np.all(np.isfinite(z)):
+            raise InputError(f"gain * secondary overflows (gain {g:.3g}); use a smaller gain")
     return solve_velocity(J, xd, method=method, damping=damping, rcond=rcond, z=z)

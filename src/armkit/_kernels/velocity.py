@@ -6,6 +6,13 @@ truncated SVD are all this formula; the method only names the case), or
 ``g(s) = s / (s^2 + lambda^2)`` for damped least squares. No ``J^T J`` is formed.
 
 ``info`` per matrix: [method, exact, residual, rank, condition, tolerance, damping].
+
+Scale: J, x and z are each divided by a power of two near their largest entry before
+anything else (and the answers multiplied back), so that the method chosen, the rank, the
+condition number and ``exact`` are the same for ``c J`` and ``c x`` at any scale c from
+1e-320 to 1e308: no square of an entry overflows or underflows. Dividing by a power of two
+is exact, so in the ordinary range the answers are bit for bit those without scaling. An
+answer beyond float64's range is refused (status 4), never returned as NaN or infinity.
 """
 
 from __future__ import annotations
@@ -22,6 +29,15 @@ CAP = 1.0 / EPS
 
 
 @jit
+def power_of_two(x):
+    """The power of two at or below ``x > 0``, within a factor 2 (1 for 0): dividing by it is
+    exact."""
+    if not x > 0.0:
+        return 1.0
+    return math.ldexp(1.0, math.frexp(x)[1] - 1)  # 2**(e-1) <= x < 2**e
+
+
+@jit
 def solve_into(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
@@ -29,25 +45,37 @@ def solve_into(
 
     ``damping < 0``: not given (damped solves use ``rel_damping * s_max``). Writes ``qd``,
     ``qn`` (the null-space part), ``s_out (min(m, n),)`` and ``info (7,)``. Returns 0, or
-    1 / 2 / 3 when J / x / z has a NaN or an infinity (then nothing is written).
+    1 / 2 / 3 when J / x / z has a NaN or an infinity (then nothing is written), or 4 when
+    an answer (qdot, the residual, a singular value) is beyond float64's range.
     """
     m, n = J.shape
     k = min(m, n)
+    sJ, sx, sz = 0.0, 0.0, 0.0
     for r in range(m):
         if not math.isfinite(x[r]):
             return 2
+        sx = max(sx, abs(x[r]))
         for j in range(n):
             if not math.isfinite(J[r, j]):
                 return 1
+            sJ = max(sJ, abs(J[r, j]))
     for j in range(z.shape[0]):
         if not math.isfinite(z[j]):
             return 3
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)  # (m, k), (k,), (k, n)
+        sz = max(sz, abs(z[j]))
+    sJ, sx, sz = power_of_two(sJ), power_of_two(sx), power_of_two(sz)
+    # Solve J' w = x' with J' = J / sJ, x' = x / sx: qdot = (sx / sJ) w.
+    Js = np.empty((m, n))
+    xs = np.empty(m)
+    for r in range(m):
+        xs[r] = x[r] / sx
+        for j in range(n):
+            Js[r, j] = J[r, j] / sJ
+    U, s, Vt = np.linalg.svd(Js, full_matrices=False)  # (m, k), (k,), (k, n)
     smax = s[0]
     tol = rcond * smax
     rank = 0
     for i in range(k):
-        s_out[i] = s[i]
         if s[i] > tol:
             rank += 1
     cond = smax / s[k - 1] if s[k - 1] > smax * EPS else CAP
@@ -65,16 +93,15 @@ def solve_into(
             meth = LEFT
         else:
             meth = RIGHT
-    lam = 0.0
+    lam = 0.0  # of J' (J's own units: lam * sJ)
     if meth == DAMPED:
-        lam = damping if damping >= 0.0 else rel_damping * smax
+        lam = damping / sJ if damping >= 0.0 else rel_damping * smax
     lam2 = lam * lam
-    for j in range(n):
-        qd[j] = 0.0
+    w = np.zeros(n)  # the solution of J' w = x'
     for i in range(k):
         c = 0.0
         for r in range(m):
-            c += U[r, i] * x[r]  # (U^T x)_i
+            c += U[r, i] * xs[r]  # (U^T x')_i
         if meth == DAMPED:
             d = s[i] * s[i] + lam2
             g = s[i] / d if d > 0.0 else 0.0
@@ -82,40 +109,51 @@ def solve_into(
             g = 1.0 / s[i] if s[i] > tol else 0.0
         gc = g * c
         for j in range(n):
-            qd[j] += Vt[i, j] * gc
-    for j in range(n):
-        qn[j] = 0.0
+            w[j] += Vt[i, j] * gc
+    ratio = sx / sJ  # inf when the answer is (unless w = 0 exactly)
+    null = np.zeros(n)  # (I - V_r V_r^T) z / sz
     if z.shape[0] == n:
-        # (I - V_r V_r^T) z: z less its parts along the kept right singular vectors.
+        # z less its parts along the kept right singular vectors.
         for j in range(n):
-            qn[j] = z[j]
+            null[j] = z[j] / sz
         for i in range(k):
             if s[i] > tol:
                 p = 0.0
                 for j in range(n):
-                    p += Vt[i, j] * z[j]
+                    p += Vt[i, j] * null[j]
                 for j in range(n):
-                    qn[j] -= Vt[i, j] * p
-        for j in range(n):
-            qd[j] += qn[j]
+                    null[j] -= Vt[i, j] * p
+    # qdot = ratio w + sz null; the residual in J' units: J' (qdot / ratio) - x'.
+    back = (sz / sx) * sJ
     res2, x2, q2 = 0.0, 0.0, 0.0
-    for r in range(m):
-        y = -x[r]
-        for j in range(n):
-            y += J[r, j] * qd[j]
-        res2 += y * y
-        x2 += x[r] * x[r]
     for j in range(n):
-        q2 += qd[j] * qd[j]
+        w[j] += null[j] * back  # w is now qdot / ratio
+        q2 += w[j] * w[j]
+    for r in range(m):
+        y = -xs[r]
+        for j in range(n):
+            y += Js[r, j] * w[j]
+        res2 += y * y
+        x2 += xs[r] * xs[r]
     residual = math.sqrt(res2)
     scale = max(math.sqrt(x2), smax * math.sqrt(q2))
+    ok = math.isfinite(residual * sx) and math.isfinite(smax * sJ) and math.isfinite(lam * sJ)
+    for j in range(n):
+        ok = ok and (w[j] == 0.0 or math.isfinite(w[j] * ratio))
+    if not ok:
+        return 4
+    for j in range(n):
+        qd[j] = w[j] * ratio if w[j] != 0.0 else 0.0
+        qn[j] = null[j] * sz
+    for i in range(k):
+        s_out[i] = s[i] * sJ
     info[0] = meth
     info[1] = 1.0 if residual <= exact_rtol * scale else 0.0
-    info[2] = residual
+    info[2] = residual * sx
     info[3] = rank
     info[4] = cond
-    info[5] = tol
-    info[6] = lam
+    info[5] = tol * sJ
+    info[6] = lam * sJ
     return 0
 
 
@@ -124,12 +162,12 @@ def solve_batch(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
     """``solve_into`` over ``J (N, m, n)``, ``x (N, m)``, ``z (N, n)`` or ``(N, 0)``: 0, or
-    ``4 * b + status`` for the first matrix b that ``solve_into`` refused."""
+    ``5 * b + status`` for the first matrix b that ``solve_into`` refused."""
     for b in range(J.shape[0]):
         status = solve_into(
             J[b], x[b], z[b], method, rcond, cond_max, damping, rel_damping, exact_rtol,
             qd[b], qn[b], s_out[b], info[b],
         )  # fmt: skip
         if status:
-            return 4 * b + status
+            return 5 * b + status
     return 0
