@@ -63,12 +63,16 @@ def test_builtin_published_values():
 
 def test_published_puma_link3_inertia_is_not_physical():
     """Why the built-in file raises Izz of link 3: the published tensor fails the
-    triangle inequality, and armkit says so."""
+    triangle inequality, and armkit says so (a warning; an error when strict)."""
     text = armkit.robots.path("puma560").read_text()
     assert "inertia: [0.066, 0.086, 0.020]" in text
     published = text.replace("inertia: [0.066, 0.086, 0.020]", "inertia: [0.066, 0.086, 0.0125]")
-    with pytest.raises(FileFormatError, match=r"link 3 \('elbow'\): inertia violates the triangle"):
-        armkit.loads(published, "puma.yaml")
+    words = r"link 3 \('elbow'\): inertia is not that of a real body: principal moments 0.0125"
+    with pytest.warns(armkit.PhysicallyImplausibleWarning, match=words):
+        robot = armkit.loads(published, "puma.yaml")
+    assert robot.links[2].inertia[2, 2] == 0.0125
+    with pytest.raises(FileFormatError, match=words):
+        armkit.loads(published, "puma.yaml", strict=True)
 
 
 def test_round_trip_of_every_builtin(builtin, tmp_path):
@@ -146,8 +150,8 @@ HEAD = "name: t\nconvention: standard\nlinks:\n"
         ),
         ("  - {name: a, joint: revolute, mass: 1, inertia: [[1, 0], [0, 1]]}\n", "field 'inertia'"),
         (
-            "  - {name: a, joint: revolute, mass: 1, inertia: [0.1, 0.1, 0.5]}\n",
-            "arm.yaml, line 4: link 1 ('a'): inertia violates the triangle inequality",
+            "  - {name: a, joint: revolute, mass: 1, inertia: [0.1, 0.1, -0.5]}\n",
+            "arm.yaml, line 4: link 1 ('a'): inertia must be positive semi-definite",
         ),
         ("  - {name: a, joint: revolute, qlim: [1]}\n", "field 'qlim': expected a list of 2"),
         ("  - {name: a, joint: revolute, a: true}\n", "field 'a': expected a number; got True"),
@@ -162,7 +166,10 @@ def test_malformed_links_name_file_link_and_field(body, expected):
     "text, expected",
     [
         ("convention: standard\nlinks: []\n", "field 'links': expected a non-empty list"),
-        ("links:\n  - {joint: revolute}\n", "field 'convention': expected 'standard'"),
+        (
+            "convention: craig\nlinks:\n  - {joint: revolute}\n",
+            "field 'convention': expected 'standard'",
+        ),
         (
             "convention: standard\nunits: mm\nlinks:\n  - {joint: revolute}\n",
             "unknown key(s) ['units']",

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -149,12 +150,12 @@ STRUCTURE = {
         *_bad('ixx="0.004"', 'ixx="-0.004"', 'ixx="-0.004"'),
         "link 'l2': inertial: inertia must be positive semi-definite",
     ),
-    "no real body": (
+    "asymmetric made symmetric, not psd": (
         *_bad(
             'ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"',
-            'ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.04"',
+            'ixx="0.01" ixy="0.05" ixz="0" iyy="0.02" iyz="0" izz="0.025"',
         ),
-        "violates the triangle inequality",
+        "inertia must be positive semi-definite",
     ),
     "missing ixy": (
         *_bad('ixx="0.01" ixy="0" ixz="0"', 'ixx="0.01" ixz="0"'),
@@ -183,6 +184,22 @@ def test_broken_robots_name_the_line(case):
         read_urdf(text, "hand.urdf", tip="tip")
     assert str(e.value).startswith(f"hand.urdf, line {line}: "), str(e.value)
     assert words in str(e.value), str(e.value)
+
+
+def test_an_inertia_no_real_body_has_is_a_warning_or_with_strict_an_error():
+    """Principal moments 0.01, 0.02, 0.04 break I1 + I2 >= I3: the file loads with a
+    PhysicallyImplausibleWarning that names its line and link, or fails when strict."""
+    text, line = _bad(
+        'ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"',
+        'ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.04"',
+    )
+    words = rf"hand.urdf, line {line}: link 'l1': inertial: inertia is not that of a real body"
+    with pytest.warns(armkit.PhysicallyImplausibleWarning, match=words):
+        robot = read_urdf(text, "hand.urdf", tip="tip").robot
+    D = armkit.mass_matrix(robot, np.zeros(robot.n))  # the dynamics use it as given
+    assert np.all(np.isfinite(D)) and np.allclose(D, D.T)
+    with pytest.raises(FileFormatError, match=words + ".*strict"):
+        read_urdf(text, "hand.urdf", tip="tip", strict=True)
 
 
 def test_a_truncated_file_is_never_a_partial_robot():

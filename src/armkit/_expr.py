@@ -20,45 +20,76 @@ _BIN = {
 _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 
 
+def _shown(text: str) -> str:
+    """The text for a message: at most 60 characters, plain ASCII."""
+    short = text if len(text) <= 60 else text[:57] + "..."
+    return ascii(short)
+
+
 def parse_number(text: str) -> float:
     """The value of an arithmetic expression such as ``"pi/2"``; ValueError if it is not
-    one (the message repeats the text)."""
+    one, or if its value is not a real number (``(-8)**(1/3)`` is complex in Python, and
+    ``inf - inf`` is NaN). The message repeats (the start of) the text."""
+    if not isinstance(text, str):
+        raise ValueError(
+            f"expected a number or an arithmetic expression; got {type(text).__name__}"
+        )
     if len(text) > 200:
-        raise ValueError(f"expression too long: {text[:40]!r}...")
+        raise ValueError(f"expression too long ({len(text)} characters): {_shown(text)}")
+    if not text.isascii() or not text.isprintable():
+        raise ValueError(
+            f"not a number or arithmetic expression: {_shown(text)} (only digits, pi, e, tau, "
+            "+ - * / ** and parentheses)"
+        )
     try:
         tree = ast.parse(text.strip(), mode="eval")
-    except SyntaxError:
-        raise ValueError(f"not a number or arithmetic expression: {text!r}") from None
+    except (SyntaxError, ValueError, MemoryError, RecursionError):
+        raise ValueError(f"not a number or arithmetic expression: {_shown(text)}") from None
 
     def ev(node: ast.AST) -> float:
         if isinstance(node, ast.Expression):
             return ev(node.body)
         if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+            if type(node.value) is int and node.value.bit_length() > 1100:
+                raise OverflowError
             return float(node.value)
         if isinstance(node, ast.Name) and node.id in _NAMES:
             return _NAMES[node.id]
         if isinstance(node, ast.BinOp) and type(node.op) in _BIN:
             left, right = ev(node.left), ev(node.right)
             if isinstance(node.op, ast.Pow) and abs(right) > 64:
-                raise ValueError(f"exponent too large in {text!r}")
-            return float(_BIN[type(node.op)](left, right))
+                raise ValueError(f"exponent too large in {_shown(text)}")
+            value = _BIN[type(node.op)](left, right)
+            if isinstance(value, complex):  # (-8) ** (1/3)
+                raise ValueError(
+                    f"{_shown(text)} has no real value (a negative number to a fractional "
+                    "power); write the real root, e.g. -(8 ** (1/3))"
+                )
+            return float(value)
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return float(_UNARY[type(node.op)](ev(node.operand)))
         raise ValueError(
-            f"not a number or arithmetic expression: {text!r} "
+            f"not a number or arithmetic expression: {_shown(text)} "
             "(allowed: numbers, pi, e, tau, + - * / ** and parentheses)"
         )
 
     try:
-        return ev(tree)
+        value = ev(tree)
     except ZeroDivisionError:
-        raise ValueError(f"division by zero in {text!r}") from None
+        raise ValueError(f"division by zero in {_shown(text)}") from None
     except OverflowError:
-        raise ValueError(f"number too large in {text!r}") from None
+        raise ValueError(f"number too large in {_shown(text)}") from None
+    except RecursionError:
+        raise ValueError(f"expression nested too deeply: {_shown(text)}") from None
+    if math.isnan(value):
+        raise ValueError(f"{_shown(text)} is not a number (NaN)")
+    return value
 
 
 def parse_vector(text: str) -> list[float]:
     """Comma- or space-separated expressions: ``"0, pi/2, -pi/4"`` -> ``[0.0, 1.57..., ...]``."""
+    if len(text) > 20_000:
+        raise ValueError(f"too long: {len(text):,} characters (a list of numbers is shorter)")
     parts = [p for chunk in text.split(",") for p in chunk.split()]
     if not parts:
         raise ValueError("expected a list of numbers separated by commas; got nothing")

@@ -4,28 +4,43 @@ also take URDF files (``.urdf``, see :mod:`armkit.urdf`).
 The format (radians unless the file says ``angles: degrees``)::
 
     name: planar-2r
-    convention: standard            # or: modified (Craig), general (placements); required
+    convention: standard            # or: modified (Craig), general (placements); default standard
     angles: radians                 # optional: radians (default) or degrees
     gravity: [0, -9.81, 0]          # optional, default [0, 0, -9.81]
     base: {xyz: [0, 0, 0.5], rpy: [0, 0, pi/2]}   # optional 4x4 list or xyz/rpy
     tool: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1]]
     description: free text          # optional
     sources: [where the numbers come from]        # optional list of citations
+    strict: false                   # optional: true refuses an inertia no real body has
     links:
       - {name: upper, joint: revolute, a: 1.0, alpha: 0.0, d: 0.0, theta: 0.0,
          qlim: [-3.1, 3.1], mass: 1.0, com: [-0.5, 0, 0],
          inertia: [[0, 0, 0], [0, 0.0833, 0], [0, 0, 0.0833]]}
-      - {name: fore, joint: revolute, a: 1.0}
+      - {name: fore, joint: revolute, a: 1.0, mass: 1.0, com: [-0.5, 0, 0],
+         inertia: {zz: 0.0833}}     # a textbook's moment about the joint axis only
 
 Per link: ``joint`` (required), ``name``, ``a``, ``alpha``, ``d``, ``theta`` (default 0),
-``qlim``, ``mass``, ``com``, ``inertia`` (3x3, or 3 numbers for a diagonal tensor),
-``armature``, ``viscous``, ``coulomb``, ``qd_max``, ``tau_max``. Numbers may be written as
-arithmetic such as ``pi/2``. A general chain (``convention: general``) gives each link a
-``placement`` (joint i's frame in frame {i-1}, xyz/rpy or 4x4) and an ``axis`` (in that
-frame, default ``[0, 0, 1]``) instead of a DH row. With ``angles: degrees`` the angles are
-alpha, theta, the limits and velocity limits of revolute joints, and the rpy of base, tool
-and placements. Unknown keys are errors; every error names the file, the link (index and
-name) and the field.
+``qlim``, ``mass``, ``com``, ``inertia`` (3x3, 3 numbers for a diagonal tensor, or named
+entries ``{xx, yy, zz, xy, xz, yz}``, the others 0), ``armature``, ``viscous``,
+``coulomb``, ``qd_max``, ``tau_max``. Numbers may be written as arithmetic such as
+``pi/2``. A general chain (``convention: general``) gives each link a ``placement``
+(joint i's frame in frame {i-1}, xyz/rpy or 4x4) and an ``axis`` (in that frame, default
+``[0, 0, 1]``) instead of a DH row. With ``angles: degrees`` the angles are alpha, theta,
+the limits and velocity limits of revolute joints, and the rpy of base, tool and
+placements. Unknown keys and keys given twice are errors; every error names the file, the
+line, the link (index and name) and the field.
+
+An inertia tensor must be symmetric and positive semi-definite; one whose principal
+moments break the triangle inequality ``I1 + I2 >= I3`` (no real body has it, but
+textbooks and some published models do) loads with a
+:class:`~armkit.PhysicallyImplausibleWarning`, or is refused with ``strict: true`` or
+``load(..., strict=True)``.
+
+Reading is bounded, so that no file can take long or much memory: at most
+:data:`MAX_BYTES` bytes, :data:`MAX_NODES` YAML values (aliases counted as often as they
+are used, so no "billion laughs"), nesting :data:`MAX_DEPTH` deep and :data:`MAX_LINKS`
+links; a name is at most :data:`MAX_NAME` characters; messages quote at most a few dozen
+characters of any value.
 """
 
 from __future__ import annotations
@@ -38,11 +53,31 @@ from typing import Any
 import numpy as np
 
 from ._expr import parse_number
-from .errors import ChainError, FileFormatError, ModelError, RobotNotFoundError
-from .model import Link, Robot, validate_link
+from .errors import (
+    ChainError,
+    FileFormatError,
+    InputError,
+    ModelError,
+    RobotNotFoundError,
+    brief,
+)
+from .model import Link, Robot, implausible_inertia, inertia_matrix, validate_link
 from .transforms import transform_from_xyz_rpy
 
-__all__ = ["dumps", "load", "loads", "save"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_NAME", "MAX_NODES", "dumps", "load",
+           "loads", "read_file", "save"]  # fmt: skip
+
+MAX_BYTES = 2**20
+"""Largest robot file read (1 MiB; a 500-link file is about 250 kB)."""
+MAX_NODES = 100_000
+"""Most YAML values (numbers, strings, lists, mappings) in a file, an alias counted once per
+use (a 500-link file has about 30,000; reading 100,000 takes about 0.15 s)."""
+MAX_DEPTH = 20
+"""Deepest nesting of lists and mappings (a robot file needs 5)."""
+MAX_LINKS = 500
+"""Most links in a robot file (as :data:`armkit.urdf.MAX_JOINTS` for a URDF chain)."""
+MAX_NAME = 200
+"""Longest robot or link name, in characters."""
 
 TOP_KEYS = {
     "name",
@@ -54,6 +89,7 @@ TOP_KEYS = {
     "links",
     "description",
     "sources",
+    "strict",
 }
 LINK_KEYS = {
     "name",
@@ -74,6 +110,7 @@ LINK_KEYS = {
     "placement",
     "axis",
 }
+DEFAULT_CONVENTION = "standard"
 
 
 class _Where:
@@ -90,48 +127,123 @@ class _Where:
 
 
 def _yaml() -> Any:
+    """PyYAML and the loader armkit reads robot files with: YAML's safe loader (libyaml's
+    when it is there, ten times faster), remembering the line of each mapping (for
+    messages) and refusing a key given twice."""
     import yaml
 
-    class Loader(yaml.SafeLoader):
-        """Safe loader that remembers the line of each mapping (for messages)."""
+    base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+    class Loader(base):  # type: ignore[misc,valid-type]
+        """Safe loader that remembers the line of each mapping and refuses repeated keys."""
 
     def construct_mapping(loader: Any, node: Any, deep: bool = False) -> Any:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = loader.construct_object(key_node, deep=True)
+            try:
+                first = seen.get(key)
+            except TypeError:  # an unhashable key: the constructor says so below
+                continue
+            if first is not None:
+                raise yaml.constructor.ConstructorError(
+                    None, None,
+                    f"the key {brief(key, 40)} is given twice (first on line {first}); YAML "
+                    "keeps the last one, armkit refuses the file",
+                    key_node.start_mark,
+                )  # fmt: skip
+            seen[key] = key_node.start_mark.line + 1
         mapping = _LineDict(yaml.SafeLoader.construct_mapping(loader, node, deep=True))
         mapping.line = node.start_mark.line + 1
         return mapping
 
     Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
-    return yaml, Loader
+    return yaml, Loader, base
 
 
 class _LineDict(dict):
     line: int | None = None
 
 
-def _number(x: Any, w: _Where, field: str, line: int | None) -> float:
-    if isinstance(x, bool):
-        raise w.error(field, f"expected a number; got {x!r}", line)
+def _prescan(yaml: Any, base: Any, text: str, source: str) -> None:
+    """Walk the YAML events (libyaml: fast, constant memory) before building anything: a
+    FileFormatError if the document holds more than MAX_NODES values once its aliases are
+    expanded, or nests deeper than MAX_DEPTH. So a file of nested aliases ("billion
+    laughs") or a flood of small values fails in a fraction of a second."""
+    ev = yaml.events
+    sizes: dict[str, int] = {}  # anchor -> number of values it stands for
+    stack: list[list[Any]] = []  # open collections: [anchor, values so far]
+    total = 0
+    for event in yaml.parse(text, Loader=base):
+        if isinstance(event, (ev.MappingStartEvent, ev.SequenceStartEvent)):
+            stack.append([event.anchor, 1])
+            if len(stack) > MAX_DEPTH:
+                line = event.start_mark.line + 1
+                raise FileFormatError(
+                    f"{source}, line {line}: lists and mappings nested more than {MAX_DEPTH} "
+                    "deep; a robot file needs 5"
+                )
+            total += 1
+            continue
+        if isinstance(event, (ev.MappingEndEvent, ev.SequenceEndEvent)):
+            anchor, size = stack.pop()
+            if anchor is not None:
+                sizes[anchor] = size
+        elif isinstance(event, ev.ScalarEvent):
+            size = 1
+            total += 1
+            if event.anchor is not None:
+                sizes[event.anchor] = 1
+        elif isinstance(event, ev.AliasEvent):
+            size = sizes.get(event.anchor, 1)
+            total += size
+        else:
+            continue
+        if stack:
+            stack[-1][1] += size
+        if total > MAX_NODES:
+            line = event.start_mark.line + 1
+            raise FileFormatError(
+                f"{source}, line {line}: more than {MAX_NODES:,} values (aliases counted each "
+                "time they are used); a robot file has far fewer"
+            )
+
+
+def _number(x: Any, w: _Where, field: str, line: int | None, *, finite: bool = True) -> float:
+    if isinstance(x, bool) or x is None:
+        raise w.error(field, f"expected a number; got {brief(x)}", line)
     if isinstance(x, (int, float)):
-        return float(x)
-    if isinstance(x, str):
         try:
-            return parse_number(x)
+            v = float(x)
+        except OverflowError:
+            raise w.error(field, f"{brief(x, 40)} is too large for a float64", line) from None
+    elif isinstance(x, str):
+        try:
+            v = parse_number(x)
         except ValueError as e:
             raise w.error(field, str(e), line) from None
-    raise w.error(field, f"expected a number; got {x!r}", line)
+    else:
+        raise w.error(field, f"expected a number; got {brief(x)}", line)
+    if math.isnan(v) or (finite and not math.isfinite(v)):
+        raise w.error(field, f"expected a finite number; got {v}", line)
+    return v
 
 
-def _numbers(x: Any, size: int, w: _Where, field: str, line: int | None) -> list[float]:
+def _numbers(
+    x: Any, size: int, w: _Where, field: str, line: int | None, *, finite: bool = True
+) -> list[float]:
     if not isinstance(x, (list, tuple)) or len(x) != size:
-        raise w.error(field, f"expected a list of {size} numbers; got {x!r}", line)
-    return [_number(v, w, field, line) for v in x]
+        raise w.error(field, f"expected a list of {size} numbers; got {brief(x)}", line)
+    return [_number(v, w, field, line, finite=finite) for v in x]
 
 
 def _transform(x: Any, w: _Where, field: str, deg: bool, line: int | None) -> np.ndarray:
     if isinstance(x, dict):
-        unknown = sorted(set(x) - {"xyz", "rpy"})
+        unknown = sorted(str(k) for k in set(x) - {"xyz", "rpy"})
         if unknown:
-            raise w.error(field, f"unknown key(s) {unknown}; expected xyz and/or rpy", line)
+            raise w.error(field, f"unknown key(s) {brief(unknown)}; expected xyz and/or rpy", line)
         xyz = _numbers(x.get("xyz", [0, 0, 0]), 3, w, field + ".xyz", line)
         rpy = _numbers(x.get("rpy", [0, 0, 0]), 3, w, field + ".rpy", line)
         if deg:
@@ -140,27 +252,57 @@ def _transform(x: Any, w: _Where, field: str, deg: bool, line: int | None) -> np
     if isinstance(x, list) and len(x) == 4:
         return np.array([_numbers(r, 4, w, field, line) for r in x])
     raise w.error(
-        field, f"expected a 4x4 matrix or {{xyz: [x, y, z], rpy: [r, p, y]}}; got {x!r}", line
+        field, f"expected a 4x4 matrix or {{xyz: [x, y, z], rpy: [r, p, y]}}; got {brief(x)}",
+        line,
+    )  # fmt: skip
+
+
+def _name(x: Any, w: _Where, field: str, line: int | None) -> str:
+    if not isinstance(x, str) or not x:
+        raise w.error(field, f"expected a non-empty string; got {brief(x)}", line)
+    if len(x) > MAX_NAME:
+        raise w.error(
+            field, f"a name of {len(x):,} characters; at most {MAX_NAME}: {brief(x, 40)}", line
+        )
+    return x
+
+
+def _inertia(raw: Any, w: _Where, line: int | None) -> np.ndarray:
+    if isinstance(raw, dict):
+        values = {k: _number(v, w, f"inertia {k}", line) for k, v in raw.items()}
+        try:
+            return inertia_matrix(values, "inertia")
+        except ModelError as e:
+            raise w.error("inertia", str(e).removeprefix("inertia: "), line) from None
+    if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) for r in raw):
+        return np.array([_numbers(r, 3, w, "inertia", line) for r in raw])
+    if isinstance(raw, list) and len(raw) == 3:
+        return np.diag(_numbers(raw, 3, w, "inertia", line))
+    raise w.error(
+        "inertia",
+        "expected a 3x3 matrix, 3 diagonal moments [Ixx, Iyy, Izz] or named entries "
+        f"{{xx: .., yy: .., zz: .., xy: .., xz: .., yz: ..}}; got {brief(raw)}",
+        line,
     )
 
 
 def _link(i: int, raw: Any, w: _Where, deg: bool, top_line: int | None) -> Link:
     w.link = f"link {i}: "
     if not isinstance(raw, dict):
-        raise w.error("", f"expected a mapping of link fields; got {raw!r}", top_line)
+        raise w.error("", f"expected a mapping of link fields; got {brief(raw)}", top_line)
     line = getattr(raw, "line", top_line)
-    name = raw.get("name", f"link{i}")
-    if not isinstance(name, str) or not name:
-        raise w.error("name", f"expected a non-empty string; got {name!r}", line)
-    w.link = f"link {i} ({name!r}): "
-    unknown = sorted(set(raw) - LINK_KEYS)
+    name = _name(raw.get("name", f"link{i}"), w, "name", line)
+    w.link = f"link {i} ({brief(name, 40)}): "
+    unknown = sorted(str(k) for k in set(raw) - LINK_KEYS)
     if unknown:
-        raise w.error("", f"unknown field(s) {unknown}; expected some of {sorted(LINK_KEYS)}", line)
+        raise w.error(
+            "", f"unknown field(s) {brief(unknown)}; expected some of {sorted(LINK_KEYS)}", line
+        )
     if "joint" not in raw:
         raise w.error("joint", "missing; expected 'revolute' or 'prismatic'", line)
     joint = raw["joint"]
     if joint not in ("revolute", "prismatic"):
-        raise w.error("joint", f"expected 'revolute' or 'prismatic'; got {joint!r}", line)
+        raise w.error("joint", f"expected 'revolute' or 'prismatic'; got {brief(joint)}", line)
     rad = math.radians if deg else float
     rev_rad = rad if joint == "revolute" else float
     kw: dict[str, Any] = {"joint": joint, "name": name}
@@ -171,12 +313,13 @@ def _link(i: int, raw: Any, w: _Where, deg: bool, top_line: int | None) -> Link:
     for f in ("armature", "viscous", "coulomb"):
         if f in raw:
             kw[f] = _number(raw[f], w, f, line)
-    if "tau_max" in raw:
+    if raw.get("tau_max") is not None:
         kw["tau_max"] = _number(raw["tau_max"], w, "tau_max", line)
-    if "qd_max" in raw:
+    if raw.get("qd_max") is not None:
         kw["qd_max"] = rev_rad(_number(raw["qd_max"], w, "qd_max", line))
     if raw.get("qlim") is not None:
-        kw["qlim"] = tuple(rev_rad(v) for v in _numbers(raw["qlim"], 2, w, "qlim", line))
+        lim = _numbers(raw["qlim"], 2, w, "qlim", line, finite=False)
+        kw["qlim"] = tuple(rev_rad(v) for v in lim)
     if raw.get("mass") is not None:
         kw["mass"] = _number(raw["mass"], w, "mass", line)
     if "placement" in raw:
@@ -186,53 +329,56 @@ def _link(i: int, raw: Any, w: _Where, deg: bool, top_line: int | None) -> Link:
     if "com" in raw:
         kw["com"] = _numbers(raw["com"], 3, w, "com", line)
     if "inertia" in raw:
-        I = raw["inertia"]
-        if isinstance(I, list) and len(I) == 3 and all(isinstance(r, list) for r in I):
-            kw["inertia"] = [_numbers(r, 3, w, "inertia", line) for r in I]
-        elif isinstance(I, list) and len(I) == 3:
-            kw["inertia"] = np.diag(_numbers(I, 3, w, "inertia", line))
-        else:
-            raise w.error(
-                "inertia",
-                f"expected a 3x3 matrix or 3 diagonal moments [Ixx, Iyy, Izz]; got {I!r}",
-                line,
-            )
-    link = Link(**kw)
+        kw["inertia"] = _inertia(raw["inertia"], w, line)
     try:
+        link = Link(**kw)
         validate_link(
-            link, f"{w.source}{', line ' + str(line) if line else ''}: link {i} ({name!r})"
+            link, f"{w.source}{', line ' + str(line) if line else ''}: link {i} ({brief(name, 40)})"
         )
     except ModelError as e:
         raise FileFormatError(str(e)) from None
     return link
 
 
-def _from_mapping(data: Any, source: str) -> Robot:
+def _from_mapping(data: Any, source: str, strict: bool) -> tuple[Robot, list[str]]:
+    """The robot of a robot file's mapping, and notes on what the file left to defaults."""
     w = _Where(source)
     if not isinstance(data, dict):
         raise w.error("", f"expected a mapping at the top level; got {type(data).__name__}")
     line = getattr(data, "line", None)
-    unknown = sorted(set(data) - TOP_KEYS)
+    unknown = sorted(str(k) for k in set(data) - TOP_KEYS)
     if unknown:
-        raise w.error("", f"unknown key(s) {unknown}; expected some of {sorted(TOP_KEYS)}", line)
-    name = data.get("name", Path(source).stem if source != "<string>" else "robot")
-    if not isinstance(name, str):
-        raise w.error("name", f"expected a string; got {name!r}", line)
-    conv = data.get("convention")
+        raise w.error(
+            "", f"unknown key(s) {brief(unknown)}; expected some of {sorted(TOP_KEYS)}", line
+        )
+    notes: list[str] = []
+    name = _name(data.get("name", Path(source).stem if source != "<string>" else "robot"),
+                 w, "name", line)  # fmt: skip
+    if "convention" not in data:
+        conv = DEFAULT_CONVENTION
+        notes.append("the file gives no convention: standard DH, the default")
+    else:
+        conv = data["convention"]
     if conv not in ("standard", "modified", "general"):
         raise w.error(
             "convention",
-            f"expected 'standard' (DH: Spong, the notes), 'modified' (DH: Craig) or "
-            f"'general' (joint placements and axes); got {conv!r}",
+            f"expected 'standard' (DH: Spong, the notes; the default), 'modified' (DH: Craig) or "
+            f"'general' (joint placements and axes); got {brief(conv)}",
             line,
         )
+    strict_key = data.get("strict", False)
+    if not isinstance(strict_key, bool):
+        raise w.error("strict", f"expected true or false; got {brief(strict_key)}", line)
     angles = data.get("angles", "radians")
     if angles not in ("radians", "degrees"):
-        raise w.error("angles", f"expected 'radians' or 'degrees'; got {angles!r}", line)
+        raise w.error("angles", f"expected 'radians' or 'degrees'; got {brief(angles)}", line)
     deg = angles == "degrees"
     links = data.get("links")
     if not isinstance(links, list) or not links:
-        raise w.error("links", "expected a non-empty list of links", line)
+        raise w.error("links", f"expected a non-empty list of links; got {brief(links)}", line)
+    if len(links) > MAX_LINKS:
+        raise w.error("links", f"{len(links):,} links; a robot file holds at most {MAX_LINKS}",
+                      line)  # fmt: skip
     kw: dict[str, Any] = {}
     if "gravity" in data:
         kw["gravity"] = _numbers(data["gravity"], 3, w, "gravity", line)
@@ -241,35 +387,112 @@ def _from_mapping(data: Any, source: str) -> Robot:
             kw[f] = _transform(data[f], w, f, deg, line)
     desc = data.get("description", "")
     if not isinstance(desc, str):
-        raise w.error("description", f"expected a string; got {desc!r}", line)
+        raise w.error("description", f"expected a string; got {brief(desc)}", line)
     src = data.get("sources", [])
     if isinstance(src, str):
         src = [src]
     if not isinstance(src, list) or not all(isinstance(s, str) for s in src):
-        raise w.error("sources", f"expected a list of strings; got {src!r}", line)
-    parsed = [_link(i, raw, w, deg, line) for i, raw in enumerate(links, start=1)]
+        raise w.error("sources", f"expected a list of strings; got {brief(src)}", line)
+    with implausible_inertia("error" if strict or strict_key else "warn"):
+        parsed = [_link(i, raw, w, deg, line) for i, raw in enumerate(links, start=1)]
     w.link = ""
     try:
-        return Robot.from_dh(
-            parsed, convention=conv, name=name, description=desc, sources=src, **kw
-        )
+        with implausible_inertia("ignore"):  # each link was checked above, with its line
+            robot = Robot.from_dh(
+                parsed, convention=conv, name=name, description=desc, sources=src, **kw
+            )
     except FileFormatError:
         raise
     except ModelError as e:
         raise FileFormatError(f"{source}: {e}") from None
+    return robot, notes
 
 
-def loads(text: str, source: str = "<string>") -> Robot:
-    """A robot from the text of a robot file; ``source`` names it in messages."""
-    yaml, Loader = _yaml()
+def _parse(text: Any, source: str, strict: bool) -> tuple[Robot, list[str]]:
+    if len(source) > 200:  # every message starts with it
+        source = source[:97] + "..." + source[-100:]
+    if isinstance(text, (bytes, bytearray)):
+        try:
+            text = bytes(text).decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise FileFormatError(
+                f"{source}: not UTF-8 text (byte {e.start} is {bytes(text)[e.start]:#04x})"
+            ) from None
+    if not isinstance(text, str):
+        raise InputError(f"loads: text must be the text of a robot file (str); got "
+                         f"{type(text).__name__}")  # fmt: skip
+    if not isinstance(strict, (bool, np.bool_)):
+        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    if len(text) > MAX_BYTES:
+        raise FileFormatError(
+            f"{source}: {len(text) / 2**20:.1f} MiB of text; robot files are at most "
+            f"{MAX_BYTES // 2**20} MiB"
+        )
+    yaml, Loader, base = _yaml()
     try:
+        _prescan(yaml, base, text, source)
         data = yaml.load(text, Loader=Loader)
     except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
+        mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
         at = f", line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(e, "problem", None) or str(e)
-        raise FileFormatError(f"{source}{at}: not valid YAML: {problem}") from None
-    return _from_mapping(data, source)
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise FileFormatError(
+            f"{source}{at}: not valid YAML: {brief(problem, 200)[1:-1]}"
+        ) from None
+    except RecursionError:
+        raise FileFormatError(f"{source}: nested too deeply") from None
+    return _from_mapping(data, source, bool(strict))
+
+
+def loads(text: str, source: str = "<string>", *, strict: bool = False) -> Robot:
+    """A robot from the text of a robot file (``str``, or UTF-8 ``bytes``); ``source``
+    names it in messages. ``strict=True`` (or ``strict: true`` in the file) refuses an
+    inertia tensor no real body has instead of warning about it."""
+    source = source if isinstance(source, str) else brief(source)
+    return _parse(text, source, strict)[0]
+
+
+def _open(name_or_path: Any, tip: Any, base: Any) -> tuple[Path, str, bool]:
+    """The file ``load`` reads: ``(path, source, is_urdf)``; RobotNotFoundError when it is
+    neither a built-in robot's name nor a file."""
+    from . import robots
+    from .urdf import is_urdf
+
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise InputError(
+            f"load: give a built-in robot's name or a file's path (str or os.PathLike); got "
+            f"{brief(name_or_path)}"
+        )
+    for what, v in (("tip", tip), ("base", base)):
+        if v is not None and not isinstance(v, str):
+            raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
+    try:
+        s = os.fspath(name_or_path)
+        if isinstance(s, bytes):
+            s = os.fsdecode(s)
+        path = Path(s)
+        exists, is_file, is_dir = path.exists(), path.is_file(), path.is_dir()
+    except (OSError, ValueError, TypeError):  # an embedded NUL, a name too long ...
+        exists = is_file = is_dir = False
+        s = str(name_or_path)
+        path = Path("")
+    shown = brief(s, 200)
+    if is_dir:
+        raise RobotNotFoundError(
+            f"{shown} is a directory, not a robot file (give the path of a .yaml or .urdf file "
+            "in it)"
+        )
+    if exists and not is_file:
+        raise RobotNotFoundError(f"{shown} is not a regular file (a device, a pipe, a socket?)")
+    if is_file:
+        return path, str(path), is_urdf(path)
+    builtin = robots.path(s) if len(s) <= MAX_NAME else None
+    if builtin is None:
+        raise RobotNotFoundError(
+            f"no built-in robot or file named {shown}; built-in robots: "
+            + ", ".join(robots.names())
+        )
+    return builtin, f"built-in robot {builtin.stem!r} ({builtin.name})", False
 
 
 def load(
@@ -277,6 +500,7 @@ def load(
     *,
     tip: str | None = None,
     base: str | None = None,
+    strict: bool = False,
 ) -> Robot:
     """A built-in robot by name (see :func:`armkit.robots.names`), a robot file (YAML) or a
     URDF file (``.urdf``, or any file that starts like XML) by path.
@@ -285,42 +509,58 @@ def load(
         name_or_path: the name or the path.
         tip, base: URDF files only: the links the chain runs between (default: the root,
             and the only leaf; see :func:`armkit.urdf.read_urdf`).
+        strict: refuse an inertia tensor no real body has (principal moments that break
+            the triangle inequality) instead of loading it with a
+            :class:`~armkit.PhysicallyImplausibleWarning`; a robot file can say
+            ``strict: true`` itself.
 
     Raises:
-        RobotNotFoundError: neither a built-in name nor an existing file; the message
-            lists the built-in robots.
-        FileFormatError: the file is malformed (names file, line, link and field).
+        RobotNotFoundError: neither a built-in name nor an existing file (a directory, say);
+            the message lists the built-in robots.
+        FileFormatError: the file is malformed (names file, line, link and field), or
+            larger than the limits in :mod:`armkit.files` (or :mod:`armkit.urdf`).
         ChainError: ``tip`` or ``base`` given for a robot that is not a URDF file, or
             not naming a chain of the URDF tree.
     """
-    from . import robots
-    from .urdf import is_urdf, load_urdf
+    return read_file(name_or_path, tip=tip, base=base, strict=strict)[0]
 
-    s = os.fspath(name_or_path)
-    path = Path(s)
-    if path.is_file() and is_urdf(path):
-        return load_urdf(path, tip=tip, base=base)
-    if not path.is_file():
-        builtin = robots.path(s)
-        if builtin is None:
-            raise RobotNotFoundError(
-                f"no built-in robot or file named {s!r}; built-in robots: "
-                + ", ".join(robots.names())
-            )
-        path = builtin
-        source = f"built-in robot {path.stem!r} ({path.name})"
-    else:
-        source = str(path)
+
+def read_file(
+    name_or_path: str | os.PathLike[str],
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    strict: bool = False,
+) -> tuple[Robot, list[str]]:
+    """:func:`load`, and notes on what the robot file left to defaults (a line each, for
+    ``armkit info``): the robot and ``["the file gives no convention: standard DH, the
+    default"]``, say."""
+    if not isinstance(strict, (bool, np.bool_)):
+        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    path, source, urdf = _open(name_or_path, tip, base)
+    if urdf:
+        from .urdf import load_urdf
+
+        return load_urdf(path, tip=tip, base=base, strict=bool(strict)), []
     if tip is not None or base is not None:
         raise ChainError(
-            f"{s}: tip= and base= choose a chain in a URDF file; this is not one (a URDF "
-            "file's name ends in .urdf)"
+            f"{brief(source, 200)}: tip= and base= choose a chain in a URDF file; this is not "
+            "one (a URDF file's name ends in .urdf)"
         )
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise FileFormatError(f"{source}: cannot read the file: {e}") from None
-    return loads(text, source)
+        size = path.stat().st_size
+        if size > MAX_BYTES:
+            raise FileFormatError(
+                f"{brief(source, 200)}: {size / 2**20:.1f} MiB; robot files are at most "
+                f"{MAX_BYTES // 2**20} MiB"
+            )
+        with path.open("rb") as f:
+            data = f.read(MAX_BYTES + 1)  # the file may have grown since stat
+    except OSError as e:
+        raise FileFormatError(
+            f"{brief(source, 200)}: cannot read the file: {e.strerror or type(e).__name__}"
+        ) from None
+    return _parse(data, source, bool(strict))
 
 
 def _plain(x: Any) -> Any:
@@ -389,6 +629,9 @@ def dumps(robot: Robot) -> str:
     """The text of a robot file for ``robot`` (radians; floats written exactly)."""
     import yaml
 
+    if not isinstance(robot, Robot):
+        raise InputError(f"dumps needs an armkit.Robot; got {type(robot).__name__}")
+
     class Dumper(yaml.SafeDumper):
         pass
 
@@ -408,10 +651,20 @@ def save(robot: Robot, path: str | os.PathLike[str]) -> Path:
     ``load(path)`` gives back an equal robot from a robot file; from URDF, a general chain
     with the same kinematics and dynamics (see :func:`armkit.urdf.dumps_urdf`).
     """
-    p = Path(path)
+    if not isinstance(robot, Robot):
+        raise InputError(f"save needs an armkit.Robot; got {type(robot).__name__}")
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"save: path must be a str or os.PathLike; got {brief(path)}")
+    p = Path(os.fsdecode(os.fspath(path)))
     if p.suffix.lower() == ".urdf":
-        from .urdf import save_urdf
+        from .urdf import dumps_urdf
 
-        return save_urdf(robot, p)
-    p.write_text(dumps(robot), encoding="utf-8")
+        text = dumps_urdf(robot)
+    else:
+        text = dumps(robot)
+    try:
+        p.write_text(text, encoding="utf-8")
+    except (OSError, ValueError) as e:  # a missing folder, no permission, a NUL in the name
+        why = getattr(e, "strerror", None) or str(e)
+        raise InputError(f"save: cannot write {brief(str(p), 200)}: {why}") from e
     return p

@@ -58,8 +58,15 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ChainError, FileFormatError, ModelError
-from .model import DEFAULT_GRAVITY, Link, Robot, validate_link
+from .errors import ChainError, FileFormatError, InputError, ModelError, brief
+from .model import (
+    DEFAULT_GRAVITY,
+    Link,
+    Robot,
+    check_inertia,
+    implausible_inertia,
+    validate_link,
+)
 from .transforms import rpy_from_matrix
 
 __all__ = [
@@ -149,7 +156,7 @@ class UrdfChain:
         """The reading in words, one line each (``armkit info`` prints them)."""
         r = self.robot
         lines = [
-            f"URDF {self.source}: the chain from {self.base!r} to {self.tip!r}, "
+            f"URDF {self.source}: the chain from {brief(self.base)} to {brief(self.tip)}, "
             f"{r.n} moving joints ({', '.join(self.joints)})"
         ]
         if len(self.leaves) > 1:
@@ -337,16 +344,16 @@ class _Ctx:
         raw = el.attrs.get(attr)
         if raw is None:
             if default is None:
-                raise self.error(el, f"{what}: <{el.tag}> needs the attribute {attr!r}")
+                raise self.error(el, f"{what}: <{el.tag}> needs the attribute {brief(attr)}")
             return default
         return self._number(el, raw.strip(), attr, what)
 
     def _number(self, el: _El, s: str, attr: str, what: str) -> float:
         if not _NUMBER.fullmatch(s):
-            raise self.error(el, f"{what}: {attr}={s[:40]!r} is not a number")
+            raise self.error(el, f"{what}: {attr}={brief(s[:40])} is not a number")
         v = float(s)
         if not math.isfinite(v):
-            raise self.error(el, f"{what}: {attr}={s[:40]!r} is not a finite number")
+            raise self.error(el, f"{what}: {attr}={brief(s[:40])} is not a finite number")
         return v
 
     def vector(self, el: _El, attr: str, what: str, default: Sequence[float]) -> np.ndarray:
@@ -356,7 +363,7 @@ class _Ctx:
         parts = raw.split(maxsplit=3)
         if len(parts) != 3:
             raise self.error(
-                el, f"{what}: {attr}={raw[:60]!r} must be 3 numbers separated by spaces"
+                el, f"{what}: {attr}={brief(raw[:60])} must be 3 numbers separated by spaces"
             )
         return np.array([self._number(el, p, attr, what) for p in parts])
 
@@ -399,21 +406,13 @@ def _xyz_rpy(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
 
 
 def _check_body_inertia(I: np.ndarray, where: str) -> None:
-    """A real body's tensor: positive semi-definite, principal moments obeying the triangle
-    inequality (the check of :func:`armkit.model.check_inertia`, for a tensor that is
-    symmetric by construction)."""
-    scale = float(np.abs(I).max())
-    moments = np.linalg.eigvalsh(I / scale) * scale if scale > 0 else np.zeros(3)
-    tol = 1e-9 * scale
-    if moments[0] < -tol:
-        raise FileFormatError(
-            f"{where}: inertia must be positive semi-definite; principal moments {moments.tolist()}"
-        )
-    if moments[0] + moments[1] < moments[2] - tol:
-        raise FileFormatError(
-            f"{where}: inertia violates the triangle inequality (I1 + I2 >= I3) of a real "
-            f"body; principal moments {moments.tolist()}"
-        )
+    """The check of :func:`armkit.model.check_inertia` (finite, symmetric by construction,
+    positive semi-definite; a tensor that breaks the triangle inequality warned about, or
+    refused when reading strictly), as a FileFormatError."""
+    try:
+        check_inertia(I, where)
+    except ModelError as e:
+        raise FileFormatError(str(e)) from None
 
 
 class _Body:
@@ -451,10 +450,10 @@ class _Joint:
 def _body(el: _El, c: _Ctx) -> _Body:
     name = c.name(el, "")
     b = _Body(name, el.line)
-    inertial = c.one(el, "inertial", f"link {name!r}")
+    inertial = c.one(el, "inertial", f"link {brief(name)}")
     if inertial is None:
         return b
-    what = f"link {name!r}: inertial"
+    what = f"link {brief(name)}: inertial"
     T = c.origin(inertial, what)
     m_el = c.one(inertial, "mass", what)
     if m_el is None:
@@ -485,10 +484,12 @@ def _body(el: _El, c: _Ctx) -> _Body:
 
 def _joint(el: _El, c: _Ctx) -> _Joint:
     name = c.name(el, "")
-    what = f"joint {name!r}"
+    what = f"joint {brief(name)}"
     kind = el.attrs.get("type")
     if kind not in JOINT_TYPES:
-        raise c.error(el, f"{what}: type must be one of {', '.join(JOINT_TYPES)}; got {kind!r}")
+        raise c.error(
+            el, f"{what}: type must be one of {', '.join(JOINT_TYPES)}; got {brief(kind)}"
+        )
     ends = []
     for tag in ("parent", "child"):
         e = c.one(el, tag, what)
@@ -511,7 +512,7 @@ def _joint(el: _El, c: _Ctx) -> _Joint:
 
 def _link_fields(j: _Joint, c: _Ctx) -> dict[str, Any]:
     """qlim, qd_max, tau_max, viscous, coulomb and armature of a chain joint."""
-    what = f"joint {j.name!r}"
+    what = f"joint {brief(j.name)}"
     out: dict[str, Any] = {}
     lim = c.one(j.el, "limit", what)
     if lim is not None:
@@ -557,17 +558,17 @@ def _motion(j: _Joint, q: float) -> np.ndarray:
 
 def _lock_value(j: _Joint, c: _Ctx, chain_joints: set[str]) -> float:
     """Where an off-chain joint is locked: 0, or a mimic joint's offset."""
-    m = c.one(j.el, "mimic", f"joint {j.name!r}")
+    m = c.one(j.el, "mimic", f"joint {brief(j.name)}")
     if m is None or j.type not in MOVING:
         return 0.0
     master = m.attrs.get("joint", "")
     if master in chain_joints:
         raise c.error(
             m,
-            f"joint {j.name!r} (off the chain) mimics {master!r}, a joint of the chain: "
+            f"joint {brief(j.name)} (off the chain) mimics {brief(master)}, a joint of the chain: "
             "armkit cannot couple two joints; choose a tip beyond it or remove the mimic",
         )
-    return c.number(m, "offset", f"joint {j.name!r} mimic", 0.0)
+    return c.number(m, "offset", f"joint {brief(j.name)} mimic", 0.0)
 
 
 # ---------------------------------------------------------------------------------- read
@@ -577,6 +578,7 @@ def read_urdf(
     *,
     tip: str | None = None,
     base: str | None = None,
+    strict: bool = False,
 ) -> UrdfChain:
     """The chain of a URDF document (its text or bytes) and how it was read.
 
@@ -586,6 +588,9 @@ def read_urdf(
         source: names the document in messages.
         tip: the link the chain ends at (default: the only leaf below the base).
         base: the link the chain starts from, fixed in the world (default: the root).
+        strict: refuse an inertia no real body has (principal moments that break the
+            triangle inequality) instead of warning about it
+            (:class:`~armkit.PhysicallyImplausibleWarning`).
 
     Raises:
         FileFormatError: the document cannot be read or is not a robot armkit can model
@@ -593,11 +598,25 @@ def read_urdf(
         ChainError: ``tip`` or ``base`` is not a link of it, ``tip`` is not below
             ``base``, or ``tip`` is not given and there are several leaves.
     """
+    if not isinstance(data, (str, bytes, bytearray)):
+        raise InputError(f"read_urdf: data must be the text (str) or bytes of a URDF file; got "
+                         f"{type(data).__name__}")  # fmt: skip
+    for what, v in (("tip", tip), ("base", base)):
+        if v is not None and not isinstance(v, str):
+            raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
+    if not isinstance(strict, (bool, np.bool_)):
+        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    source = source if isinstance(source, str) else str(source)
     if len(data) > MAX_BYTES:
         raise FileFormatError(
             f"{source}: {len(data) / 2**20:.1f} MiB; URDF files over {MAX_BYTES // 2**20} MiB "
             "are not read"
         )
+    with implausible_inertia("error" if strict else "warn"):
+        return _read(data, source, tip, base)
+
+
+def _read(data: bytes | str, source: str, tip: str | None, base: str | None) -> UrdfChain:
     c = _Ctx(source)
     root = _parse_xml(data, source)
     if root.tag != "robot":
@@ -610,7 +629,8 @@ def read_urdf(
         b = _body(el, c)
         if b.name in bodies:
             raise c.error(
-                el, f"a second link named {b.name!r} (the first is on line {bodies[b.name].line})"
+                el,
+                f"a second link named {brief(b.name)} (the first is on line {bodies[b.name].line})",
             )
         bodies[b.name] = b
     joints: dict[str, _Joint] = {}
@@ -620,18 +640,22 @@ def read_urdf(
         j = _joint(el, c)
         if j.name in joints:
             raise c.error(
-                el, f"a second joint named {j.name!r} (the first is on line {joints[j.name].line})"
+                el,
+                f"a second joint named {brief(j.name)} (the first is on line "
+                f"{joints[j.name].line})",
             )
         for end, link in (("parent", j.parent), ("child", j.child)):
             if link not in bodies:
                 raise c.error(
-                    el, f"joint {j.name!r}: its {end} link {link!r} is not a link of this file"
+                    el,
+                    f"joint {brief(j.name)}: its {end} link {brief(link)} is not a link of this "
+                    "file",
                 )
         if j.child in parent_of:
             raise c.error(
                 el,
-                f"joint {j.name!r}: link {j.child!r} is already the child of "
-                f"joint {parent_of[j.child].name!r} (line "
+                f"joint {brief(j.name)}: link {brief(j.child)} is already the child of "
+                f"joint {brief(parent_of[j.child].name)} (line "
                 f"{parent_of[j.child].line}); a link has one parent",
             )
         joints[j.name] = j
@@ -641,7 +665,7 @@ def read_urdf(
         raise c.error(root, "the file has no <link>")
     roots = [n for n in bodies if n not in parent_of]
     if len(roots) > 1:
-        where = ", ".join(f"{r!r} (line {bodies[r].line})" for r in roots)
+        where = ", ".join(f"{brief(r)} (line {bodies[r].line})" for r in roots)
         raise c.error(
             bodies[roots[1]].line,
             f"{len(roots)} root links, {where}: a URDF robot is one tree with one root",
@@ -656,13 +680,13 @@ def read_urdf(
         raise c.error(
             j.line,
             f"the joints form a cycle: links {', '.join(lost)} are not "
-            f"below the root {roots[0]!r} (joint {j.name!r})",
+            f"below the root {brief(roots[0])} (joint {brief(j.name)})",
         )
     base_name = roots[0] if base is None else base
     tip_given = tip
     if base_name not in bodies:
         raise ChainError(
-            f"{source}: base {base_name!r} is not a link of this file; its links: "
+            f"{source}: base {brief(base_name)} is not a link of this file; its links: "
             + ", ".join(bodies)
         )
     below = _below(base_name, children)  # document order
@@ -670,17 +694,18 @@ def read_urdf(
     if tip is None:
         if len(leaves) != 1:
             raise ChainError(
-                f"{source}: the tree below {base_name!r} has {len(leaves)} leaves "
+                f"{source}: the tree below {brief(base_name)} has {len(leaves)} leaves "
                 f"({', '.join(leaves)}); choose the end of the chain with tip= "
                 "(armkit: --tip LINK)"
             )
         tip = leaves[0]
     if tip not in bodies:
         raise ChainError(
-            f"{source}: tip {tip!r} is not a link of this file; its links: " + ", ".join(bodies)
+            f"{source}: tip {brief(tip)} is not a link of this file; its links: "
+            + ", ".join(bodies)
         )
     if tip not in below:
-        raise ChainError(f"{source}: tip {tip!r} is not below base {base_name!r}")
+        raise ChainError(f"{source}: tip {brief(tip)} is not below base {brief(base_name)}")
     path: list[_Joint] = []
     link = tip
     while link != base_name:
@@ -692,25 +717,26 @@ def read_urdf(
         if j.type in ("floating", "planar"):
             raise c.error(
                 j.line,
-                f"joint {j.name!r} on the chain is {j.type}: armkit models "
+                f"joint {brief(j.name)} on the chain is {j.type}: armkit models "
                 "revolute and prismatic joints",
             )
-        if j.type in MOVING and c.one(j.el, "mimic", f"joint {j.name!r}") is not None:
+        if j.type in MOVING and c.one(j.el, "mimic", f"joint {brief(j.name)}") is not None:
             raise c.error(
                 j.line,
-                f"joint {j.name!r} on the chain from {base_name!r} to {tip!r} is a mimic "
-                "joint: armkit models independent joints only",
+                f"joint {brief(j.name)} on the chain from {brief(base_name)} to {brief(tip)} is a "
+                "mimic joint: armkit models independent joints only",
             )
     if len(chain) > MAX_JOINTS:
         raise c.error(
             chain[MAX_JOINTS].line,
-            f"the chain from {base_name!r} to {tip!r} has "
+            f"the chain from {brief(base_name)} to {brief(tip)} has "
             f"{len(chain)} moving joints; armkit reads at most {MAX_JOINTS:,}",
         )
     if not chain:
         error = FileFormatError if tip_given is None and base is None else ChainError
         raise error(
-            f"{source}: no moving joint between {base_name!r} and {tip!r}; nothing to model"
+            f"{source}: no moving joint between {brief(base_name)} and {brief(tip)}; nothing to "
+            "model"
         )
     return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves)
 
@@ -787,32 +813,33 @@ def _assemble(
         )
     if sources is None:
         sources = [f"URDF file {c.source}"] if c.source != "<string>" else []
-    try:
-        robot = Robot.from_placements(
-            placements,
-            [j.axis for j in chain],
-            ["P" if j.type == "prismatic" else "R" for j in chain],
-            links=link_rows,
-            name=name,
-            base=T_world_0,
-            tool=tool,
-            gravity=gravity,
-            description=description,
-            sources=sources,
-        )
-    except ModelError as e:  # say which line: check the links one by one
-        for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
-            kind = "prismatic" if j.type == "prismatic" else "revolute"
-            try:
-                validate_link(
-                    Link(joint=kind, **row),
-                    f"{c.source}, line "
-                    f"{bodies[j.child].line}: link {i} ({j.child!r}, the child "
-                    f"of joint {j.name!r})",
-                )
-            except ModelError as e2:
-                raise FileFormatError(str(e2)) from None
-        raise FileFormatError(f"{c.source}: {e}") from None
+    with implausible_inertia("ignore"):  # each body's inertia was checked as it was read
+        try:
+            robot = Robot.from_placements(
+                placements,
+                [j.axis for j in chain],
+                ["P" if j.type == "prismatic" else "R" for j in chain],
+                links=link_rows,
+                name=name,
+                base=T_world_0,
+                tool=tool,
+                gravity=gravity,
+                description=description,
+                sources=sources,
+            )
+        except ModelError as e:  # say which line: check the links one by one
+            for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
+                kind = "prismatic" if j.type == "prismatic" else "revolute"
+                try:
+                    validate_link(
+                        Link(joint=kind, **row),
+                        f"{c.source}, line "
+                        f"{bodies[j.child].line}: link {i} ({brief(j.child)}, the child "
+                        f"of joint {brief(j.name)})",
+                    )
+                except ModelError as e2:
+                    raise FileFormatError(str(e2)) from None
+            raise FileFormatError(f"{c.source}: {e}") from None
     outside = tuple(b for b in bodies if b not in where)
     return UrdfChain(
         robot=robot,
@@ -886,9 +913,10 @@ def loads_urdf(
     *,
     tip: str | None = None,
     base: str | None = None,
+    strict: bool = False,
 ) -> Robot:
     """A robot from the text (or bytes) of a URDF file; see :func:`read_urdf`."""
-    return read_urdf(data, source, tip=tip, base=base).robot
+    return read_urdf(data, source, tip=tip, base=base, strict=strict).robot
 
 
 def _read_bytes(path: str | os.PathLike[str]) -> tuple[bytes, str]:
@@ -904,34 +932,47 @@ def _read_bytes(path: str | os.PathLike[str]) -> tuple[bytes, str]:
         with p.open("rb") as f:
             data = f.read(MAX_BYTES + 1)  # the file may have grown since stat
     except OSError as e:
-        raise FileFormatError(f"{source}: cannot read the file: {e.strerror or e}") from None
+        raise FileFormatError(
+            f"{brief(source, 200)}: cannot read the file: {e.strerror or type(e).__name__}"
+        ) from None
     return data, source
 
 
 def load_urdf(
-    path: str | os.PathLike[str], *, tip: str | None = None, base: str | None = None
+    path: str | os.PathLike[str],
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    strict: bool = False,
 ) -> Robot:
     """A robot from a URDF file; see :func:`read_urdf`."""
     data, source = _read_bytes(path)
-    return read_urdf(data, source, tip=tip, base=base).robot
+    return read_urdf(data, source, tip=tip, base=base, strict=strict).robot
 
 
 def read_urdf_file(
-    path: str | os.PathLike[str], *, tip: str | None = None, base: str | None = None
+    path: str | os.PathLike[str],
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    strict: bool = False,
 ) -> UrdfChain:
     """:func:`read_urdf` of a file."""
     data, source = _read_bytes(path)
-    return read_urdf(data, source, tip=tip, base=base)
+    return read_urdf(data, source, tip=tip, base=base, strict=strict)
 
 
 def is_urdf(path: str | os.PathLike[str]) -> bool:
     """True for a ``.urdf`` file name, or an existing file that starts like XML."""
-    p = Path(path)
+    try:
+        p = Path(path)
+    except TypeError:
+        return False
     if p.suffix.lower() == ".urdf":
         return True
-    if p.suffix.lower() in (".yaml", ".yml") or not p.is_file():
-        return False
     try:
+        if p.suffix.lower() in (".yaml", ".yml") or not p.is_file():
+            return False
         with p.open("rb") as f:
             head = f.read(256).lstrip(b"\xef\xbb\xbf \t\r\n")
     except OSError:
