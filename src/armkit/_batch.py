@@ -8,6 +8,15 @@ between chunks (within a chunk's time: the other threads finish theirs, then
 KeyboardInterrupt goes on), and a batch that will take more than ``PROGRESS_AFTER``
 seconds shows a progress bar on stderr (tqdm). Each row is computed by the same code
 whatever the chunking, so a batch equals a loop of single calls.
+
+Rows whose time varies (inverse kinematics: a reachable target takes a dozen steps, an
+unreachable one the whole budget) give the driver ``max_rows``, the most rows a chunk may
+hold. Work that may take long even for one row (many restarts) gives it ``stop``, a
+one-element array the kernel reads between its steps: every chunk then runs on helper
+threads while the calling thread waits, and Ctrl-C sets ``stop[0] = 1``, so that the
+kernel returns within a step and KeyboardInterrupt goes on at once (measured: under 0.3 s
+for a 1e7-row forward kinematics, a 2e5-target IK batch and one IK call of 200,000
+restarts).
 """
 
 from __future__ import annotations
@@ -18,6 +27,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 CHUNK_SECONDS = 0.02  # a chunk's work: short enough to stop within it, long enough to amortise
 FIRST_ROWS = 32  # the timed first chunk
@@ -52,15 +62,58 @@ def _executor(workers: int) -> ThreadPoolExecutor:
         return _pool
 
 
-def run(work: Work, N: int, *, what: str = "batch") -> tuple[int, int]:
+def run(
+    work: Work,
+    N: int,
+    *,
+    what: str = "batch",
+    max_rows: int | None = None,
+    stop: Any = None,
+) -> tuple[int, int]:
     """Run ``work(lo, hi)`` over rows ``0:N``. Returns ``(status, lo)``: the first nonzero
     status a chunk returned, in row order, and that chunk's first row (``(0, 0)`` if all
-    went well). A chunk that fails does not stop the others."""
+    went well). A chunk that fails does not stop the others. ``max_rows``: the most rows
+    in a chunk; ``stop``: see the module docstring."""
     if N <= 0:
         return 0, 0
+    if stop is not None and threading.current_thread() is threading.main_thread():
+        return _interruptible(work, N, what, max_rows, stop)
+    return _run(work, N, what, max_rows)
+
+
+def _interruptible(
+    work: Work, N: int, what: str, max_rows: int | None, stop: Any
+) -> tuple[int, int]:
+    """``_run`` on a helper thread while this (the main) thread waits, so that Ctrl-C is
+    seen at once: it sets ``stop[0]``, waits for the kernels to notice (within a step) and
+    raises KeyboardInterrupt."""
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["result"] = _run(work, N, what, max_rows)
+        except BaseException as e:  # handed to the waiting thread
+            box["error"] = e
+
+    helper = threading.Thread(target=target, name="armkit-batch", daemon=True)
+    helper.start()
+    try:
+        while helper.is_alive():
+            helper.join(0.05)
+    except BaseException:
+        stop[0] = 1.0
+        helper.join()
+        raise
+    if "error" in box:
+        raise box["error"]
+    return box["result"]
+
+
+def _run(work: Work, N: int, what: str, max_rows: int | None) -> tuple[int, int]:
+    first = FIRST_ROWS if max_rows is None else max(1, min(FIRST_ROWS, max_rows))
     lo, per_row = 0, 0.0
     for _ in range(2):  # timed on this thread; a second time if the first compiled the kernel
-        hi = min(N, lo + FIRST_ROWS)
+        hi = min(N, lo + first)
         t0 = time.perf_counter()
         status = work(lo, hi)
         per_row = (time.perf_counter() - t0) / (hi - lo)
@@ -69,10 +122,12 @@ def run(work: Work, N: int, *, what: str = "batch") -> tuple[int, int]:
         lo = hi
         if lo >= N:
             return 0, 0
-        if per_row * FIRST_ROWS < 0.05:
+        if per_row * first < 0.05:
             break
     rest = N - lo
-    size = max(FIRST_ROWS, int(CHUNK_SECONDS / max(per_row, 1e-9)))
+    size = max(first, int(CHUNK_SECONDS / max(per_row, 1e-9)))
+    if max_rows is not None:
+        size = max(1, min(size, max_rows))
     nthreads = min(threads(), -(-rest // size))
     if nthreads > 1:
         size = min(size, -(-rest // (4 * nthreads)))  # at least a few chunks per thread

@@ -115,6 +115,16 @@ def with_changes(
     return model
 
 
+def sub_chain(model: np.ndarray, k: int, tool: np.ndarray) -> np.ndarray:
+    """A packed robot of the first k joints of ``model`` (1 <= k <= n) with ``tool (4, 4)``
+    as its tool: the chain that moves a frame fixed to link k (read-only)."""
+    out = model[: k + 1].copy()
+    out[0, N_JOINTS] = k
+    out[0, TOOL : TOOL + 12] = top_rows(tool)
+    out.setflags(write=False)
+    return out
+
+
 def link_inertial(model: np.ndarray, k: int) -> tuple[float, np.ndarray, np.ndarray]:
     """``(mass, com (3,), inertia (3, 3))`` of link k (1..n) in a packed robot."""
     row = model[k]

@@ -22,12 +22,18 @@ from ._inputs import (
     as_float_array,
     check_finite,
     check_robot,
+    finite_result,
+    flag,
+    integer,
     nonfinite_error,
+    number,
+    point_target,
+    rigid_transforms,
     row_labels,
     task_rows,
 )
-from ._packed import with_changes
-from .errors import InputError
+from ._packed import sub_chain, with_changes
+from .errors import InputError, brief
 from .model import Robot
 
 __all__ = ["IKResult", "ik", "pose_error"]
@@ -95,6 +101,8 @@ def ik(
     *,
     q0: ArrayLike | None = None,
     rows: Any = None,
+    link: int | str | None = None,
+    point: ArrayLike | None = None,
     tol: float = TOL,
     max_iter: int = MAX_ITER,
     restarts: int = RESTARTS,
@@ -102,15 +110,22 @@ def ik(
     seed: Any = 0,
     damping: float = LAMBDA0,
 ) -> IKResult:
-    """Joint values that put the end effector at ``T_target``.
+    """Joint values that put the end effector (or a point of a link) at ``T_target``.
 
     Args:
         robot: the manipulator.
-        T_target: the wanted ``T_world_ee``, ``(4, 4)`` or a batch ``(..., 4, 4)``.
+        T_target: the wanted ``T_world_ee``, ``(4, 4)`` or a batch ``(..., 4, 4)``; with
+            ``link``/``point``, the wanted world pose of that frame (its position is the
+            point's).
         q0: starting configuration ``(n,)`` or ``(..., n)`` (broadcast with the targets);
             default the middle of every joint's range (0 for a joint without limits).
         rows: the task rows to match (see :func:`armkit.joint_velocity`): default the full
             pose; ``"position"`` (or ``"x,y,z"``) for position only; any list or mask.
+        link, point: the frame to place, as in :func:`armkit.jacobian`: default the end
+            effector (``T_world_ee``, moved by ``point`` in its own axes); ``link=k`` (1..n
+            or a name) frame {k} moved by ``point`` in its axes (``point=[0, 0, 0.1]`` on
+            link 3: a point of link 3). Only joints 1..k move it: the others keep their
+            ``q0`` (default mid-range) and count as solved.
         tol: success when ``|e| < tol`` on those rows (m and rad).
         max_iter: steps per attempt.
         restarts: random restarts after a failed attempt (configurations drawn within the
@@ -122,24 +137,21 @@ def ik(
     Returns:
         An :class:`IKResult`. The default budget is ``max_iter * (restarts + 1)`` = 1,050
         steps per target; random reachable targets of the PUMA 560 and the Panda take a
-        median of about 15, and more than 99.5% are solved (see the README).
+        median of about 15, and more than 99.5% are solved (see the README). Ctrl-C stops
+        a long solve within a fraction of a second.
     """
     check_robot(robot)
-    if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, (int, np.integer)):
-        raise InputError(f"max_iter must be a positive integer; got {max_iter!r}")
-    if max_iter < 1:
-        raise InputError(f"max_iter must be a positive integer; got {max_iter!r}")
-    if isinstance(restarts, (bool, np.bool_)) or not isinstance(restarts, (int, np.integer)):
-        raise InputError(f"restarts must be an integer >= 0; got {restarts!r}")
-    if restarts < 0:
-        raise InputError(f"restarts must be an integer >= 0; got {restarts!r}")
-    tol = _positive(tol, "tol")
-    lam0 = _positive(damping, "damping")
-    if not isinstance(joint_limits, (bool, np.bool_)):
-        raise InputError(f"joint_limits must be True or False; got {joint_limits!r}")
+    max_iter = integer(max_iter, "max_iter", minimum=1, maximum=MAX_STEPS)
+    restarts = integer(restarts, "restarts", minimum=0, maximum=MAX_STEPS)
+    tol = number(tol, "tol", above=0.0)
+    lam0 = number(damping, "damping", above=0.0)
+    joint_limits = flag(joint_limits, "joint_limits")
     seed = _seed(seed)
     w, labels = _FULL if rows is None else _weights(rows)
     n = robot.n
+    k, X = point_target(robot, link, point)
+    if k == 0:
+        raise InputError("link 0 is the base frame {0}: no joint moves it; give a link 1..n")
 
     T = as_float_array(T_target, "T_target")
     if T.ndim < 2 or T.shape[-2:] != (4, 4):
@@ -148,30 +160,42 @@ def ik(
             f"got shape {T.shape}"
         )
     if q0 is None:
-        Q0 = _MIDDLE.get(n)
+        Q0 = _MIDDLE.get(k)
         if Q0 is None:
-            Q0 = _MIDDLE.setdefault(n, np.full(n, np.nan))  # the kernel starts mid-range
+            Q0 = _MIDDLE.setdefault(k, np.full(k, np.nan))  # the kernel starts mid-range
+        rest = _middle(robot)[k:]
     else:
         Q0 = as_float_array(q0, "q0")
         if Q0.ndim == 0 or Q0.shape[-1] != n:
             raise InputError(
-                f"q0 must have shape ({n},) or (..., {n}) for robot {robot.name!r}; "
+                f"q0 must have shape ({n},) or (..., {n}) for robot {brief(robot.name, 40)}; "
                 f"got shape {Q0.shape}"
             )
         check_finite(Q0, "q0")
+        rest, Q0 = Q0[..., k:], Q0[..., :k]
     batch = _broadcast(T, Q0)
     model = robot.packed if joint_limits else with_changes(robot.packed, joint_limits=False)
+    if k < n or not np.array_equal(X, robot.tool):
+        model = sub_chain(model, k, X)  # the joints that move the frame, the frame as tool
     N = int(np.prod(batch)) if batch else 1
     Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
-    Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, n)).reshape(-1, n))
-    Q = np.empty((N, n))
+    Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, k)).reshape(-1, k))
+    Q = np.empty((N, k))
     info = np.empty((N, 6))
-    args = (Tb, Qb, int(restarts), seed, w, tol, int(max_iter), lam0, Q, info)
-    status, lo = call("ik", kernels().ik.ik, N, model, *args)
+    stop = np.zeros(1)
+    # Time: a target takes at most (restarts + 1) * max_iter steps of about STEP_SECONDS * n.
+    worst = (restarts + 1) * max_iter * STEP_SECONDS * k
+    args = (Tb, Qb, restarts, seed, w, tol, max_iter, lam0, stop, Q, info)
+    status, lo = call("ik", kernels().ik.ik, N, model, *args, results=2,
+                      names=("T_target", "q0"), batch=batch,
+                      max_rows=max(1, int(CHUNK_WORST / worst)),
+                      stop=stop if worst > CHUNK_WORST else None)  # fmt: skip
     if status:
         b = lo + status // 10 - 1
         raise _status_error(status % 10, Tb[b], Qb[min(b, Qb.shape[0] - 1)],
                             np.unravel_index(b, batch) if batch else ())  # fmt: skip
+    if k < n:
+        Q = np.concatenate([Q, np.broadcast_to(rest, (*batch, n - k)).reshape(N, n - k)], axis=1)
     if not batch:
         i = info[0]
         return IKResult(
@@ -193,19 +217,24 @@ def ik(
     )
 
 
+#: Most steps or restarts asked for (a solve of that many would take days).
+MAX_STEPS = 10**9
+#: The time of one damped Newton step per joint, with a margin (measured: 0.3 us per joint
+#: on the PUMA 560 and the Panda, 1.7-1.8 us a step).
+STEP_SECONDS = 0.5e-6
+#: A chunk of targets takes at most about this long, even if none is solved.
+CHUNK_WORST = 0.1
+
+
+def _middle(robot: Robot) -> Array:
+    """The middle of every joint's range (0 for a joint without limits), ``(n,)``."""
+    lim = robot.qlim
+    finite = np.all(np.isfinite(lim), axis=1)
+    safe = np.where(finite[:, None], lim, 0.0)
+    return np.where(finite, safe.mean(axis=1), 0.0)
+
+
 _MIDDLE: dict[int, Array] = {}
-
-
-def _positive(x: Any, name: str) -> float:
-    if isinstance(x, (bool, np.bool_)):
-        raise InputError(f"{name} must be a positive number; got {x!r}")
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a positive number; got {x!r}") from None
-    if not (np.isfinite(v) and v > 0):
-        raise InputError(f"{name} must be a positive number; got {x!r}")
-    return v
 
 
 def _seed(seed: Any) -> int:
@@ -213,9 +242,9 @@ def _seed(seed: Any) -> int:
     if seed is None:
         return int(np.random.default_rng().integers(2**32))
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise InputError(f"seed must be an integer >= 0 or None; got {seed!r}")
+        raise InputError(f"seed must be an integer >= 0 or None; got {brief(seed)}")
     if not 0 <= int(seed) < 2**32:
-        raise InputError(f"seed must be between 0 and 2**32 - 1; got {seed}")
+        raise InputError(f"seed must be between 0 and 2**32 - 1; got {brief(int(seed))}")
     return int(seed)
 
 
@@ -235,8 +264,10 @@ def _status_error(status: int, T: Array, q0: Array, where: tuple) -> InputError:
             return nonfinite_error(np.asarray(T), at)
         return InputError(
             f"{at} must be a rigid transform: orthonormal rotation with det +1 (to 1e-6) and "
-            f"last row [0, 0, 0, 1]; got {np.round(T, 6).tolist()}"
+            f"last row [0, 0, 0, 1]; got {brief(np.round(T, 6).tolist(), 120)}"
         )
+    if status == 3:  # stopped: Ctrl-C reached the waiting thread, which raises instead
+        raise KeyboardInterrupt
     return nonfinite_error(np.asarray(q0), "q0")
 
 
@@ -245,13 +276,8 @@ def pose_error(T_target: ArrayLike, T: ArrayLike) -> Array:
     ``(..., 4, 4)`` pairs -> ``(..., 6)`` (metres; a rotation vector in radians, world
     axes). For a small error it is the twist that carries ``T`` to ``T_target`` in unit
     time."""
-    Td = as_float_array(T_target, "T_target")
-    Tc = as_float_array(T, "T")
-    for name, X in (("T_target", Td), ("T", Tc)):
-        if X.ndim < 2 or X.shape[-2:] != (4, 4):
-            raise InputError(f"{name} must have shape (..., 4, 4); got {X.shape}")
-        if not np.all(np.isfinite(X)):
-            raise nonfinite_error(X, name)
+    Td = rigid_transforms(T_target, "T_target")
+    Tc = rigid_transforms(T, "T")
     try:
         batch = np.broadcast_shapes(Td.shape[:-2], Tc.shape[:-2])
     except ValueError:
@@ -262,4 +288,5 @@ def pose_error(T_target: ArrayLike, T: ArrayLike) -> Array:
     B = np.ascontiguousarray(np.broadcast_to(Tc, (*batch, 4, 4)).reshape(-1, 4, 4))
     e = np.empty((A.shape[0], 6))
     kernels().ik.pose_error_batch(A, B, e)
+    finite_result(e, "pose_error", {"T_target": A, "T": B})
     return e.reshape(*batch, 6)

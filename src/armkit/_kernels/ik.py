@@ -16,7 +16,8 @@ gradient step). Joints are clipped to their limits after every step. An attempt 
 next attempt starts from the next row of ``starts``.
 
 Status codes: 0 ok, 1 a start is not finite, 2 the target is not a finite rigid transform,
--1 an array does not fit the robot.
+3 stopped (``stop[0]`` was set: Ctrl-C, noticed before every step), -1 an array does not
+fit the robot.
 """
 
 from __future__ import annotations
@@ -243,7 +244,7 @@ def middle_start(lo, hi, q):
 
 
 @jit
-def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
+def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info):
     """Solve ``fk(q) = Td`` from ``q0`` (NaN in ``q0[0]``: the middle of the joint ranges),
     then from up to ``restarts`` random configurations within the robot's joint limits
     (drawn after ``np.random.seed(seed)``, so the same for every target).
@@ -289,6 +290,8 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
     iterations = 0
     attempts = 0
     for attempt in range(restarts + 1):
+        if stop[0] != 0.0:
+            return 3
         attempts += 1
         if attempt == 0:
             if middle:
@@ -309,6 +312,8 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
         for _ in range(max_iter):
             if E < tol2:
                 break
+            if stop[0] != 0.0:
+                return 3
             if since >= STALL:
                 break  # crawling, most likely into a joint limit or a local minimum
             iterations += 1
@@ -361,21 +366,24 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, q, info):
 
 
 @jit(nogil=True)
-def ik(model, Td, Q0, restarts, seed, w, tol, max_iter, lam0, Q, info):
+def ik(model, Td, Q0, restarts, seed, w, tol, max_iter, lam0, stop, Q, info):
     """``ik_one`` for every target ``Td[b] (4, 4)`` from ``Q0[b]`` (or Q0's one row): writes
     ``Q (N, n)`` and ``info (N, 6)``; returns 0, -1 when an array does not fit, or
-    ``10 * (b + 1) + status`` for the first target b that ``ik_one`` refused."""
+    ``10 * (b + 1) + status`` for the first target b that ``ik_one`` refused (or stopped
+    at: ``stop (1,)`` nonzero)."""
     n = joints(model)
     N = Td.shape[0]
     if n < 0 or not rows_fit(Q0, N, n) or Td.shape[1] != 4 or Td.shape[2] != 4:
         return -1
     if Q.shape[0] != N or Q.shape[1] != n or info.shape[0] != N or info.shape[1] != 6:
         return -1
-    if w.shape[0] != 6:
+    if w.shape[0] != 6 or stop.shape[0] != 1:
         return -1
     for b in range(N):
         q0 = Q0[row(Q0, b)]
-        status = ik_one(Td[b], q0, model, restarts, seed, w, tol, max_iter, lam0, Q[b], info[b])
+        status = ik_one(
+            Td[b], q0, model, restarts, seed, w, tol, max_iter, lam0, stop, Q[b], info[b]
+        )
         if status:
             return 10 * (b + 1) + status
     return 0
