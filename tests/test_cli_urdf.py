@@ -79,7 +79,7 @@ def test_mistakes_are_one_line(tmp_path):
     proc = run("convert", "puma560", str(tmp_path / "p.txt"), check=False)
     assert_user_error(proc, "must end in .yaml, .yml or .urdf")
     assert proc.returncode == 2
-    # a broken file: exit 1, as for any robot file, with its line
+    # a broken file: exit 2, as for any mistake in what was given, with its line
     bad = tmp_path / "bad.urdf"
     bad.write_text(
         '<robot name="x">\n<link name="a"/>\n<joint name="j" type="revolute">\n'
@@ -87,4 +87,4 @@ def test_mistakes_are_one_line(tmp_path):
     )
     proc = run("info", str(bad), check=False)
     assert_user_error(proc, f"{bad}, line 3: joint 'j': its child link 'b' is not a link")
-    assert proc.returncode == 1
+    assert proc.returncode == 2

@@ -2,14 +2,18 @@
 
 Each group of subcommands lives in its own module with a ``register(subparsers)``
 function; :data:`COMMAND_MODULES` lists them in the order ``armkit --help`` shows them.
-User mistakes print one line (``armkit: error: ...``) and exit non-zero; only a bug in
-armkit shows a traceback.
+
+Exit status: 0 done; 1 done, but the answer is "no" (``armkit ik``: the target was not
+reached); 2 a mistake in what was given (the command line, a robot file, a value), with
+one line ``armkit: error: ...`` on stderr and no traceback; 130 interrupted (Ctrl-C).
+Only a bug in armkit shows a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 from collections.abc import Sequence
 
@@ -17,10 +21,17 @@ from ..errors import ArmkitError
 from ._common import UsageError
 
 COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "draw", "convert", "demo")
+#: Exit statuses (see the module docstring).
+OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130
+
+# A value that starts with a minus sign: "-1,0,0", "-pi/2,0", "-.5", "-(1+2)".
+_NEGATIVE = re.compile(r"^-(?:[0-9.(]|(?:pi|tau|inf|e)(?:[^A-Za-z_]|$))")
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
+        if "expected one argument" in message:
+            message += " (a value that starts with '-' goes after '=': --q=-1,0,...)"
         raise UsageError(message)
 
 
@@ -43,27 +54,73 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _value_options(parser: argparse.ArgumentParser) -> set[str]:
+    """The options of every command that take one value (``--q``, ``--xdot`` ...)."""
+    out: set[str] = set()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for p in action.choices.values():
+                out |= _value_options(p)
+        elif action.option_strings and action.nargs is None:
+            out |= {s for s in action.option_strings if s.startswith("--")}
+    return out
+
+
+def join_negative_values(argv: Sequence[str], options: set[str]) -> list[str]:
+    """``--q -1,0`` as ``--q=-1,0``: argparse would take ``-1,0`` for an option and say
+    "expected one argument"; a value option followed by a negative number gets it."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in options and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    for stream in (sys.stdout, sys.stderr):  # never fail on a character the terminal lacks
+        try:
+            stream.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
+        except (AttributeError, ValueError):
+            pass
     parser = build_parser()
+    args_in = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(join_negative_values(args_in, _value_options(parser)))
         if not getattr(args, "func", None):
             parser.print_help()
-            return 2
+            return MISTAKE
         return int(args.func(args) or 0)
     except UsageError as e:
-        print(f"armkit: error: {e}", file=sys.stderr)
+        print(f"armkit: error: {_line(e)}", file=sys.stderr)
         print("(armkit --help, or armkit COMMAND --help)", file=sys.stderr)
-        return 2
+        return MISTAKE
     except ArmkitError as e:
-        print(f"armkit: error: {e}", file=sys.stderr)
-        return 1
-    except BrokenPipeError:  # e.g. armkit robots | head -1
-        return 0
+        print(f"armkit: error: {_line(e)}", file=sys.stderr)
+        return MISTAKE
+    except BrokenPipeError:  # e.g. armkit robots | head -1: stop quietly
+        import os
+
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return OK
     except KeyboardInterrupt:
         print("armkit: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED
+
+
+def _line(e: BaseException) -> str:
+    """The message on one line, at most 1,000 characters."""
+    text = " ".join(str(e).split())
+    return text if len(text) <= 1000 else text[:997] + "..."
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .._expr import parse_vector
-from ..errors import ChainError, InputError
+from ..errors import ChainError, brief
 from ..model import Robot
 
 
@@ -84,24 +84,38 @@ def load_robot(name: str) -> Robot:
 
 def robot_arg(args: argparse.Namespace) -> Robot:
     """The robot of ``ROBOT`` (with ``--tip``/``--base`` for a URDF file)."""
+    return robot_and_notes(args)[0]
+
+
+def robot_and_notes(args: argparse.Namespace) -> tuple[Robot, list[str]]:
+    """The robot of ``ROBOT`` and what its robot file left to defaults (see
+    :func:`armkit.files.read_file`)."""
     from .. import robots
-    from ..files import load
+    from ..files import read_file
     from ..urdf import is_urdf
 
     tip, base = getattr(args, "tip", None), getattr(args, "base", None)
     if (
         (tip is not None or base is not None)
         and not is_urdf(args.robot)
-        and (Path(args.robot).is_file() or robots.path(args.robot) is not None)
+        and (is_file(args.robot) or robots.path(args.robot) is not None)
     ):
         raise UsageError(
-            f"--tip and --base choose a chain in a URDF file; {args.robot!r} is not one "
-            "(a URDF file's name ends in .urdf)"
+            f"--tip and --base choose a chain in a URDF file; {brief(args.robot, 200)} is not "
+            "one (a URDF file's name ends in .urdf)"
         )
     try:
-        return load(args.robot, tip=tip, base=base)
+        return read_file(args.robot, tip=tip, base=base)
     except ChainError as e:  # the chain asked for on the command line: a usage mistake
         raise UsageError(str(e)) from None
+
+
+def is_file(name: str) -> bool:
+    """``Path(name).is_file()``, False for a name the system refuses (too long, say)."""
+    try:
+        return Path(name).is_file()
+    except (OSError, ValueError):
+        return False
 
 
 def vector_arg(text: str, what: str, size: int | None = None) -> np.ndarray:
@@ -111,7 +125,9 @@ def vector_arg(text: str, what: str, size: int | None = None) -> np.ndarray:
     except ValueError as e:
         raise UsageError(f"{what}: {e}") from None
     if size is not None and len(values) != size:
-        raise UsageError(f"{what} needs {size} values; got {len(values)} ({text!r})")
+        raise UsageError(f"{what} needs {size} values; got {len(values)} ({brief(text)})")
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{what} must be finite numbers; got {brief(text)}")
     return np.array(values)
 
 
@@ -123,11 +139,12 @@ def joint_arg(robot: Robot, text: str, deg: bool, what: str = "--q") -> np.ndarr
         raise UsageError(f"{what}: {e}") from None
     if len(values) != robot.n:
         raise UsageError(
-            f"{what} needs {robot.n} values for {robot.name} ({robot.structure}); got {len(values)}"
+            f"{what} needs {robot.n} values for {brief(robot.name, 40)[1:-1]} "
+            f"({robot.structure}); got {len(values)}"
         )
     q = np.array(values)
     if not np.all(np.isfinite(q)):
-        raise InputError(f"{what} must be finite; got {text!r}")
+        raise UsageError(f"{what} must be finite; got {brief(text)}")
     if deg:
         q = np.where([lk.is_revolute for lk in robot.links], np.radians(q), q)
     return q

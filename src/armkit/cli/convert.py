@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError, brief
 from ._common import UsageError, add_robot, robot_arg
 
 FORMATS = {".yaml": "robot file (YAML)", ".yml": "robot file (YAML)", ".urdf": "URDF"}
@@ -38,22 +39,28 @@ def cmd_convert(args: argparse.Namespace) -> int:
     kind = FORMATS.get(out.suffix.lower())
     if kind is None:
         raise UsageError(
-            f"OUT {args.out!r}: the name must end in .yaml, .yml or .urdf (the format to write)"
+            f"OUT {brief(args.out, 200)}: the name must end in .yaml, .yml or .urdf (the "
+            "format to write)"
         )
-    if Path(args.robot).is_file() and Path(args.robot).resolve() == out.resolve():
-        raise UsageError(f"OUT {args.out!r} is the file being read; write another file")
+    try:
+        same = Path(args.robot).is_file() and Path(args.robot).resolve() == out.resolve()
+    except (OSError, RuntimeError):  # a name too long, a symlink loop: load says what
+        same = False
+    if same:
+        raise UsageError(f"OUT {brief(args.out, 200)} is the file being read; write another file")
     robot = robot_arg(args)
     if args.dh:
         robot = robot.to_dh()
     try:
         save(robot, out)
-    except OSError as e:
-        raise UsageError(f"cannot write {args.out!r}: {e.strerror or e}") from None
+    except InputError as e:  # cannot write there: a mistake on the command line
+        raise UsageError(str(e)) from None
     note = ""
     if kind == "URDF" and robot.convention != "general":
         note = f"; its {robot.convention} DH table written as the general chain"
     print(
-        f"wrote {out}: {kind}, robot {robot.name!r}, {robot.n} joints ({robot.structure}), "
+        f"wrote {out}: {kind}, robot {brief(robot.name, 60)}, {robot.n} joints "
+        f"({robot.structure}), "
         f"{robot.convention}{note}"
     )
     return 0

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..model import Robot
 from ._common import (
     UsageError,
@@ -65,10 +65,10 @@ def register(sub: Any) -> None:
 def size_arg(text: str) -> tuple[int, int]:
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(s.strip().isdigit() for s in parts):
-        raise UsageError(f"--size must be WIDTHxHEIGHT in pixels, e.g. 640x480; got {text!r}")
+        raise UsageError(f"--size must be WIDTHxHEIGHT in pixels, e.g. 640x480; got {brief(text)}")
     w, h = (int(s) for s in parts)
     if not (16 <= w <= 8000 and 16 <= h <= 8000):
-        raise UsageError(f"--size: width and height must be 16..8000 pixels; got {text!r}")
+        raise UsageError(f"--size: width and height must be 16..8000 pixels; got {brief(text)}")
     return w, h
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,11 +21,13 @@ from ._common import (
     emit,
     fmt_matrix,
     fmt_vec,
+    is_file,
     joint_arg,
     joint_out,
     joint_units,
     link_point,
     load_robot,
+    robot_and_notes,
     robot_arg,
 )
 
@@ -136,15 +137,25 @@ def cmd_info(args: argparse.Namespace) -> int:
     from ..urdf import is_urdf, read_urdf_file
 
     chain = None
-    if is_urdf(args.robot) and Path(args.robot).is_file():
+    notes: list[str] = []
+    if is_urdf(args.robot) and is_file(args.robot):
         try:
             chain = read_urdf_file(args.robot, tip=args.tip, base=args.base)
         except ChainError as e:
             raise UsageError(str(e)) from None
         robot = chain.robot
     else:
-        robot = robot_arg(args)
-    lines = [repr(robot), "", "joint limits:"]
+        robot, notes = robot_and_notes(args)
+    conv = {
+        "standard": "standard DH (the notes, Spong: joint i about z_{i-1}, "
+        "A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i))",
+        "modified": "modified DH (Craig: joint i about z_i, "
+        "A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i))",
+        "general": "a general chain (each joint a placement and an axis, as in URDF)",
+    }[robot.convention]
+    lines = [robot.describe(degrees=args.deg), "", f"convention: {conv}"]
+    lines += [f"  ({note})" for note in notes]
+    lines += ["", "joint limits:"]
     for i, lk in enumerate(robot.links, start=1):
         unit = "m" if not lk.is_revolute else ("deg" if args.deg else "rad")
         if lk.qlim is None:
@@ -162,6 +173,7 @@ def cmd_info(args: argparse.Namespace) -> int:
     if robot.sources:
         lines += ["sources:"] + [f"  - {s}" for s in robot.sources]
     data = robot_mapping(robot)
+    data["notes"] = notes
     if chain is not None:
         data["urdf"] = {
             "base": chain.base,
