@@ -14,7 +14,6 @@ batch path, and a word on stderr while a kernel compiles.
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import sys
 import threading
@@ -25,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from . import _batch
-from ._inputs import overflow_error
+from ._inputs import all_finite, overflow_error
 
 # name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
 # function of armkit._kernels.entry.
@@ -107,13 +106,12 @@ OVERFLOW = -2
 
 
 def first_nonfinite(a: np.ndarray) -> int:
-    """The first row of ``a`` with a NaN or an infinity, or -1 (one vectorised sum when all
-    is well: a NaN or an infinity anywhere makes the sum non-finite)."""
-    flat = a.reshape(-1)
-    if flat.size == 0 or math.isfinite(float(np.add.reduce(flat))):
+    """The first row of ``a`` with a NaN or an infinity, or -1 (see
+    :func:`armkit._inputs.all_finite`)."""
+    if a.size == 0 or all_finite(a):
         return -1
     bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
-    return int(np.argmax(bad)) if bad.any() else -1  # else a finite sum past 1.8e308
+    return int(np.argmax(bad))
 
 
 def call(

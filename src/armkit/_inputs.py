@@ -66,10 +66,16 @@ def point_target(robot: Robot, link: Any, point: Any) -> tuple[int, np.ndarray]:
     if link is None:
         k, X = robot.n, np.array(robot.tool)
         if point is not None:
-            X = X @ transform(p=vector(point, 3, "point"))
+            with np.errstate(over="ignore", invalid="ignore"):
+                X = X @ transform(p=vector(point, 3, "point"))
     else:
         k = link_index(robot, link)
         X = transform(p=np.zeros(3) if point is None else vector(point, 3, "point"))
+    if not np.all(np.isfinite(X)):
+        raise InputError(
+            f"point {brief(np.asarray(point).tolist())} is too large: moved by the tool it is "
+            "beyond float64's range"
+        )
     return k, np.ascontiguousarray(X)
 
 
@@ -211,17 +217,23 @@ def flag(x: Any, name: str) -> bool:
     raise InputError(f"{name} must be True or False; got {brief(x)}")
 
 
+def all_finite(a: np.ndarray) -> bool:
+    """No NaN and no infinity in ``a``: for a large array one vectorised sum (a NaN or an
+    infinity anywhere makes it non-finite), checked entry by entry only if it is."""
+    flat = a.reshape(-1)
+    if flat.size < 4096:
+        return bool(np.isfinite(flat).all())
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = float(np.add.reduce(flat))
+    return math.isfinite(total) or bool(np.isfinite(flat).all())  # else a sum past 1.8e308
+
+
 def finite_result(result: Any, what: str, inputs: dict[str, Any] | None = None) -> None:
     """An InputError unless every entry of ``result`` is finite: finite inputs so large that
     float64 arithmetic overflows (results beyond about 1.8e308) are refused, never returned
     as NaN or infinity. ``inputs`` (name: array) say how large the inputs were."""
     arr = np.asarray(result)
-    if arr.dtype.kind != "f":
-        return
-    flat = arr.reshape(-1)
-    if flat.size == 0 or math.isfinite(float(np.add.reduce(flat))):
-        return
-    if np.all(np.isfinite(flat)):  # a sum of finite numbers past 1.8e308
+    if arr.dtype.kind != "f" or all_finite(arr):
         return
     raise overflow_error(what, {k: np.asarray(v, dtype=float) for k, v in (inputs or {}).items()},
                          None)  # fmt: skip
@@ -257,17 +269,24 @@ def rigid_transforms(x: Any, name: str) -> np.ndarray:
         )
     check_finite(T, name)
     R = T[..., :3, :3]
-    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
-    row = np.abs(T[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
-    bad = (err > 1e-6) | (row > 1e-12) | ~(np.linalg.det(R) > 0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
+        det = np.linalg.det(R) if R.size else np.ones(R.shape[:-2])
+    row = np.abs(T[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1) if T.size else err
+    bad = ~(err <= 1e-6) | (row > 1e-12) | ~(det > 0)
     if np.any(bad):
         b = np.unravel_index(int(np.flatnonzero(bad)[0]), bad.shape) if bad.ndim else ()
         at = f"{name}[{', '.join(map(str, b))}]" if b else name
         raise InputError(
             f"{at} must be a rigid transform: rotation part orthonormal with det +1 (to 1e-6) "
-            f"and last row [0, 0, 0, 1]; got {brief(np.round(T[b], 6).tolist(), 120)}"
+            f"and last row [0, 0, 0, 1]; got {show_matrix(T[b])}"
         )
     return T
+
+
+def show_matrix(M: np.ndarray) -> str:
+    """A matrix for a message: its entries to 6 significant digits, at most 120 characters."""
+    return brief([[float(f"{v:.6g}") for v in row] for row in np.asarray(M)], 120)
 
 
 def joint_array(robot: Robot, q: Any, name: str = "q") -> tuple[np.ndarray, tuple[int, ...]]:

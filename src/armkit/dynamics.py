@@ -137,7 +137,7 @@ def _payload(payload: Any) -> Payload:
     if isinstance(payload, (int, float, np.floating, np.integer)) and not isinstance(
         payload, (bool, np.bool_)
     ):
-        return Payload(float(payload))
+        return Payload(payload)
     raise InputError(f"payload must be a mass in kg or an armkit.Payload; got {brief(payload)}")
 
 
@@ -149,12 +149,13 @@ def _with_payload(robot: Robot, payload: Payload) -> Any:
         return None
     m0, c0, I = link_inertial(robot.packed, k)
     mp, p = payload.mass, X[:3, 3]
-    m = m0 + mp
-    c = (m0 * c0 + mp * p) / m
     with np.errstate(over="ignore", invalid="ignore"):
+        m = m0 + mp
+        c = (m0 * c0 + mp * p) / m
         for mass, r in ((m0, c0 - c), (mp, p - c)):  # parallel axes to the new centre of mass
             I = I + mass * (r @ r * np.eye(3) - np.outer(r, r))
-    finite_result(I, "payload", {"payload mass": np.array([mp]), "payload point": p})
+    finite_result(np.concatenate([[m], c, I.ravel()]), "payload",
+                  {"payload mass": np.array([mp]), "payload point": p})  # fmt: skip
     return k, m, c, I
 
 
@@ -451,8 +452,8 @@ def _singular(robot: Robot, model: Array, Q: Array, b: int, bshape: tuple) -> No
         if still
         else f"its smallest eigenvalue is {np.linalg.eigvalsh(D)[0]:.3g}"
     )
+    q = brief([float(f"{v:.6g}") for v in Q[b]], 100)
     raise SingularityError(
         f"forward_dynamics: the mass matrix D(q) of robot {brief(robot.name, 40)} is not "
-        f"positive definite{where} (q = {brief(np.round(Q[b], 6).tolist(), 100)}): {why}, so qdd "
-        "is not determined"
+        f"positive definite{where} (q = {q}): {why}, so qdd is not determined"
     )

@@ -126,10 +126,10 @@ class _Where:
         return FileFormatError(f"{self.source}{at}: {self.link}{fld}{problem}")
 
 
-def _yaml() -> Any:
+def _yaml(source: str = "<string>") -> Any:
     """PyYAML and the loader armkit reads robot files with: YAML's safe loader (libyaml's
     when it is there, ten times faster), remembering the line of each mapping (for
-    messages) and refusing a key given twice."""
+    messages) and refusing a key given twice (``source`` names the file)."""
     import yaml
 
     base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -148,12 +148,11 @@ def _yaml() -> Any:
             except TypeError:  # an unhashable key: the constructor says so below
                 continue
             if first is not None:
-                raise yaml.constructor.ConstructorError(
-                    None, None,
-                    f"the key {brief(key, 40)} is given twice (first on line {first}); YAML "
-                    "keeps the last one, armkit refuses the file",
-                    key_node.start_mark,
-                )  # fmt: skip
+                raise FileFormatError(
+                    f"{source}, line {key_node.start_mark.line + 1}: the key {brief(key, 40)} "
+                    f"is given twice (first on line {first}); YAML would keep the last one "
+                    "silently, armkit refuses the file"
+                )
             seen[key] = key_node.start_mark.line + 1
         mapping = _LineDict(yaml.SafeLoader.construct_mapping(loader, node, deep=True))
         mapping.line = node.start_mark.line + 1
@@ -408,9 +407,13 @@ def _from_mapping(data: Any, source: str, strict: bool) -> tuple[Robot, list[str
     return robot, notes
 
 
+def _shown(source: str) -> str:
+    """A file's name for the start of a message: at most 200 characters."""
+    return source if len(source) <= 200 else source[:97] + "..." + source[-100:]
+
+
 def _parse(text: Any, source: str, strict: bool) -> tuple[Robot, list[str]]:
-    if len(source) > 200:  # every message starts with it
-        source = source[:97] + "..." + source[-100:]
+    source = _shown(source)  # every message starts with it
     if isinstance(text, (bytes, bytearray)):
         try:
             text = bytes(text).decode("utf-8")
@@ -428,19 +431,23 @@ def _parse(text: Any, source: str, strict: bool) -> tuple[Robot, list[str]]:
             f"{source}: {len(text) / 2**20:.1f} MiB of text; robot files are at most "
             f"{MAX_BYTES // 2**20} MiB"
         )
-    yaml, Loader, base = _yaml()
+    yaml, Loader, base = _yaml(source)
     try:
         _prescan(yaml, base, text, source)
         data = yaml.load(text, Loader=Loader)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
         at = f", line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise FileFormatError(
-            f"{source}{at}: not valid YAML: {brief(problem, 200)[1:-1]}"
-        ) from None
+        problem = " ".join(str(getattr(e, "problem", None) or e).split())
+        problem = problem if len(problem) <= 200 else problem[:197] + "..."
+        raise FileFormatError(f"{source}{at}: not valid YAML: {problem}") from None
     except RecursionError:
         raise FileFormatError(f"{source}: nested too deeply") from None
+    except UnicodeEncodeError as e:  # a lone surrogate in a str: no YAML text
+        raise FileFormatError(
+            f"{source}: the text has a character that is not Unicode at position {e.start} "
+            "(a lone surrogate)"
+        ) from None
     return _from_mapping(data, source, bool(strict))
 
 
@@ -544,21 +551,21 @@ def read_file(
         return load_urdf(path, tip=tip, base=base, strict=bool(strict)), []
     if tip is not None or base is not None:
         raise ChainError(
-            f"{brief(source, 200)}: tip= and base= choose a chain in a URDF file; this is not "
+            f"{_shown(source)}: tip= and base= choose a chain in a URDF file; this is not "
             "one (a URDF file's name ends in .urdf)"
         )
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:
             raise FileFormatError(
-                f"{brief(source, 200)}: {size / 2**20:.1f} MiB; robot files are at most "
+                f"{_shown(source)}: {size / 2**20:.1f} MiB; robot files are at most "
                 f"{MAX_BYTES // 2**20} MiB"
             )
         with path.open("rb") as f:
             data = f.read(MAX_BYTES + 1)  # the file may have grown since stat
     except OSError as e:
         raise FileFormatError(
-            f"{brief(source, 200)}: cannot read the file: {e.strerror or type(e).__name__}"
+            f"{_shown(source)}: cannot read the file: {e.strerror or type(e).__name__}"
         ) from None
     return _parse(data, source, bool(strict))
 

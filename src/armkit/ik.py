@@ -30,6 +30,7 @@ from ._inputs import (
     point_target,
     rigid_transforms,
     row_labels,
+    show_matrix,
     task_rows,
 )
 from ._packed import sub_chain, with_changes
@@ -264,7 +265,7 @@ def _status_error(status: int, T: Array, q0: Array, where: tuple) -> InputError:
             return nonfinite_error(np.asarray(T), at)
         return InputError(
             f"{at} must be a rigid transform: orthonormal rotation with det +1 (to 1e-6) and "
-            f"last row [0, 0, 0, 1]; got {brief(np.round(T, 6).tolist(), 120)}"
+            f"last row [0, 0, 0, 1]; got {show_matrix(T)}"
         )
     if status == 3:  # stopped: Ctrl-C reached the waiting thread, which raises instead
         raise KeyboardInterrupt

@@ -178,19 +178,20 @@ def jacobian_numeric(
     axes = _axes(frame)
     step = number(step, "step", minimum=1e-10, maximum=0.1)
     n, N = robot.n, Q.shape[0]
-    E = np.eye(n) * step
-    Qs = np.concatenate([Q[:, None, :] + E, Q[:, None, :] - E], axis=1)  # (N, 2n, n)
-    T = _point_pose(robot, Qs.reshape(-1, n), kk, X).reshape(N, 2, n, 4, 4)
-    T0 = _point_pose(robot, Q, kk, X)  # (N, 4, 4)
-    dT = (T[:, 0] - T[:, 1]) / (2 * step)  # (N, n, 4, 4): dT/dq_i
-    J = np.empty((N, 6, n))
-    J[:, :3, :] = np.swapaxes(dT[..., :3, 3], -1, -2)
-    omega_hat = dT[..., :3, :3] @ np.swapaxes(T0[:, None, :3, :3], -1, -2)  # dR R^T
-    J[:, 3:, :] = np.swapaxes(vee(omega_hat), -1, -2)
-    if axes:
-        R = T0[:, :3, :3] if axes == 1 else fk(robot, Q)[:, :3, :3]
-        Rt = np.swapaxes(R, -1, -2)
-        J = np.concatenate([Rt @ J[:, :3], Rt @ J[:, 3:]], axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # checked below
+        E = np.eye(n) * step
+        Qs = np.concatenate([Q[:, None, :] + E, Q[:, None, :] - E], axis=1)  # (N, 2n, n)
+        T = _point_pose(robot, Qs.reshape(-1, n), kk, X).reshape(N, 2, n, 4, 4)
+        T0 = _point_pose(robot, Q, kk, X)  # (N, 4, 4)
+        dT = (T[:, 0] - T[:, 1]) / (2 * step)  # (N, n, 4, 4): dT/dq_i
+        J = np.empty((N, 6, n))
+        J[:, :3, :] = np.swapaxes(dT[..., :3, 3], -1, -2)
+        omega_hat = dT[..., :3, :3] @ np.swapaxes(T0[:, None, :3, :3], -1, -2)  # dR R^T
+        J[:, 3:, :] = np.swapaxes(vee(omega_hat), -1, -2)
+        if axes:
+            R = T0[:, :3, :3] if axes == 1 else fk(robot, Q)[:, :3, :3]
+            Rt = np.swapaxes(R, -1, -2)
+            J = np.concatenate([Rt @ J[:, :3], Rt @ J[:, 3:]], axis=1)
     finite_result(J, "jacobian_numeric", {"q": Q})
     return J.reshape(*bshape, 6, n)
 

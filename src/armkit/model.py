@@ -58,17 +58,21 @@ DH_FIELDS = ("a", "alpha", "d", "theta")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
-def _real(x: Any, what: str) -> float:
-    """A real number (not a boolean, a string or a complex number) as a float."""
+def _real(x: Any, what: str, finite: bool = True) -> float:
+    """A real number (not a boolean, a string or a complex number) as a float; finite
+    unless ``finite=False`` (joint limits: +-inf is no limit; NaN never)."""
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
         if not (isinstance(x, np.ndarray) and x.shape == () and x.dtype.kind in "fiu"):
             raise ModelError(f"{what} must be a number; got {brief(x)}")
     try:
-        return float(x)
+        v = float(x)
     except (OverflowError, ValueError, TypeError):
         raise ModelError(
             f"{what} must be a number within float64's range; got {brief(x)}"
         ) from None
+    if math.isnan(v) or (finite and not math.isfinite(v)):
+        raise ModelError(f"{what} must be a finite number; got {v}")
+    return v
 
 
 def _readonly(a: ArrayLike, shape: tuple[int, ...], what: str = "value") -> NDArray[np.float64]:
@@ -80,10 +84,15 @@ def _readonly(a: ArrayLike, shape: tuple[int, ...], what: str = "value") -> NDAr
         raw = np.asarray(a)
         if raw.dtype.kind not in "fiu" and raw.dtype != object:
             raise TypeError
-        arr = np.array([_real(v, what) for v in raw.ravel()] if raw.dtype == object else raw,
-                       dtype=float)  # fmt: skip
+        with np.errstate(over="ignore"):  # a longdouble beyond float64: inf, refused below
+            arr = np.array([_real(v, what) for v in raw.ravel()] if raw.dtype == object else raw,
+                           dtype=float)  # fmt: skip
     except (TypeError, ValueError, OverflowError):
         raise ModelError(f"{what} must be numbers of shape {shape}; got {brief(a)}") from None
+    if not np.all(np.isfinite(arr)):
+        want = {(3,): "3 finite numbers", (3, 3): "a finite 3x3 matrix",
+                (4, 4): "a finite 4x4 matrix"}.get(shape, "finite numbers")  # fmt: skip
+        raise ModelError(f"{what} must be {want}; got {brief(arr.tolist())}")
     if arr.shape != shape:
         if arr.size != math.prod(shape):
             raise ModelError(f"{what} must have shape {shape}; got shape {arr.shape}: {brief(a)}")
@@ -243,7 +252,8 @@ class Link:
             if isinstance(lim, (str, bytes, Mapping)) or np.size(lim) != 2:
                 raise ModelError(f"{where}: qlim must be (lower, upper) or None; got {brief(lim)}")
             lo, hi = np.ravel(np.asarray(lim, dtype=object))
-            set_(self, "qlim", (_real(lo, f"{where}: qlim"), _real(hi, f"{where}: qlim")))
+            set_(self, "qlim", (_real(lo, f"{where}: qlim", finite=False),
+                                _real(hi, f"{where}: qlim", finite=False)))  # fmt: skip
         set_(self, "com", _readonly(self.com, (3,), f"{where}: com"))
         set_(self, "inertia", inertia_matrix(self.inertia, f"{where}: inertia"))
 
@@ -469,17 +479,22 @@ class Robot:
         Trans(q_i axis_i)`` (prismatic); ``T_world_ee = base @ T_{0,1} ... T_{n-1,n} @ tool``.
         """
         me = f"robot {brief(name, 40)}"
+        seqs = {}
         for what, value in (("placements", placements), ("axes", axes), ("links", links)):
-            if value is not None and (
-                isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable)
-            ):
+            if value is None and what != "placements":
+                continue
+            try:
+                if isinstance(value, (str, bytes, Mapping)):
+                    raise TypeError
+                seqs[what] = list(value)
+            except TypeError:
                 raise ModelError(
                     f"{me}: {what} must be a sequence, one per joint; got {brief(value)}"
-                )
-        placements = list(placements)
+                ) from None
+        placements = seqs["placements"]
         n = len(placements)
         if axes is not None:
-            axes = list(axes)
+            axes = seqs["axes"]
             if len(axes) != n:
                 raise ModelError(f"{me}: {len(axes)} axes for {n} placements; give one per joint")
         if joints is None:
@@ -716,6 +731,8 @@ class Robot:
         with the limits, base, tool, gravity and how many links have inertial parameters.
         ``degrees=True`` writes the angles (alpha, theta, rpy, revolute limits) in degrees;
         ``repr(robot)`` is ``describe()``, in radians."""
+        if not isinstance(degrees, (bool, np.bool_)):
+            raise InputError(f"describe: degrees must be True or False; got {brief(degrees)}")
         head, rows = self._table(bool(degrees))
         widths = [max(len(r[j]) for r in [head, *rows]) for j in range(len(head))]
         fmt = "  ".join(f"{{:<{w}}}" for w in widths)
@@ -874,9 +891,14 @@ def _caller_level() -> int:
     import os
     import sys
 
-    here = os.path.dirname(os.path.abspath(__file__))
+    here = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+    def inside(code: Any) -> bool:  # armkit's own, or the __init__ a dataclass generated
+        name = code.co_filename
+        return name.startswith(here) or (name == "<string>" and code.co_name == "__init__")
+
     frame, level = sys._getframe(1), 1
-    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(here):
+    while frame is not None and inside(frame.f_code):
         frame, level = frame.f_back, level + 1
     return level
 

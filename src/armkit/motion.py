@@ -166,14 +166,23 @@ def resolved_rate(
         duration = 1.0 if duration is None else duration
         velocity = _velocity_function(xdot, len(idx), labels)
     duration = number(duration, "duration", above=0.0)
-    steps = int(np.ceil(duration / dt - 1e-9))
-    if steps > MAX_STEPS:
+    with np.errstate(over="ignore"):
+        ratio = duration / dt
+    if not ratio <= MAX_STEPS:
         raise InputError(
-            f"duration / dt = {duration / dt:.3g} steps; resolved_rate takes at most "
+            f"duration / dt = {ratio:.3g} steps; resolved_rate takes at most "
             f"{MAX_STEPS:,} (a longer dt, or a shorter duration)"
         )
+    steps = int(np.ceil(ratio - 1e-9))
     n = robot.n
     lim = robot.qlim if joint_limits else np.tile([-np.inf, np.inf], (n, 1))
+    outside = (q < lim[:, 0]) | (q > lim[:, 1])
+    if outside.any():
+        j = int(np.argmax(outside))
+        raise InputError(
+            f"q0[{j}] = {q[j]:.6g} is outside joint {j + 1}'s limits [{lim[j, 0]:.6g}, "
+            f"{lim[j, 1]:.6g}]; start within them (or joint_limits=False)"
+        )
     qd_max = np.array([lk.qd_max if lk.qd_max else np.inf for lk in robot.links])
     if not speed_limits:
         qd_max[:] = np.inf
@@ -185,7 +194,7 @@ def resolved_rate(
         T = fk(robot, q)
         e = _pose_error(T_d, T)[idx]
         J = jacobian(robot, q)[idx]
-        err = float(np.linalg.norm(e))
+        err = float(np.hypot.reduce(e)) if e.size else 0.0  # no square overflows
         xd = velocity(t)
         ts.append(t)
         qs.append(q.copy())
@@ -198,10 +207,19 @@ def resolved_rate(
         if not reached and step < steps:
             # Solve; a joint that would cross a limit moves onto it and stops there, and the
             # step is solved again for the other joints with what is left to do.
-            want = xd + gain * e
+            with np.errstate(over="ignore", invalid="ignore"):
+                want = xd + gain * e
+            if not np.all(np.isfinite(want)):
+                raise InputError(
+                    f"resolved_rate: at t = {t:.4g} s the commanded velocity xdot + gain * e is "
+                    f"beyond float64's range (error {err:.3g}, gain {gain:.3g}): the target is "
+                    "too far or the gain too large"
+                )
             fixed = np.zeros(n)  # velocities of the held joints (onto their limits)
             for _ in range(n + 1):
-                sol = solve_velocity(np.where(held, 0.0, J), want - J @ fixed, damping=damping)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    rest = want - J @ fixed
+                sol = solve_velocity(np.where(held, 0.0, J), rest, damping=damping)
                 qd = np.where(held, fixed, sol.qdot)
                 q_next = q + qd * dt
                 over = ~held & ((q_next > lim[:, 1]) | (q_next < lim[:, 0]))

@@ -128,13 +128,18 @@ def manipulability(
     a singularity. For a tall J (``m > n``, where ``det(J J^T)`` is always 0) it is
     ``sqrt(det(J^T J))``."""
     J, _, _ = _matrix(source, q, rows, link, point)
-    s, scale = _svd_values(J)
+    return _product(*_svd_values(J), "manipulability", J)
+
+
+def _product(s: Array, scale: Array, what: str, J: Array) -> Array:
+    """The product of the singular values ``s * scale`` (see :func:`_svd_values`), ``(...)``,
+    without overflowing on the way; an InputError if the product itself overflows."""
     with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
         direct = np.prod(s * scale, axis=-1)
         # where a partial product overflows but the product does not: by logarithms
         logs = np.sum(np.log(s), axis=-1) + s.shape[-1] * np.log(scale[..., 0])
         w = np.where(np.isfinite(direct), direct, np.exp(logs))
-    finite_result(w, "manipulability", {"J": J})
+    finite_result(w, what, {"J": J})
     return w
 
 
@@ -332,6 +337,8 @@ def singularity(
             "(use manipulability, condition_number or is_singular on batches)"
         )
     labels = TWIST if idx == ALL_ROWS and m == 6 else tuple(row_labels(idx, m))
+    if labels == TWIST:  # the reports of J_v and J_w are made when read: no overflow then
+        manipulability(J[:3]), manipulability(J[3:])
     return _report(J, labels, rcond)
 
 
@@ -419,11 +426,15 @@ def nearest_singularity(
     idx = list(task_rows(rows))
 
     def smin(Q: Array) -> Array:
-        s = np.linalg.svd(jacobian(robot, Q, link=link, point=point)[..., idx, :], compute_uv=False)
-        return s
+        s, scale = _svd_values(jacobian(robot, Q, link=link, point=point)[..., idx, :])
+        with np.errstate(over="ignore"):
+            out = s * scale
+        finite_result(out, "nearest_singularity", {"path": P})
+        return out
 
+    J = jacobian(robot, P, link=link, point=point)[..., idx, :]
     s = smin(P)
-    sig, w = s[:, -1], np.prod(s, axis=-1)
+    sig, w = s[:, -1], _product(*_svd_values(J), "nearest_singularity", J)
     i = int(np.argmin(sig))
     t, q, best = float(i), P[i].copy(), float(sig[i])
     if refine and P.shape[0] > 1:

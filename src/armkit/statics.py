@@ -18,6 +18,7 @@ Pass ``applied=True`` to give the wrench applied to the robot instead.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -65,9 +66,19 @@ def _rotation(R: Any, name: str) -> Array:
     if R.shape != (3, 3):
         raise InputError(f"{name} must be a 3x3 rotation matrix; got shape {R.shape}")
     check_finite(R, name)
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+    with np.errstate(over="ignore", invalid="ignore"):
+        ok = np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0
+    if not ok:
         raise InputError(f"{name} must be a rotation matrix (orthonormal, det +1)")
     return R
+
+
+def _finite_wrench(f: Array, n: Array, what: str) -> None:
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(n))):
+        raise InputError(
+            f"{what}: the wrench is beyond float64's range there (|f| up to "
+            f"{np.abs(f[np.isfinite(f)]).max(initial=0):.3g}); scale it down"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,14 +133,20 @@ class Wrench:
     def in_world(self) -> Wrench:
         """The same wrench with its components in world axes."""
         R = self.R_world_frame
-        return Wrench(R @ self.force, R @ self.moment, self.point, "world", np.eye(3))
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = R @ self.force, R @ self.moment
+        _finite_wrench(f, n, "Wrench.in_world")
+        return Wrench(f, n, self.point, "world", np.eye(3))
 
     def expressed_in(self, R_world_frame: ArrayLike, frame: str = "frame") -> Wrench:
         """The same wrench with components in the axes of another frame
         (``f_B = R_world_B^T f_world``). The point stays in world coordinates."""
         R = _rotation(R_world_frame, "R_world_frame")
         w = self.in_world()
-        return Wrench(R.T @ w.force, R.T @ w.moment, self.point, frame, R)
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = R.T @ w.force, R.T @ w.moment
+        _finite_wrench(f, n, "Wrench.expressed_in")
+        return Wrench(f, n, self.point, frame, R)
 
     def at(self, point: ArrayLike) -> Wrench:
         """The equivalent wrench about another point (notes §4): the force is unchanged and
@@ -138,9 +155,12 @@ class Wrench:
             raise InputError("this wrench has no point; give it one before moving it")
         new = vector(point, 3, "point")
         R = self.R_world_frame
-        f_world = R @ self.force
-        n_world = R @ self.moment + np.cross(self.point - new, f_world)
-        return Wrench(self.force, R.T @ n_world, new, self.frame, R)
+        with np.errstate(over="ignore", invalid="ignore"):
+            f_world = R @ self.force
+            n_world = R @ self.moment + np.cross(self.point - new, f_world)
+            n_frame = R.T @ n_world
+        _finite_wrench(f_world, n_frame, "Wrench.at")
+        return Wrench(self.force, n_frame, new, self.frame, R)
 
     def __add__(self, other: Wrench) -> Wrench:
         """Wrenches about the same point add (in the same axes)."""
@@ -156,10 +176,10 @@ class Wrench:
             )
         if not np.allclose(self.R_world_frame, other.R_world_frame, atol=1e-12):
             other = other.expressed_in(self.R_world_frame, self.frame)
-        return Wrench(
-            self.force + other.force, self.moment + other.moment, self.point, self.frame,
-            self.R_world_frame,
-        )  # fmt: skip
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = self.force + other.force, self.moment + other.moment
+        _finite_wrench(f, n, "Wrench +")
+        return Wrench(f, n, self.point, self.frame, self.R_world_frame)
 
     def equivalent(self, other: Wrench, atol: float = 1e-9) -> bool:
         """True when both have the same effect on a rigid body: the same resultant force and
@@ -179,10 +199,13 @@ class Wrench:
         )
 
     def __repr__(self) -> str:
-        at = "" if self.point is None else f" about {np.round(self.point, 6).tolist()}"
+        def six(v: Array) -> str:
+            return "[" + ", ".join(f"{x + 0.0:.6g}" for x in v) + "]"
+
+        at = "" if self.point is None else f" about {six(self.point)}"
         return (
-            f"Wrench(f={np.round(self.force, 6).tolist()} N, "
-            f"n={np.round(self.moment, 6).tolist()} N m{at}, {self.frame} axes)"
+            f"Wrench(f={six(self.force)} N, n={six(self.moment)} N m{at}, "
+            f"{brief(self.frame, 40)[1:-1]} axes)"
         )
 
 
@@ -368,13 +391,21 @@ def _largest_scale(base: Array, per_unit: Array, lim: Array) -> tuple[float, int
     if np.any(np.abs(base) > lim * (1 + 1e-12)):
         return 0.0, None, False
     s_max, joint = np.inf, None
+    # A joint feels the load when its torque per unit is more than rounding of the others'.
+    felt = 1e-14 * float(np.abs(per_unit).max(initial=0.0))
     for i in range(base.size):
-        if per_unit[i] > 0:
-            s = (lim[i] - base[i]) / per_unit[i]
-        elif per_unit[i] < 0:
-            s = (-lim[i] - base[i]) / per_unit[i]
-        else:
-            continue
+        with np.errstate(over="ignore"):
+            if per_unit[i] > felt:
+                s = (lim[i] - base[i]) / per_unit[i]
+            elif per_unit[i] < -felt:
+                s = (-lim[i] - base[i]) / per_unit[i]
+            else:
+                continue
+        if not math.isfinite(s):
+            raise InputError(
+                f"the capacity is beyond float64's range (tau_max up to {lim.max():.3g} against "
+                f"{abs(per_unit[i]):.3g} per unit at joint {i + 1}); scale tau_max down"
+            )
         if s < s_max:
             s_max, joint = float(s), i + 1
     return s_max, joint, True

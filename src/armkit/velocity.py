@@ -387,7 +387,8 @@ def left_pinv(J: ArrayLike) -> Array:
         )
     Js, scale = _scaled(Jm)  # J = scale J_s, J^+ = J_s^+ / scale: no entry squared overflows
     Jt = np.swapaxes(Js, -1, -2)
-    out = _solve_gram(Jt @ Js, Jt, "J^T J") / scale
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = _solve_gram(Jt @ Js, Jt, "J^T J") / scale
     finite_result(out, "left_pinv", {"J": Jm})
     return out
 
@@ -408,7 +409,8 @@ def right_pinv(J: ArrayLike) -> Array:
     Js, scale = _scaled(Jm)
     Jt = np.swapaxes(Js, -1, -2)
     # J^T (J J^T)^-1 = ((J J^T)^-1 J)^T since J J^T is symmetric.
-    out = np.swapaxes(_solve_gram(Js @ Jt, Js, "J J^T"), -1, -2) / scale
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.swapaxes(_solve_gram(Js @ Jt, Js, "J J^T"), -1, -2) / scale
     finite_result(out, "right_pinv", {"J": Jm})
     return out
 
@@ -485,7 +487,8 @@ def joint_limit_gradient(robot: Robot, q: ArrayLike) -> Array:
     safe = np.where(finite[:, None], lim, 0.0)  # no inf - inf for joints without limits
     mid = np.where(finite, safe.mean(axis=1), 0.0)
     width = np.where(finite, safe[:, 1] - safe[:, 0], 1.0)
-    g = np.where(finite, -(Q - mid) / (robot.n * width**2), 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        g = np.where(finite, -(Q - mid) / (robot.n * width**2), 0.0)
     finite_result(g, "joint_limit_gradient", {"q": Q})
     return g.reshape(*bshape, robot.n)
 

@@ -6,7 +6,8 @@ function; :data:`COMMAND_MODULES` lists them in the order ``armkit --help`` show
 Exit status: 0 done; 1 done, but the answer is "no" (``armkit ik``: the target was not
 reached); 2 a mistake in what was given (the command line, a robot file, a value), with
 one line ``armkit: error: ...`` on stderr and no traceback; 130 interrupted (Ctrl-C).
-Only a bug in armkit shows a traceback.
+Only a bug in armkit shows a traceback. A warning (a link's inertia that no real body has)
+is one line ``armkit: warning: ...`` on stderr.
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ import argparse
 import importlib
 import re
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import Any
 
-from ..errors import ArmkitError
+from ..errors import ArmkitError, PhysicallyImplausibleWarning
 from ._common import UsageError
 
 COMMAND_MODULES = ("kinematics", "velocity", "statics", "dynamics", "draw", "convert", "demo")
@@ -89,6 +92,23 @@ def main(argv: Sequence[str] | None = None) -> int:
             stream.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
         except (AttributeError, ValueError):
             pass
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", PhysicallyImplausibleWarning)
+        warnings.showwarning = _warning
+        return _main(argv)
+
+
+def _warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+    """armkit's warnings (an inertia no real body has) as one line each on stderr."""
+    if issubclass(category, PhysicallyImplausibleWarning):
+        text = str(message).split("; the dynamics use it as given")[0]
+        print(f"armkit: warning: {_line(text)}; the dynamics use it as given (strict: true in "
+              "the robot file refuses it)", file=sys.stderr)  # fmt: skip
+    else:
+        print(f"armkit: warning ({category.__name__}): {_line(message)}", file=sys.stderr)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args_in = list(sys.argv[1:] if argv is None else argv)
     try:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..kinematics import jacobian
 from ..model import Robot
 from ..singularity import condition_number, manipulability, nearest_singularity, singular_values
@@ -96,6 +96,9 @@ def timeseries(
             names.remove("qdot")
     elif isinstance(fields, str):
         names = [fields]
+    elif not isinstance(fields, (list, tuple)) or not all(isinstance(f, str) for f in fields):
+        raise InputError(f"{what}: fields must be a field's name or a list of names (such as "
+                         f"['q', 'qd']); got {brief(fields, 60)}")  # fmt: skip
     else:
         names = list(fields)
     if not names:
@@ -110,7 +113,8 @@ def timeseries(
         data[name] = _as_series(arr, t.size, name, what)
     robot = robot if robot is not None else getattr(trajectory, "robot", None)
     size = checks.check_size(size or (640, 60 + 190 * len(names)), what)
-    checks.check_positive(dpi, "dpi", what, allow_none=False)
+    checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
+    checks.check_text(title, "title", what)
     path = None if out is None else checks.output_path(out, "picture", what)
 
     fig = new_figure(size, dpi)
@@ -220,7 +224,10 @@ def workspace(
     checks.check_robot(robot, what)
     samples = checks.check_count(samples, "samples", what, 1, 1_000_000)
     checks.check_choice(view, "view", checks.VIEWS, what)
-    checks.check_positive(dpi, "dpi", what, allow_none=False)
+    checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
+    checks.check_colormap(cmap, what)
+    if not isinstance(title, bool):
+        checks.check_text(title, "title", what)
     size = checks.check_size(size, what)
     q_arm = None if q is None else checks.check_q(robot, q, what)
     path = None if out is None else checks.output_path(out, "picture", what)
@@ -333,7 +340,8 @@ def singularities(
         checks.check_finite(x, "t", what)
         xlabel = "t (s)"
     size = checks.check_size(size, what)
-    checks.check_positive(dpi, "dpi", what, allow_none=False)
+    checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
+    checks.check_text(title, "title", what)
     out_path = None if out is None else checks.output_path(out, "picture", what)
     s = singular_values(robot, Q, rows=rows, link=link, point=point)  # (N, k)
     cond = condition_number(robot, Q, rows=rows, link=link, point=point)  # (N,)

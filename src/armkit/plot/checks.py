@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from .._inputs import as_float_array, number
+from ..errors import InputError, brief
 from ..model import Robot
 
 #: Output formats by kind of output (file extensions, lower case, without the dot).
@@ -33,11 +34,12 @@ def check_robot(robot: Any, what: str) -> Robot:
 
 
 def float_array(x: Any, name: str, what: str) -> np.ndarray:
+    """Numbers as a float array (armkit's own check: no booleans, complex numbers, text,
+    dates or masked entries); an InputError that names ``what``."""
     try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{what}: {name} must be numeric; got {_short(x)}") from None
-    return arr
+        return as_float_array(x, name)
+    except InputError as e:
+        raise InputError(f"{what}: {e}") from None
 
 
 def check_finite(arr: np.ndarray, name: str, what: str) -> None:
@@ -53,7 +55,7 @@ def check_q(robot: Robot, q: Any, what: str) -> np.ndarray:
     if arr.shape != (robot.n,):
         hint = " (armkit.plot.animate draws a sequence)" if arr.ndim == 2 else ""
         raise InputError(
-            f"{what}: q must be one configuration of {robot.name!r}, shape ({robot.n},) "
+            f"{what}: q must be one configuration of {brief(robot.name, 40)}, shape ({robot.n},) "
             f"({robot.n} joints: {robot.structure}); got shape {arr.shape}{hint}"
         )
     check_finite(arr, "q", what)
@@ -67,15 +69,67 @@ def check_choice(value: Any, name: str, choices: tuple[Any, ...], what: str) -> 
     return value
 
 
-def check_positive(value: Any, name: str, what: str, allow_none: bool = True) -> float | None:
+#: The largest scale, length, rate or resolution a picture takes: beyond it the picture's
+#: coordinates leave the range matplotlib draws in.
+MAXIMUM = 1e6
+
+
+def check_positive(
+    value: Any, name: str, what: str, allow_none: bool = True, maximum: float = MAXIMUM
+) -> float | None:
     if value is None and allow_none:
         return None
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
         value, (bool, np.bool_)
     )
-    if not ok or not math.isfinite(float(value)) or float(value) <= 0:
-        raise InputError(f"{what}: {name} must be a positive finite number; got {_short(value)}")
-    return float(value)
+    try:
+        v = number(value, name, above=0.0, maximum=maximum) if ok else math.nan
+    except InputError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise InputError(
+            f"{what}: {name} must be a positive finite number (at most {maximum:g}); got "
+            f"{_short(value)}"
+        )
+    return v
+
+
+def check_text(value: Any, name: str, what: str) -> str | None:
+    """A title or a label: None or a string that can be drawn (Unicode, at most 1,000
+    characters)."""
+    if value is None:
+        return None
+    if not isinstance(value, str) or len(value) > 1000:
+        raise InputError(f"{what}: {name} must be text (at most 1,000 characters); got "
+                         f"{_short(value)}")  # fmt: skip
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        raise InputError(f"{what}: {name} has a character that is not Unicode: "
+                         f"{_short(value)}") from None  # fmt: skip
+    return value
+
+
+def check_colormap(value: Any, what: str) -> str:
+    """The name of one of matplotlib's colormaps."""
+    import matplotlib
+
+    if not isinstance(value, str) or value not in matplotlib.colormaps:
+        raise InputError(
+            f"{what}: cmap must be the name of a matplotlib colormap ('viridis', 'plasma', "
+            f"...); got {_short(value)}"
+        )
+    return value
+
+
+def check_figure(fig: Any, what: str) -> Any:
+    """A matplotlib figure (what armkit.plot's functions return)."""
+    from matplotlib.figure import Figure
+
+    if not isinstance(fig, Figure):
+        raise InputError(f"{what}: fig must be a matplotlib Figure (what armkit.plot.arm "
+                         f"returns); got {type(fig).__name__}")  # fmt: skip
+    return fig
 
 
 def check_count(value: Any, name: str, what: str, lo: int, hi: int) -> int:
@@ -105,30 +159,40 @@ def output_path(path: Any, kind: str = "picture", what: str = "armkit.plot") -> 
     ffmpeg is on PATH). Raises :class:`armkit.InputError` for an unknown extension, a folder
     that does not exist, a path that is a folder, or .mp4 without ffmpeg.
     """
+    if kind not in ("picture", "animation"):
+        raise InputError(f"{brief(what, 60)}: kind must be 'picture' or 'animation'; got "
+                         f"{_short(kind)}")  # fmt: skip
+    if not isinstance(what, str):
+        what = "armkit.plot"
+    what = what if len(what) <= 60 else what[:57] + "..."
     formats = PICTURE_FORMATS if kind == "picture" else ANIMATION_FORMATS
     if not isinstance(path, (str, Path)) or not str(path):
         raise InputError(f"{what}: the output must be a file name; got {_short(path)}")
     p = Path(path)
+    shown = _short(str(p))
     ext = p.suffix.lower().lstrip(".")
     listed = ", ".join("." + f for f in formats)
     if ext not in formats:
-        got = f"extension {p.suffix!r}" if p.suffix else "no extension"
-        raise InputError(f"{what}: output file '{p}' has {got}; {kind}s are written as {listed}")
-    if p.is_dir():
-        raise InputError(f"{what}: output file '{p}' is a folder; give a file name ({listed})")
-    parent = p.parent
-    if not parent.is_dir():
+        got = f"extension {_short(p.suffix)}" if p.suffix else "no extension"
+        raise InputError(f"{what}: output file {shown} has {got}; {kind}s are written as {listed}")
+    try:
+        is_dir, parent_ok = p.is_dir(), p.parent.is_dir()
+    except (OSError, ValueError):  # a name the system refuses (too long, a NUL in it)
+        raise InputError(f"{what}: output file {shown}: not a name this system can write") from None
+    if is_dir:
+        raise InputError(f"{what}: output file {shown} is a folder; give a file name ({listed})")
+    if not parent_ok:
         raise InputError(
-            f"{what}: output file '{p}': the folder '{parent}' does not exist (create it first)"
+            f"{what}: output file {shown}: the folder {_short(str(p.parent))} does not exist "
+            "(create it first)"
         )
     if ext == "mp4" and shutil.which("ffmpeg") is None:
         raise InputError(
-            f"{what}: output file '{p}': writing .mp4 needs ffmpeg on PATH, which is not "
+            f"{what}: output file {shown}: writing .mp4 needs ffmpeg on PATH, which is not "
             "there; write a .gif instead (or install ffmpeg)"
         )
     return p
 
 
 def _short(x: Any) -> str:
-    text = repr(x)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return brief(x, 60)

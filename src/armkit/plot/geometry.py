@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..kinematics import fk_all
 from ..model import Robot
 from . import checks
@@ -92,7 +92,7 @@ def scene(robot: Robot, q: Any) -> ArmScene:
     if q.ndim == 0 or q.shape[-1] != robot.n:
         raise InputError(
             f"armkit.plot.scene: q must have shape ({robot.n},) or (..., {robot.n}) for "
-            f"{robot.name!r}; got shape {q.shape}"
+            f"{brief(robot.name, 40)}; got shape {q.shape}"
         )
     checks.check_finite(q, "q", "armkit.plot.scene")
     F = fk_all(robot, q)  # (..., n+1, 4, 4): T_world_0 ... T_world_n
@@ -193,8 +193,16 @@ def planarity_samples(robot: Robot, q: Any = None) -> Array:
     batch shape, evenly spread), then three fixed random ones within the joint limits."""
     samples = []
     if q is not None:
-        Q = np.asarray(q, dtype=float).reshape(-1, robot.n)
-        samples.append(Q[np.linspace(0, len(Q) - 1, min(len(Q), 8)).astype(int)])
+        Q = checks.float_array(q, "q", "armkit.plot.plane_of")
+        if Q.ndim == 0 or Q.shape[-1] != robot.n:
+            raise InputError(
+                f"armkit.plot.plane_of: q must have shape ({robot.n},) or (..., {robot.n}); got "
+                f"shape {Q.shape}"
+            )
+        checks.check_finite(Q, "q", "armkit.plot.plane_of")
+        Q = Q.reshape(-1, robot.n)
+        if len(Q):
+            samples.append(Q[np.linspace(0, len(Q) - 1, min(len(Q), 8)).astype(int)])
     samples.append(robot.random_q(3, seed=20260101))
     return np.concatenate(samples)
 
@@ -207,6 +215,7 @@ def plane_of(robot: Robot, q: Any = None) -> Plane | None:
     every prismatic axis perpendicular to it (a chain of prismatic joints only: when their
     axes span at most a plane). Its links then move in parallel planes, drawn as one.
     """
+    checks.check_robot(robot, "armkit.plot.plane_of")
     return plane_from_scene(robot, scene(robot, planarity_samples(robot, q)))
 
 
@@ -226,7 +235,8 @@ def plane_from_scene(robot: Robot, sc: ArmScene) -> Plane | None:
     if s.size >= 3 and s[2] > PLANAR_TOL * s[0]:
         return None
     if s.size >= 2 and s[1] > PLANAR_TOL * s[0]:
-        return plane_from_normal(Vt[-1])
+        k = Vt[-1]  # the SVD's sign is arbitrary (it changes with the samples): fix it
+        return plane_from_normal(k if k[np.argmax(np.abs(k))] > 0 else -k)
     u = dirs[0]  # one direction: a plane containing it, a world plane if one does
     for c in ("z", "y", "x"):
         if abs(u @ _WORLD[c]) < PLANAR_TOL:

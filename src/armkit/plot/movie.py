@@ -161,9 +161,10 @@ def animate(
             )
     fps = checks.check_positive(fps, "fps", WHAT, allow_none=False)  # type: ignore[assignment]
     speed = checks.check_positive(speed, "speed", WHAT, allow_none=False)  # type: ignore[assignment]
-    checks.check_positive(dpi, "dpi", WHAT, allow_none=False)
+    checks.check_positive(dpi, "dpi", WHAT, allow_none=False, maximum=1000)
     checks.check_positive(axes_length, "axes_length", WHAT)
     checks.check_choice(layout, "layout", ("auto", "side", "overlay"), WHAT)
+    checks.check_text(title, "title", WHAT)
     checks.check_choice(view, "view", checks.VIEWS, WHAT)
     max_frames = checks.check_count(max_frames, "max_frames", WHAT, 1, 100_000)
     shown = check_frames(robot, frames, WHAT)

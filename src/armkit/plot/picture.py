@@ -108,7 +108,9 @@ def arm(
     checks.check_positive(axes_length, "axes_length", WHAT)
     checks.check_positive(velocity_scale, "velocity_scale", WHAT)
     checks.check_positive(force_scale, "force_scale", WHAT)
-    checks.check_positive(dpi, "dpi", WHAT, allow_none=False)
+    if not isinstance(title, bool):
+        checks.check_text(title, "title", WHAT)
+    checks.check_positive(dpi, "dpi", WHAT, allow_none=False, maximum=1000)
     size = checks.check_size(size, WHAT)
     shown = check_frames(robot, frames, WHAT)
     path = None if out is None else checks.output_path(out, "picture", WHAT)
@@ -412,6 +414,7 @@ def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.sa
     """Save ``fig`` to ``path`` (.png, .svg, .pdf, .jpg; checked first) and, with ``close``
     (the default), close it if pyplot manages it (an armkit figure needs no closing).
     Returns the path written, a ``Path``."""
+    checks.check_figure(fig, what if isinstance(what, str) else "armkit.plot.save")
     p = checks.output_path(path, "picture", what)
     fig.savefig(p)
     if close:
