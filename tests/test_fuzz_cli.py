@@ -324,24 +324,39 @@ def test_any_command_line_exits_cleanly(argv, capsys, monkeypatch, tmp_path_fact
         (["fk", "planar-2r", "--q", "\udcff,0"], "not a number or arithmetic expression"),
     ],
 )
-def test_the_issues_command_lines(args, fragment):
-    """Issue 11's own cases, through a real process: one line, exit 2, no traceback (or a
-    clean answer: a huge --xdot is solved, its residual finite and 'exact' true)."""
-    proc = run(*args, check=False)
-    assert "Traceback" not in proc.stderr
+def test_the_issues_command_lines(args, fragment, capsys):
+    """Issue 11's own cases: one line, exit 2 (or a clean answer: a huge --xdot is solved,
+    its residual finite and 'exact' true). In process; the next test runs real ones."""
+    code, out, err = run_in_process(args, capsys)
     if not fragment:
-        assert proc.returncode == 0 and "exact: yes" in proc.stdout and "inf" not in proc.stdout
+        assert code == 0 and "exact: yes" in out and "inf" not in out, (out, err)
         return
-    assert proc.returncode == 2, proc.stderr
-    assert_user_error(proc, fragment)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert lines[0].startswith("armkit: error: ") and fragment in lines[0], err
+    assert len(lines) <= 2
 
 
-def test_a_negative_first_value_after_a_space_is_read():
+def test_mistakes_through_a_real_process():
+    """The same through the installed command: exit 2, one line, no traceback."""
+    for args, fragment in [
+        (["fk", "puma560", "--q=(-8)**(1/3),0,0,0,0,0"], "has no real value"),
+        (["dynamics", "stanford", "--q=0,0,1e200,0,0,0", "--qd=0,0,1e200,0,0,0"], "float64"),
+    ]:
+        proc = run(*args, check=False)
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+        assert_user_error(proc, fragment)
+
+
+def test_a_negative_first_value_after_a_space_is_read(capsys):
     """Item 7: ``--q -1,0,...`` no longer says "expected one argument"."""
-    proc = run("fk", "puma560", "--q", "-1,0,0,0,0,-pi/2")
-    assert "q = [-1.0000, 0.0000, 0.0000, 0.0000, 0.0000, -1.5708]" in proc.stdout
-    proc = run("jacobian", "planar-2r", "--q", "-0.5,0.5", "--point", "-0.1,0,0", "--link", "2")
-    assert proc.returncode == 0 and "q = [-0.5000, 0.5000]" in proc.stdout
+    code, out, _ = run_in_process(["fk", "puma560", "--q", "-1,0,0,0,0,-pi/2"], capsys)
+    assert code == 0 and "q = [-1.0000, 0.0000, 0.0000, 0.0000, 0.0000, -1.5708]" in out
+    argv = ["jacobian", "planar-2r", "--q", "-0.5,0.5", "--point", "-0.1,0,0", "--link", "2"]
+    code, out, _ = run_in_process(argv, capsys)
+    assert code == 0 and "q = [-0.5000, 0.5000]" in out and "the point [-0.1000" in out
+    code, _, err = run_in_process(["fk", "puma560", "--q", "--deg"], capsys)
+    assert code == 2 and "a value that starts with '-' goes after '='" in err
 
 
 def test_bytes_that_are_not_utf8_on_the_command_line():

@@ -249,42 +249,71 @@ DOS = {
 
 MEASURE = textwrap.dedent(
     """
-    import json, resource, sys, time, warnings
+    import json, re, sys, time, warnings
     import armkit, yaml
     warnings.simplefilter("ignore")
-    path = sys.argv[1]
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t0 = time.perf_counter()
-    try:
-        robot = armkit.load(path)
-        outcome, msg = "loaded", f"{robot.n} links"
-    except armkit.ArmkitError as e:
-        outcome, msg = type(e).__name__, str(e)
-    dt = time.perf_counter() - t0
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
-    print(json.dumps({"outcome": outcome, "message": msg, "seconds": dt, "kib": rss}))
+
+    def kib(key):
+        return int(re.search(key + r":\\s+(\\d+)", open("/proc/self/status").read()).group(1))
+
+    out = {}
+    for path in sys.argv[1:]:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # the peak resident size starts again from the present one
+        rss0 = kib("VmRSS")
+        t0 = time.perf_counter()
+        try:
+            robot = armkit.load(path)
+            outcome, msg = "loaded", f"{robot.n} links"
+        except armkit.ArmkitError as e:
+            outcome, msg = type(e).__name__, str(e)
+        dt = time.perf_counter() - t0
+        out[path] = {"outcome": outcome, "message": msg, "seconds": dt, "kib": kib("VmHWM") - rss0}
+    print(json.dumps(out))
     """
 )
 
 
-@pytest.mark.parametrize("case", list(DOS))
-def test_hostile_files_fail_fast_in_little_memory_with_a_short_message(case, tmp_path):
-    """Issue 11, item 1: each loads or fails in at most 1 s and 100 MB of memory (the peak
-    resident size of a fresh process, beyond what it had after importing armkit), with a
-    message of at most a few hundred characters."""
-    path = tmp_path / ("robot.urdf" if "URDF" in case else "robot.yaml")
-    DOS[case](path)
+def measure(*paths: Path) -> dict[str, dict]:
+    """Load each file in one fresh process: outcome, message, seconds and the growth of the
+    peak resident size (KiB) while it loaded."""
     proc = subprocess.run(
-        [sys.executable, "-c", MEASURE, str(path)], capture_output=True, text=True, timeout=60
+        [sys.executable, "-c", MEASURE, *map(str, paths)],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
-    r = json.loads(proc.stdout)
+    return json.loads(proc.stdout)
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict]:
+    folder = tmp_path_factory.mktemp("dos")
+    paths = {}
+    for i, (case, make) in enumerate(DOS.items()):
+        paths[case] = folder / (f"{i}.urdf" if "URDF" in case else f"{i}.yaml")
+        make(paths[case])
+    results = measure(*paths.values())
+    for p in paths.values():
+        p.unlink()
+    return {case: results[str(p)] for case, p in paths.items()}
+
+
+@pytest.mark.parametrize("case", list(DOS))
+def test_hostile_files_fail_fast_in_little_memory_with_a_short_message(case, hostile):
+    """Issue 11, item 1: each loads or fails in at most 1 s and 100 MB of memory (the growth
+    of the peak resident size of a fresh process while it loads), with a message of at
+    most a few hundred characters."""
+    r = hostile[case]
     assert r["outcome"] in ("FileFormatError", "loaded"), r
     assert r["seconds"] <= 1.0, r
     assert r["kib"] <= 100 * 1024, r
     assert len(r["message"]) <= 300, r
     if case == "600 links":
         assert "600 links; a robot file holds at most 500" in r["message"]
+    if case in ("100 MB file", "96 MB description", "200,000 links"):
+        assert "MiB; robot files are at most 1 MiB" in r["message"]
 
 
 def test_a_file_at_the_limits_loads_in_time(tmp_path):
@@ -296,10 +325,7 @@ def test_a_file_at_the_limits_loads_in_time(tmp_path):
     )
     path = tmp_path / "long.yaml"
     path.write_text("convention: standard\nlinks:\n" + link * 500)
-    proc = subprocess.run(
-        [sys.executable, "-c", MEASURE, str(path)], capture_output=True, text=True, timeout=60
-    )
-    r = json.loads(proc.stdout)
+    r = measure(path)[str(path)]
     assert r["outcome"] == "loaded" and r["message"] == "500 links", r
     assert r["seconds"] <= 1.0 and r["kib"] <= 100 * 1024, r
 

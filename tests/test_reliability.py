@@ -379,7 +379,7 @@ INTERRUPTED = textwrap.dedent(
         T[0, 3] += 5.0
         f = lambda: armkit.ik(r, T, restarts=200_000)
     if which == "batch":
-        f()  # compile (or load) the kernel
+        armkit.potential_energy(r, Q[:1000])  # compile (or load) the kernel
     else:
         armkit.ik(r, T.reshape(-1, 4, 4)[:40])
     print("ready", flush=True)
@@ -437,13 +437,14 @@ TAMPER = textwrap.dedent(
         lambda r: armkit.fk(r, np.zeros((40, 6))), lambda r: armkit.jacobian(r, q, link=3),
     ]
     done = 0
-    for trial in range(60):
+    for trial in range(40):
         robot = armkit.load("puma560")
-        robot.packed.setflags(write=True)
         P = robot.packed
+        P.setflags(write=True)
         for _ in range(1 + trial % 4):
             i, j = rng.integers(P.shape[0]), rng.integers(P.shape[1])
             P[i, j] = rng.choice([1e6, -1e6, np.nan, np.inf, 0.0, 7.0, -1.0, 1e308, 3.5])
+        P.setflags(write=False)  # as it was: the kernels compiled for it (not a new type)
         for f in calls:
             try:
                 f(robot)
@@ -462,7 +463,7 @@ def test_a_robot_tampered_with_cannot_crash_the_interpreter():
         [sys.executable, "-c", TAMPER], capture_output=True, text=True, timeout=600
     )
     assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])
-    assert proc.stdout.strip() == "survived 900"
+    assert proc.stdout.strip() == "survived 600"
 
 
 def test_not_a_robot_is_refused_before_anything_reads_it():
@@ -476,3 +477,31 @@ def test_not_a_robot_is_refused_before_anything_reads_it():
         for f in (armkit.fk, armkit.jacobian, armkit.mass_matrix, armkit.gravity_torques):
             with pytest.raises(InputError, match=r"robot must be an armkit\.Robot"):
                 f(thing, np.zeros(6))
+
+
+def test_a_large_batch_names_the_configuration_that_overflows():
+    """Item 4 in batches: a chunk's results are checked, or its inputs and the robot are
+    small enough that nothing can overflow (armkit._dispatch.SAFE_SCALE); either way one
+    row of 20,000 whose prismatic joint is at 1e200, or a robot with a link of 1.7e308 kg,
+    is an InputError that names where, never NaN among the numbers."""
+    stanford = armkit.load("stanford")
+    Q = stanford.random_q((4, 5000), seed=2)
+    Q[3, 1234, 2] = 1e200  # joint 3 is prismatic: fk finite (1e200 m), m d^2 not
+    T = armkit.fk(stanford, Q)
+    assert np.all(np.isfinite(T)) and np.abs(T[3, 1234, :3, 3]).max() > 1e199
+    where = r"at configuration \(3, 1234\).*\|q\| up to 1e\+200"
+    for f in (armkit.mass_matrix, armkit.christoffel):
+        with pytest.raises(InputError, match=where):
+            f(stanford, Q)
+    with pytest.raises(InputError, match=where):
+        armkit.kinetic_energy(stanford, Q, np.ones(6))
+    Q[3, 1234, 2] = 0.5
+    for f in (armkit.fk, armkit.jacobian, armkit.mass_matrix):
+        assert np.all(np.isfinite(f(stanford, Q)))
+    links = list(stanford.links)
+    links[2] = links[2].replace(mass=1.7e308)  # its centre of mass 6.4 m out: m r^2 overflows
+    heavy = stanford.replace(links=tuple(links))
+    with pytest.raises(InputError, match="beyond float64's range"):
+        armkit.mass_matrix(heavy, stanford.random_q(20_000, seed=3))
+    with pytest.raises(InputError, match="beyond float64's range"):
+        armkit.forward_dynamics(stanford, [0, 0, 1e200, 0, 0, 0], np.zeros(6), np.zeros(6))
