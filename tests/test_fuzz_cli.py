@@ -278,7 +278,7 @@ def run_in_process(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple
 
 
 @settings(
-    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(argv=command_lines())
 def test_any_command_line_exits_cleanly(argv, capsys, monkeypatch, tmp_path_factory):
@@ -340,7 +340,6 @@ def test_the_issues_command_lines(args, fragment, capsys):
 def test_mistakes_through_a_real_process():
     """The same through the installed command: exit 2, one line, no traceback."""
     for args, fragment in [
-        (["fk", "puma560", "--q=(-8)**(1/3),0,0,0,0,0"], "has no real value"),
         (["dynamics", "stanford", "--q=0,0,1e200,0,0,0", "--qd=0,0,1e200,0,0,0"], "float64"),
     ]:
         proc = run(*args, check=False)

@@ -409,7 +409,7 @@ def test_ctrl_c_is_noticed_within_half_a_second(which):
     )
     try:
         assert proc.stdout.readline().strip() == "ready", proc.stderr.read()
-        time.sleep(1.0)
+        time.sleep(0.6)  # well inside the work: a batch call takes 0.3-1 s, an IK one seconds
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)

@@ -138,7 +138,7 @@ def _small(inputs: list[Any]) -> bool:
 def first_nonfinite(a: np.ndarray) -> int:
     """The first row of ``a`` with a NaN or an infinity, or -1 (see
     :func:`armkit._inputs.all_finite`)."""
-    if a.size == 0 or all_finite(a):
+    if all_finite(a):
         return -1
     bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
     return int(np.argmax(bad))
@@ -178,13 +178,14 @@ def call(
         status = int(kernel(model, *cut))
         if status == 0:
             outs = cut[split:]
-            size = sum(a.size for a in outs)
-            ins = [a for a in cut[:split] if isinstance(a, np.ndarray) and a.dtype.kind == "f"]
-            if not divides and size >= SMALL and sum(a.size for a in ins) < size:
-                if not model_small:
-                    model_small.append(_small_model(model))
-                if model_small[0] and _small(ins):
-                    return 0
+            size = sum(a.size for a in outs) if not divides else 0
+            if size >= SMALL:
+                ins = [a for a in cut[:split] if isinstance(a, np.ndarray) and a.dtype.kind == "f"]
+                if sum(a.size for a in ins) < size:
+                    if not model_small:
+                        model_small.append(_small_model(model))
+                    if model_small[0] and _small(ins):
+                        return 0
             for a in outs:
                 b = first_nonfinite(a)
                 if b >= 0:

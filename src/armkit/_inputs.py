@@ -161,6 +161,16 @@ def number(
 ) -> float:
     """A finite real number (not a boolean), within the bounds given: ``minimum <= x <=
     maximum``, ``above < x < below``; an InputError that says what was expected."""
+    if type(x) is float or type(x) is int:  # the common case, without building a message
+        v = float(x) if type(x) is float or -(2**53) <= x <= 2**53 else math.nan
+        if (
+            math.isfinite(v)
+            and (minimum is None or v >= minimum)
+            and (maximum is None or v <= maximum)
+            and (above is None or v > above)
+            and (below is None or v < below)
+        ):
+            return v
     bounds = []
     if minimum is not None:
         bounds.append(f">= {minimum:g}")
@@ -196,6 +206,8 @@ def number(
 
 def integer(x: Any, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
     """An integer (Python or NumPy, not a boolean or a float) within the bounds given."""
+    if type(x) is int and (minimum is None or x >= minimum) and (maximum is None or x <= maximum):
+        return x
     if minimum == 1:
         want = f"{name} must be a positive integer"
     else:
@@ -221,6 +233,8 @@ def all_finite(a: np.ndarray) -> bool:
     """No NaN and no infinity in ``a``: for a large array one vectorised sum (a NaN or an
     infinity anywhere makes it non-finite), checked entry by entry only if it is."""
     flat = a.reshape(-1)
+    if flat.size <= 64:  # one configuration's result: cheaper in Python than in NumPy
+        return all(map(math.isfinite, flat.tolist()))
     if flat.size < 4096:
         return bool(np.isfinite(flat).all())
     with np.errstate(over="ignore", invalid="ignore"):

@@ -150,7 +150,7 @@ def ik(
     seed = _seed(seed)
     w, labels = _FULL if rows is None else _weights(rows)
     n = robot.n
-    k, X = point_target(robot, link, point)
+    k, X = (n, None) if link is None and point is None else point_target(robot, link, point)
     if k == 0:
         raise InputError("link 0 is the base frame {0}: no joint moves it; give a link 1..n")
 
@@ -164,7 +164,7 @@ def ik(
         Q0 = _MIDDLE.get(k)
         if Q0 is None:
             Q0 = _MIDDLE.setdefault(k, np.full(k, np.nan))  # the kernel starts mid-range
-        rest = _middle(robot)[k:]
+        rest = _middle(robot)[k:] if k < n else None
     else:
         Q0 = as_float_array(q0, "q0")
         if Q0.ndim == 0 or Q0.shape[-1] != n:
@@ -176,7 +176,7 @@ def ik(
         rest, Q0 = Q0[..., k:], Q0[..., :k]
     batch = _broadcast(T, Q0)
     model = robot.packed if joint_limits else with_changes(robot.packed, joint_limits=False)
-    if k < n or not np.array_equal(X, robot.tool):
+    if X is not None:
         model = sub_chain(model, k, X)  # the joints that move the frame, the frame as tool
     N = int(np.prod(batch)) if batch else 1
     Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
