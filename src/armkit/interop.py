@@ -42,6 +42,10 @@ def to_pinocchio(robot: Robot) -> PinocchioModel:
     Links without inertial parameters get zero inertia; ``armature`` goes to
     ``model.armature``. Friction is not part of Pinocchio's algorithms and is left out.
     """
+    if not isinstance(robot, Robot):
+        from .errors import InputError
+
+        raise InputError(f"to_pinocchio needs an armkit.Robot; got {type(robot).__name__}")
     try:
         import pinocchio as pin
     except ImportError as e:  # pragma: no cover - depends on the environment

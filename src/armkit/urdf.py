@@ -606,7 +606,9 @@ def read_urdf(
             raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
     if not isinstance(strict, (bool, np.bool_)):
         raise InputError(f"strict must be True or False; got {brief(strict)}")
-    source = source if isinstance(source, str) else str(source)
+    source = source if isinstance(source, str) else brief(source)
+    if len(source) > 200:  # every message starts with it
+        source = source[:97] + "..." + source[-100:]
     if len(data) > MAX_BYTES:
         raise FileFormatError(
             f"{source}: {len(data) / 2**20:.1f} MiB; URDF files over {MAX_BYTES // 2**20} MiB "

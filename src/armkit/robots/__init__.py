@@ -22,6 +22,8 @@ def names() -> list[str]:
 
 def path(name: str) -> Path | None:
     """The file of a built-in robot, or None. Names ignore case and ``_`` vs ``-``."""
+    if not isinstance(name, str) or len(name) > 200:
+        return None
     key = name.strip().lower().replace("_", "-")
     p = directory / f"{key}.yaml"
     return p if key and "/" not in key and p.is_file() else None
