@@ -46,6 +46,7 @@ from .errors import (
     FileFormatError,
     InputError,
     ModelError,
+    PhysicallyImplausibleWarning,
     RobotNotFoundError,
     SingularityError,
 )
@@ -137,6 +138,7 @@ __all__ = [
     "PDGravity",
     "PathScan",
     "Payload",
+    "PhysicallyImplausibleWarning",
     "Robot",
     "RobotNotFoundError",
     "SimulationWarning",

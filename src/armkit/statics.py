@@ -18,6 +18,7 @@ Pass ``applied=True`` to give the wrench applied to the robot instead.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,13 +30,16 @@ from ._inputs import (
     as_float_array,
     check_finite,
     check_robot,
+    finite_result,
+    flag,
     joint_array,
+    number,
     point_target,
     require_masses,
     task_rows,
     vector,
 )
-from .errors import InputError, ModelError
+from .errors import InputError, ModelError, brief
 from .kinematics import fk_all, jacobian
 from .model import Robot
 
@@ -62,9 +66,19 @@ def _rotation(R: Any, name: str) -> Array:
     if R.shape != (3, 3):
         raise InputError(f"{name} must be a 3x3 rotation matrix; got shape {R.shape}")
     check_finite(R, name)
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+    with np.errstate(over="ignore", invalid="ignore"):
+        ok = np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0
+    if not ok:
         raise InputError(f"{name} must be a rotation matrix (orthonormal, det +1)")
     return R
+
+
+def _finite_wrench(f: Array, n: Array, what: str) -> None:
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(n))):
+        raise InputError(
+            f"{what}: the wrench is beyond float64's range there (|f| up to "
+            f"{np.abs(f[np.isfinite(f)]).max(initial=0):.3g}); scale it down"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,6 +105,8 @@ class Wrench:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
+        if not isinstance(self.frame, str):
+            raise InputError(f"Wrench: frame must be a name (a string); got {brief(self.frame)}")
         for name in ("force", "moment"):
             arr = vector(getattr(self, name), 3, name).copy()
             arr.setflags(write=False)
@@ -117,14 +133,20 @@ class Wrench:
     def in_world(self) -> Wrench:
         """The same wrench with its components in world axes."""
         R = self.R_world_frame
-        return Wrench(R @ self.force, R @ self.moment, self.point, "world", np.eye(3))
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = R @ self.force, R @ self.moment
+        _finite_wrench(f, n, "Wrench.in_world")
+        return Wrench(f, n, self.point, "world", np.eye(3))
 
     def expressed_in(self, R_world_frame: ArrayLike, frame: str = "frame") -> Wrench:
         """The same wrench with components in the axes of another frame
         (``f_B = R_world_B^T f_world``). The point stays in world coordinates."""
         R = _rotation(R_world_frame, "R_world_frame")
         w = self.in_world()
-        return Wrench(R.T @ w.force, R.T @ w.moment, self.point, frame, R)
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = R.T @ w.force, R.T @ w.moment
+        _finite_wrench(f, n, "Wrench.expressed_in")
+        return Wrench(f, n, self.point, frame, R)
 
     def at(self, point: ArrayLike) -> Wrench:
         """The equivalent wrench about another point (notes §4): the force is unchanged and
@@ -133,14 +155,17 @@ class Wrench:
             raise InputError("this wrench has no point; give it one before moving it")
         new = vector(point, 3, "point")
         R = self.R_world_frame
-        f_world = R @ self.force
-        n_world = R @ self.moment + np.cross(self.point - new, f_world)
-        return Wrench(self.force, R.T @ n_world, new, self.frame, R)
+        with np.errstate(over="ignore", invalid="ignore"):
+            f_world = R @ self.force
+            n_world = R @ self.moment + np.cross(self.point - new, f_world)
+            n_frame = R.T @ n_world
+        _finite_wrench(f_world, n_frame, "Wrench.at")
+        return Wrench(self.force, n_frame, new, self.frame, R)
 
     def __add__(self, other: Wrench) -> Wrench:
         """Wrenches about the same point add (in the same axes)."""
         if not isinstance(other, Wrench):
-            return NotImplemented
+            raise InputError(f"a Wrench adds only to a Wrench; got {brief(other)}")
         same_point = (self.point is None and other.point is None) or (
             self.point is not None and other.point is not None
             and np.allclose(self.point, other.point, rtol=0, atol=1e-12)
@@ -151,15 +176,18 @@ class Wrench:
             )
         if not np.allclose(self.R_world_frame, other.R_world_frame, atol=1e-12):
             other = other.expressed_in(self.R_world_frame, self.frame)
-        return Wrench(
-            self.force + other.force, self.moment + other.moment, self.point, self.frame,
-            self.R_world_frame,
-        )  # fmt: skip
+        with np.errstate(over="ignore", invalid="ignore"):
+            f, n = self.force + other.force, self.moment + other.moment
+        _finite_wrench(f, n, "Wrench +")
+        return Wrench(f, n, self.point, self.frame, self.R_world_frame)
 
     def equivalent(self, other: Wrench, atol: float = 1e-9) -> bool:
         """True when both have the same effect on a rigid body: the same resultant force and
         the same moment about a common point (notes §4: a force anywhere on its line of
         action is equivalent)."""
+        if not isinstance(other, Wrench):
+            raise InputError(f"equivalent compares two Wrench objects; got {brief(other)}")
+        atol = number(atol, "atol", minimum=0.0)
         a, b = self.in_world(), other.in_world()
         if a.point is not None and b.point is not None:
             b = b.at(a.point)
@@ -171,10 +199,13 @@ class Wrench:
         )
 
     def __repr__(self) -> str:
-        at = "" if self.point is None else f" about {np.round(self.point, 6).tolist()}"
+        def six(v: Array) -> str:
+            return "[" + ", ".join(f"{x + 0.0:.6g}" for x in v) + "]"
+
+        at = "" if self.point is None else f" about {six(self.point)}"
         return (
-            f"Wrench(f={np.round(self.force, 6).tolist()} N, "
-            f"n={np.round(self.moment, 6).tolist()} N m{at}, {self.frame} axes)"
+            f"Wrench(f={six(self.force)} N, n={six(self.moment)} N m{at}, "
+            f"{brief(self.frame, 40)[1:-1]} axes)"
         )
 
 
@@ -195,7 +226,9 @@ def wrench_vectors(
         k, X = point_target(robot, link, point)
         frames = fk_all(robot, Q)[:, k] @ X  # (N, 4, 4)
         p_jac = frames[:, :3, 3]
-        moments = vec[3:] + np.cross(w.point - p_jac, vec[:3])
+        with np.errstate(over="ignore", invalid="ignore"):
+            moments = vec[3:] + np.cross(w.point - p_jac, vec[:3])
+        finite_result(moments, "the wrench moved to the Jacobian's point", {"F": vec})
         return np.concatenate([np.broadcast_to(vec[:3], moments.shape), moments], 1), Q, bshape
     arr = as_float_array(F, "F")
     if arr.ndim == 0 or arr.shape[-1] != 6:
@@ -249,8 +282,7 @@ def joint_torques(
         tau = _JOINT_TORQUES(robot.packed, q, F)
         if tau is not None:
             return tau
-    if not isinstance(applied, (bool, np.bool_)):
-        raise InputError(f"applied must be True or False; got {applied!r}")
+    applied = flag(applied, "applied")
     Q, bshape = joint_array(robot, q)
     Fw, Qb, shape = wrench_vectors(robot, Q, bshape, F, link, point)
     k, X = point_target(robot, link, point)
@@ -259,7 +291,7 @@ def joint_torques(
     tau = np.empty((Qb.shape[0], robot.n))
     Qb = np.ascontiguousarray(Qb)
     call("joint_torques", kernels().statics.joint_torques, Qb.shape[0], robot.packed, Qb, k,
-         X12, Fw, tau)  # fmt: skip
+         X12, Fw, tau, names=("q", "", "point", "F"), batch=shape)  # fmt: skip
     return tau.reshape(*shape, robot.n)
 
 
@@ -283,7 +315,8 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     require_masses(robot, "gravity_torques")
     Q, bshape = joint_array(robot, q)
     out = np.empty((Q.shape[0], robot.n))
-    call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out)
+    call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out,
+         names=("q",), batch=bshape)  # fmt: skip
     return out.reshape(*bshape, robot.n)
 
 
@@ -301,10 +334,11 @@ def payload_torques(
     Returns:
         ``(..., n)``.
     """
-    m = float(mass)
-    if not np.isfinite(m) or m < 0:
-        raise InputError(f"mass must be a finite number >= 0 (kg); got {mass!r}")
-    weight = np.concatenate([m * robot.gravity, np.zeros(3)])  # applied to the robot
+    check_robot(robot)
+    m = number(mass, "mass", minimum=0.0)
+    with np.errstate(over="ignore"):
+        weight = np.concatenate([m * robot.gravity, np.zeros(3)])  # applied to the robot
+    finite_result(weight, "payload_torques", {"mass": np.array([m])})
     return joint_torques(robot, q, weight, link=link, point=point, applied=True)
 
 
@@ -348,7 +382,7 @@ def _limits(robot: Robot, tau_max: ArrayLike | None) -> Array:
         return np.array([lk.tau_max for lk in robot.links], dtype=float)
     lim = vector(tau_max, robot.n, "tau_max")
     if np.any(lim <= 0):
-        raise InputError(f"tau_max must be positive; got {lim.tolist()}")
+        raise InputError(f"tau_max must be positive; got {brief(lim.tolist())}")
     return lim
 
 
@@ -357,13 +391,21 @@ def _largest_scale(base: Array, per_unit: Array, lim: Array) -> tuple[float, int
     if np.any(np.abs(base) > lim * (1 + 1e-12)):
         return 0.0, None, False
     s_max, joint = np.inf, None
+    # A joint feels the load when its torque per unit is more than rounding of the others'.
+    felt = 1e-14 * float(np.abs(per_unit).max(initial=0.0))
     for i in range(base.size):
-        if per_unit[i] > 0:
-            s = (lim[i] - base[i]) / per_unit[i]
-        elif per_unit[i] < 0:
-            s = (-lim[i] - base[i]) / per_unit[i]
-        else:
-            continue
+        with np.errstate(over="ignore"):
+            if per_unit[i] > felt:
+                s = (lim[i] - base[i]) / per_unit[i]
+            elif per_unit[i] < -felt:
+                s = (-lim[i] - base[i]) / per_unit[i]
+            else:
+                continue
+        if not math.isfinite(s):
+            raise InputError(
+                f"the capacity is beyond float64's range (tau_max up to {lim.max():.3g} against "
+                f"{abs(per_unit[i]):.3g} per unit at joint {i + 1}); scale tau_max down"
+            )
         if s < s_max:
             s_max, joint = float(s), i + 1
     return s_max, joint, True
@@ -378,6 +420,7 @@ def _capacity(robot: Robot, q: Any, per_unit: Array, tau_max: Any, gravity: bool
 
 
 def _single_q(robot: Robot, q: Any) -> Array:
+    check_robot(robot)
     Q, bshape = joint_array(robot, q)
     if bshape:
         raise InputError(
@@ -403,7 +446,7 @@ def payload_capacity(
     ``tau_max`` defaults to the robot's ``tau_max`` limits.
     """
     q1 = _single_q(robot, q)
-    if include_gravity:
+    if flag(include_gravity, "include_gravity"):
         require_masses(robot, "payload_capacity with include_gravity=True")
     per_kg = payload_torques(robot, q1, 1.0, link=link, point=point)
     return _capacity(robot, q1, per_kg, tau_max, include_gravity)
@@ -428,10 +471,11 @@ def force_capacity(
     """
     q1 = _single_q(robot, q)
     u = vector(direction, 3, "direction")
+    u = u / np.abs(u).max() if np.any(u) else u  # no overflow in the norm
     norm = np.linalg.norm(u)
     if norm == 0:
         raise InputError("direction must be a nonzero 3-vector")
-    if include_gravity:
+    if flag(include_gravity, "include_gravity"):
         require_masses(robot, "force_capacity with include_gravity=True")
     F = np.concatenate([u / norm, np.zeros(3)])
     per_newton = joint_torques(robot, q1, F, link=link, point=point)
@@ -459,15 +503,18 @@ def force_ellipsoid(
     robot: Robot,
     q: ArrayLike,
     *,
-    rows: Any = slice(0, 3),
+    rows: Any = "position",
     link: int | str | None = None,
     point: ArrayLike | None = None,
     rtol: float = 1e-10,
 ) -> ForceEllipsoid:
-    """The force ellipsoid at q (default: forces, rows ``J_v``; ``rows=slice(0, 6)`` for
-    wrenches). Radii are ``1 / sigma_i`` of the singular values of the selected rows of J."""
+    """The force ellipsoid at q (default: forces, rows ``J_v``; ``rows="all"`` for
+    wrenches; any task rows, see :func:`armkit.joint_velocity`). Radii are ``1 / sigma_i``
+    of the singular values of the selected rows of J."""
     q1 = _single_q(robot, q)
-    J = jacobian(robot, q1, link=link, point=point)[rows]
+    sel = list(task_rows(rows))
+    rtol = number(rtol, "rtol", above=0.0, below=1.0)
+    J = jacobian(robot, q1, link=link, point=point)[sel]
     U, sigma, _ = np.linalg.svd(J)
     m = J.shape[0]
     sig = np.zeros(m)
