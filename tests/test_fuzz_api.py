@@ -352,6 +352,16 @@ def _motion_truth(label: str, a: dict[str, Any], m: Any) -> None:
     assert isinstance(m.explain(), str)
 
 
+def _trajectory_truth(label: str, a: dict[str, Any], tr: Any) -> None:
+    n = a["robot"].n
+    if tr.q.ndim != 2 or tr.q.shape[1] != n or tr.t.shape != tr.q.shape[:1]:
+        raise Bad(f"{label}: a trajectory of shape {tr.q.shape}")
+    for field in ("t", "q", "qd", "qdd", "tau", "energy"):
+        if not np.all(np.isfinite(getattr(tr, field))):
+            raise Bad(f"{label}: {field} is not finite")
+    assert isinstance(repr(tr), str)
+
+
 def _scan_truth(label: str, a: dict[str, Any], scan: Any) -> None:
     if scan.singular and not scan.sigma <= 1e-9 * scan.report.singular_values[0] + 1e-300:
         raise Bad(f"{label}: singular with sigma {scan.sigma}")
@@ -457,6 +467,14 @@ SPECS: dict[str, Spec] = {
                           valid={"target": lambda c: armkit.fk(c.robot, c.q + 0.05),
                                  "rows": "x,y", "dt": 0.02, "duration": 0.1},
                           truth=_motion_truth),
+    "simulate": Spec(armkit.simulate, robot="planar-2r", args=(R, "q0"),
+                     kwargs=("qd0", "duration", "tau", "method", "dt", "rtol", "atol",
+                             "friction", "armature", "joint_limits", "progress"),
+                     valid={"duration": 0.02, "method": "rk4", "dt": 1e-3, "progress": False,
+                            "joint_limits": "stop"},
+                     kinds={"method": "string", "joint_limits": "string", "progress": "flag",
+                            "qd0": "q"},
+                     truth=_trajectory_truth, slow=True),
     "load": Spec(armkit.load, args=("name_or_path",), kwargs=("tip", "base", "strict"),
                  kinds={"name_or_path": "loadpath", "tip": "string", "base": "string"},
                  valid={"name_or_path": "planar-2r"}),
@@ -723,6 +741,13 @@ NOT_CALLED = {
     "UrdfChain": "a result type",
     "VelocitySolution": "a result type",
     "WrenchSolution": "a result type",
+    "Trajectory": "a result type (armkit.simulate makes it; Trajectory.load is tested in "
+    "tests/test_simulate_api.py)",
+    "EnergyBalance": "a result type",
+    "SimulationWarning": "a warning category",
+    "PD": "a controller: its gains are checked by tests/test_simulate_api.py",
+    "PDGravity": "a controller: its gains are checked by tests/test_simulate_api.py",
+    "ComputedTorque": "a controller: its gains are checked by tests/test_simulate_api.py",
     "plot.ArmScene": "a result type of plot.scene",
     "plot.ArmkitFigure": "a matplotlib Figure subclass",
     "plot.Plane": "a result type of plot.plane_of",

@@ -67,13 +67,13 @@ def test_symbolic_parameters_and_the_jacobian_of_a_point_as_text():
         (["derive", "planar-2r", "--what", "speed"], ["invalid choice"], 2),
         (["derive", "planar-2r", "--what", "det", "--rows", "x,y,z"], ["square matrix"], 2),
         (["derive", "planar-2r", "--what", "fk", "--latex", "--json"], ["not allowed"], 2),
-        (["derive", "nosuchrobot"], ["no built-in robot or file named 'nosuchrobot'"], 1),
+        (["derive", "nosuchrobot"], ["no built-in robot or file named 'nosuchrobot'"], 2),
     ],
 )
 def test_user_mistakes_are_one_line_errors(args, fragments, code):
     proc = run(*args, check=False)
     assert_user_error(proc, *fragments)
-    assert proc.returncode == code  # 2: the command's options; 1: the robot (as elsewhere)
+    assert proc.returncode == code  # 2: every user mistake (cli/__init__.py)
 
 
 def test_long_formulas_are_printed_as_common_subexpressions(monkeypatch, capsys):

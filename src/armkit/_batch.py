@@ -7,8 +7,8 @@ and runs them on ``threads()`` threads, the calling one among them. So a large b
 every core, a small one (under ``PARALLEL_AFTER`` seconds of work) pays nothing for
 threads, Ctrl-C is noticed between chunks (within a chunk's time: the other threads finish
 theirs, then KeyboardInterrupt goes on), and a batch that will take more than
-``PROGRESS_AFTER`` seconds shows a progress bar on a terminal's stderr (tqdm). Each row is computed by the same code
-whatever the chunking, so a batch equals a loop of single calls.
+``PROGRESS_AFTER`` seconds shows a progress bar on a terminal's stderr (tqdm). Each row is
+computed by the same code whatever the chunking, so a batch equals a loop of single calls.
 
 Rows whose time varies (inverse kinematics: a reachable target takes a dozen steps, an
 unreachable one the whole budget) give the driver ``max_rows``, the most rows a chunk may

@@ -88,6 +88,8 @@ def parse_number(text: str) -> float:
 
 def parse_vector(text: str) -> list[float]:
     """Comma- or space-separated expressions: ``"0, pi/2, -pi/4"`` -> ``[0.0, 1.57..., ...]``."""
+    if not isinstance(text, str):  # argparse gives [] for "--q=--"
+        raise ValueError("expected a list of numbers separated by commas; got nothing")
     if len(text) > 20_000:
         raise ValueError(f"too long: {len(text):,} characters (a list of numbers is shorter)")
     parts = [p for chunk in text.split(",") for p in chunk.split()]

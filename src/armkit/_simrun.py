@@ -21,7 +21,7 @@ from ._dispatch import call, kernels
 from ._inputs import as_float_array, check_robot, require_masses
 from ._packed import with_changes
 from .controllers import Controller
-from .errors import InputError
+from .errors import InputError, brief
 from .model import Robot
 from .trajectory import (
     BLEW_UP,
@@ -49,11 +49,11 @@ class Stop(Exception):
 
 def number(x: Any, name: str, positive: bool = True, allow_zero: bool = False) -> float:
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
-        raise InputError(f"{name} must be a number; got {x!r}")
+        raise InputError(f"{name} must be a number; got {brief(x)}")
     v = float(x)
     if not math.isfinite(v) or (positive and (v < 0 or (v == 0 and not allow_zero))):
         want = "a finite number >= 0" if allow_zero else "a finite number > 0"
-        raise InputError(f"{name} must be {want}; got {x!r}")
+        raise InputError(f"{name} must be {want}; got {brief(x)}")
     return v
 
 
@@ -98,7 +98,7 @@ def tau_limits(x: Any, robot: Robot) -> Array:
         return np.full(n, np.inf)
     if isinstance(x, str):
         if x != "robot":
-            raise InputError(f"tau_max must be a number, {n} numbers or 'robot'; got {x!r}")
+            raise InputError(f"tau_max must be a number, {n} numbers or 'robot'; got {brief(x)}")
         return np.array([lk.tau_max if lk.tau_max else np.inf for lk in robot.links], dtype=float)
     arr = per_joint(x, n, "tau_max")
     if (arr <= 0).any():
@@ -156,7 +156,7 @@ class Simulation:
                 check_robot(tau.robot)
                 if tau.robot.n != n:
                     raise InputError(
-                        f"the controller's robot {tau.robot.name!r} has {tau.robot.n} joints; "
+                        f"the controller's robot {brief(tau.robot.name)} has {tau.robot.n} joints; "
                         f"the robot simulated has {n}"
                     )
                 require_masses(tau.robot, "the controller's model")
@@ -308,7 +308,7 @@ def callable_result(out: Any, n: int, what: str, t: float) -> Array:
         arr = np.asarray(out, dtype=float)
     except (TypeError, ValueError):
         raise InputError(
-            f"{what} returned {out!r} at t = {t:.6g} s; expected {n} numbers"
+            f"{what} returned {brief(out)} at t = {t:.6g} s; expected {n} numbers"
         ) from None
     if arr.shape != (n,):
         raise InputError(f"{what} returned shape {arr.shape} at t = {t:.6g} s; expected ({n},)")

@@ -39,7 +39,7 @@ from ._dispatch import announce, run_batch
 from ._inputs import as_float_array, check_robot, joint_array, require_masses
 from ._simrun import AdaptiveRun, CompiledRK45, FixedRun, Member, Progress, Simulation, number
 from .controllers import PD, ComputedTorque, PDGravity
-from .errors import InputError
+from .errors import InputError, brief
 from .model import Robot
 from .trajectory import (
     COMPLETED,
@@ -166,16 +166,16 @@ def simulate(
     duration = number(duration, "duration")
     if not isinstance(method, str) or method not in ADAPTIVE + FIXED:
         raise InputError(
-            f"unknown method {method!r}: the adaptive {', '.join(ADAPTIVE)} or the "
+            f"unknown method {brief(method)}: the adaptive {', '.join(ADAPTIVE)} or the "
             f"fixed-step {', '.join(FIXED)}"
         )
     if not isinstance(joint_limits, str) or joint_limits not in LIMIT_MODES:
         raise InputError(
-            f"joint_limits must be one of {', '.join(LIMIT_MODES)}; got {joint_limits!r}"
+            f"joint_limits must be one of {', '.join(LIMIT_MODES)}; got {brief(joint_limits)}"
         )
     for name, flag in (("friction", friction), ("armature", armature), ("progress", progress)):
         if not isinstance(flag, (bool, np.bool_)):
-            raise InputError(f"{name} must be True or False; got {flag!r}")
+            raise InputError(f"{name} must be True or False; got {brief(flag)}")
     fixed = method in FIXED
     if dt is not None:
         dt = number(dt, "dt")
@@ -188,7 +188,7 @@ def simulate(
         or not isinstance(substeps, (int, np.integer))
         or substeps < 1
     ):
-        raise InputError(f"substeps must be an integer >= 1; got {substeps!r}")
+        raise InputError(f"substeps must be an integer >= 1; got {brief(substeps)}")
     rtol, atol = number(rtol, "rtol"), number(atol, "atol")
     coulomb_speed = number(coulomb_speed, "coulomb_speed", allow_zero=True)
     max_speed = number(max_speed, "max_speed")
@@ -197,13 +197,13 @@ def simulate(
         or not isinstance(max_steps, (int, np.integer))
         or max_steps < 1
     ):
-        raise InputError(f"max_steps must be an integer >= 1; got {max_steps!r}")
+        raise InputError(f"max_steps must be an integer >= 1; got {brief(max_steps)}")
     deadline = math.inf if max_time is None else t_start + number(max_time, "max_time")
     T_eval = None
     if t_eval is not None:
         if fixed:
             raise InputError(
-                f"t_eval is for the adaptive methods; {method!r} samples every dt (substeps= "
+                f"t_eval is for the adaptive methods; {brief(method)} samples every dt (substeps= "
                 "steps between samples)"
             )
         T_eval = as_float_array(t_eval, "t_eval").ravel()
@@ -214,15 +214,20 @@ def simulate(
         if T_eval[-1] != duration:
             T_eval = np.append(T_eval, duration)
     elif dt is not None and not fixed:
+        if not duration / dt <= max_steps:
+            raise InputError(
+                f"dt = {dt:g} s over {duration:g} s is {duration / dt:.3g} samples, more than "
+                f"max_steps={max_steps:,}; take a larger dt or raise max_steps"
+            )
         T_eval = _grid(duration, dt)
     elif batch and not fixed:
         T_eval = np.linspace(0.0, duration, 1001)
     if fixed:
-        steps = math.ceil(duration / (dt / substeps) - 1e-9)
-        if steps > max_steps:
+        ratio = duration / (dt / substeps)  # may be inf for a huge duration
+        if not ratio <= max_steps:
             raise InputError(
                 f"{method} at dt = {dt:g} s (substeps={substeps}) over {duration:g} s is "
-                f"{steps:,} steps, more than max_steps={max_steps:,}; raise max_steps"
+                f"{ratio:.3g} steps, more than max_steps={max_steps:,}; raise max_steps"
             )
     if energy_tol is None:
         energy_tol = {"rk4": 1e-4, "semi-implicit-euler": 1e-2}.get(

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InputError
+from .errors import InputError, brief
 from .model import Robot
 
 __all__ = ["EnergyBalance", "Event", "SimulationWarning", "Trajectory"]
@@ -155,7 +155,7 @@ class Trajectory:
             raise InputError("this Trajectory is one run, not a batch: there is no member to take")
         B = self.q.shape[0]
         if not isinstance(b, (int, np.integer)) or not -B <= int(b) < B:
-            raise InputError(f"member must be an integer in [{-B}, {B}); got {b!r}")
+            raise InputError(f"member must be an integer in [{-B}, {B}); got {brief(b)}")
         b = int(b) % B
         k = int(self.count[b])
         bal = self.energy_balance
@@ -245,7 +245,7 @@ class Trajectory:
         :meth:`load` gives it back)."""
         path = Path(path)
         if path.suffix != ".npz":
-            raise InputError(f"Trajectory.save writes a .npz file; got {str(path)!r}")
+            raise InputError(f"Trajectory.save writes a .npz file; got {brief(str(path))}")
         meta = {
             "status": list(self.status), "message": self.message, "method": self.method,
             "dt": self.dt, "rtol": self.rtol, "atol": self.atol,
@@ -279,9 +279,11 @@ class Trajectory:
             with np.load(path, allow_pickle=False) as z:
                 data = {k: z[k] for k in z.files}
         except (OSError, ValueError) as e:
-            raise InputError(f"{str(path)!r} is not a Trajectory file (.npz): {e}") from None
+            raise InputError(f"{brief(str(path))} is not a Trajectory file (.npz): {e}") from None
         if "meta" not in data:
-            raise InputError(f"{str(path)!r} is not a Trajectory file written by Trajectory.save")
+            raise InputError(
+                f"{brief(str(path))} is not a Trajectory file written by Trajectory.save"
+            )
         meta = json.loads(str(data["meta"]))
         robot = None
         if str(data["robot"]):

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._expr import compile_expression, split_top_level
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..model import Robot
 from ._common import (
     UsageError,
@@ -89,7 +89,7 @@ def _positive(text: str | None, what: str, default: float | None = None) -> floa
         return default
     v = float(vector_arg(text, what, 1)[0])
     if not (np.isfinite(v) and v > 0):
-        raise UsageError(f"{what} must be a number > 0; got {text!r}")
+        raise UsageError(f"{what} must be a number > 0; got {brief(text)}")
     return v
 
 
@@ -98,9 +98,9 @@ def _gains(text: str | None, robot: Robot, what: str, default: float) -> np.ndar
         return np.full(robot.n, default)
     v = vector_arg(text, what)
     if len(v) not in (1, robot.n):
-        raise UsageError(f"{what} needs 1 or {robot.n} values; got {len(v)} ({text!r})")
+        raise UsageError(f"{what} needs 1 or {robot.n} values; got {len(v)} ({brief(text)})")
     if not (np.isfinite(v).all() and (v >= 0).all()):
-        raise UsageError(f"{what} must be numbers >= 0; got {text!r}")
+        raise UsageError(f"{what} must be numbers >= 0; got {brief(text)}")
     return np.broadcast_to(v, (robot.n,)).copy()
 
 
@@ -158,7 +158,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.coulomb_speed is not None:
         speed = float(vector_arg(args.coulomb_speed, "--coulomb-speed", 1)[0])
         if not (np.isfinite(speed) and speed >= 0):
-            raise UsageError(f"--coulomb-speed must be a number >= 0; got {args.coulomb_speed!r}")
+            got = brief(args.coulomb_speed)
+            raise UsageError(f"--coulomb-speed must be a number >= 0; got {got}")
     if dt is not None and dt > duration:
         raise UsageError(f"--dt {dt:g} is longer than --duration {duration:g}")
     for opt in ("target", "kp", "kd", "tau_max"):
