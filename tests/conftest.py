@@ -98,3 +98,16 @@ def robot(request: pytest.FixtureRequest) -> armkit.Robot:
 @pytest.fixture(params=armkit.robots.names())
 def builtin(request: pytest.FixtureRequest) -> armkit.Robot:
     return armkit.load(request.param)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _symbolic_cache_in_a_temporary_folder(tmp_path_factory: pytest.TempPathFactory):
+    """armkit.symbolic keeps compiled formulas in ``$ARMKIT_CACHE_DIR`` (default
+    ``~/.cache/armkit``): the tests keep theirs in a folder of their own."""
+    old = os.environ.get("ARMKIT_CACHE_DIR")
+    os.environ["ARMKIT_CACHE_DIR"] = str(tmp_path_factory.mktemp("armkit-cache"))
+    yield
+    if old is None:
+        os.environ.pop("ARMKIT_CACHE_DIR", None)
+    else:
+        os.environ["ARMKIT_CACHE_DIR"] = old
