@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .._packed import (
     BASE,
     DH,
@@ -46,20 +44,19 @@ from .spatial import (
     dh_step,
     mdh_enter,
     origin,
-    put,
     rotate_back,
     slide_along_z,
     store,
     sub,
     transform,
     turn_about_z,
-    vec3,
     z_axis,
 )
 
 BAD_SHAPE = -1
-# The axes a Jacobian is expressed in.
+# The axes a Jacobian is expressed in; the link number that means the end effector.
 WORLD, LOCAL, EE = 0, 1, 2
+END_EFFECTOR = -1
 
 
 @jit(inline="always")
@@ -98,6 +95,18 @@ def base(model):
 @jit
 def tool(model):
     return transform(model, 0, TOOL)
+
+
+@jit(inline="always")
+def column(J, i, r):
+    """``J[r:r + 3, i]`` as a 3-vector."""
+    return J[r, i], J[r + 1, i], J[r + 2, i]
+
+
+@jit(inline="always")
+def put_column(J, i, r, v):
+    """``J[r:r + 3, i] = v``."""
+    J[r, i], J[r + 1, i], J[r + 2, i] = v[0], v[1], v[2]
 
 
 @jit(inline="always")
@@ -187,8 +196,8 @@ def fk_all(model, Q, out):
 @jit(nogil=True)
 def jacobian(model, Q, k, X, axes, out):
     """The geometric Jacobian (notes §3) of the point ``p = T_world_k @ X``, X a transform
-    fixed to link k (``X (12,)``, top rows; k = n and X = tool for the end effector), for
-    each row of Q; ``out (N, 6, n)``.
+    fixed to link k (``X (1, 12)``, top rows), for each row of Q; ``out (N, 6, n)``. ``k =
+    END_EFFECTOR`` is the end effector, frame {n} with the tool (X is then not read).
 
     Column i is the velocity ``[v; omega]`` of p when joint i alone moves at unit speed:
 
@@ -203,17 +212,20 @@ def jacobian(model, Q, k, X, axes, out):
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != 6 or out.shape[2] != n:
         return BAD_SHAPE
-    if not (0 <= k <= n) or X.shape[0] != 1 or X.shape[1] != 12:
+    if k == END_EFFECTOR:
+        k, X_k = n, tool(model)
+    elif 0 <= k <= n and X.shape[0] == 1 and X.shape[1] == 12:
+        X_k = transform(X, 0, 0)
+    else:
         return BAD_SHAPE
-    X_k = transform(X, 0, 0)
-    z_prev = np.empty((n, 3))
-    o_prev = np.empty((n, 3))
     for b in range(N):
+        J = out[b]
         T = base(model)
         for i in range(k):
             T = enter_joint(T, model, i)
-            put(z_prev, i, 0, z_axis(T))
-            put(o_prev, i, 0, origin(T))
+            # column i holds z_prev (angular rows) and o_prev (linear rows) until p is known
+            put_column(J, i, 3, z_axis(T))
+            put_column(J, i, 0, origin(T))
             T = leave_joint(T, model, i, Q[b, i])
         P = compose(T, X_k)  # the point's frame
         p = origin(P)
@@ -223,14 +235,13 @@ def jacobian(model, Q, k, X, axes, out):
             if i >= k:
                 v, w = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
             else:
-                z, o = vec3(z_prev, i, 0), vec3(o_prev, i, 0)
+                z_prev, o_prev = column(J, i, 3), column(J, i, 0)
                 if is_prismatic(model, i):
-                    v, w = z, (0.0, 0.0, 0.0)
+                    v, w = z_prev, (0.0, 0.0, 0.0)
                 else:
-                    v, w = cross(z, sub(p, o)), z
+                    v, w = cross(z_prev, sub(p, o_prev)), z_prev
             if axes != WORLD:
                 v, w = rotate_back(R, v), rotate_back(R, w)
-            for r in range(3):
-                out[b, r, i] = v[r]
-                out[b, 3 + r, i] = w[r]
+            put_column(J, i, 0, v)
+            put_column(J, i, 3, w)
     return 0

@@ -80,6 +80,15 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 # ------------------------------------------------------------------ the pass along the chain
+@jit(inline="always")
+def scratch(n):
+    """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
+    frames (12), in one allocation (a kernel's single call pays for each)."""
+    work = np.empty((3, n, 12))
+    return work[0], work[1], work[2]
+
+
+
 @jit
 def chain_at_point(model, Q, b, S, M, frames):
     """Walk the chain at the configuration ``Q[b]`` and take every joint's twist ``S[i]``
@@ -157,7 +166,7 @@ def inverse_dynamics(model, Q, QD, QDD, F, out):
         return BAD_SHAPE
     if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
+    S, M, frames = scratch(n)
     for b in range(N):
         newton_euler(model, Q, QD, QDD, F, b, out, b, S, M, frames)
     return 0
@@ -187,7 +196,7 @@ def mass_matrix(model, Q, out):
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
+    S, M, frames = scratch(n)
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
         composite_inertia(model, S, M, out, b)
@@ -207,7 +216,7 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
         return BAD_SHAPE
     if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
+    S, M, frames = scratch(n)
     D, L = np.empty((1, n, n)), np.empty((n, n))
     zero, bias, rhs = np.zeros((1, n)), np.empty((1, n)), np.empty(n)
     status = 0
@@ -272,7 +281,7 @@ def coriolis_matrix(model, Q, QD, out):
         return BAD_SHAPE
     if out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
+    S, M, frames = scratch(n)
     V, h = np.empty((n, 6)), np.empty((n, 6))
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
@@ -291,7 +300,7 @@ def christoffel(model, Q, out):
         return BAD_SHAPE
     if out.shape[2] != n or out.shape[3] != n:
         return BAD_SHAPE
-    S, M, frames = np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12))
+    S, M, frames = scratch(n)
     V, h, C, E = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, n, n)), np.eye(n)
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)

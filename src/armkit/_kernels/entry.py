@@ -21,9 +21,8 @@ from numba import carray, cfunc, types
 from numba.core.imputils import impl_ret_borrowed
 from numba.extending import intrinsic
 
-from .._packed import TOOL
 from . import chain, dynamics, statics
-from .chain import BAD_SHAPE, WORLD
+from .chain import BAD_SHAPE, END_EFFECTOR, WORLD
 from .compile import OPTIONS, jit
 
 _P, _I = types.CPointer(types.float64), types.int64
@@ -54,16 +53,6 @@ def _rows(m, mr, mc, a, ar, ac):
     return packed(m, mr, mc), carray(a, (ar, ac))
 
 
-@jit
-def _tool(model):
-    """The tool transform's 12 numbers as the chain kernels take a point, ``(1, 12)``; the
-    caller has checked that the model is a packed robot."""
-    X = np.empty((1, 12))
-    for i in range(12):
-        X[0, i] = model[0, TOOL + i]
-    return X
-
-
 def fk(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     if oc != 16:
         return BAD_SHAPE
@@ -76,7 +65,9 @@ def jacobian(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     if n < 0 or oc != 6 * n:
         return BAD_SHAPE
     J = carray(o, (orr, 6, n))
-    return chain.jacobian(model, carray(a, (ar, ac)), n, _tool(model), np.int64(WORLD), J)
+    Q = carray(a, (ar, ac))  # (also passed as the point, which END_EFFECTOR does not read)
+    ee, world = np.int64(END_EFFECTOR), np.int64(WORLD)
+    return chain.jacobian(model, Q, ee, Q, world, J)
 
 
 def mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
@@ -124,7 +115,8 @@ def joint_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     if chain.joints(model) < 0:
         return BAD_SHAPE
     Q, F = carray(a, (ar, ac)), carray(b, (br, bc))
-    return statics.joint_torques(model, Q, mr - 1, _tool(model), F, carray(o, (orr, oc)))
+    ee = np.int64(END_EFFECTOR)  # (Q passed as the point, which END_EFFECTOR does not read)
+    return statics.joint_torques(model, Q, ee, Q, F, carray(o, (orr, oc)))
 
 
 def kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):

@@ -26,8 +26,8 @@ import math
 
 import numpy as np
 
-from .._packed import QLIM, TOOL
-from .chain import WORLD, fk, is_prismatic, jacobian, joints, row, rows_fit
+from .._packed import QLIM
+from .chain import END_EFFECTOR, WORLD, fk, is_prismatic, jacobian, joints, row, rows_fit
 from .compile import jit
 from .linalg import cholesky, cholesky_solve
 
@@ -260,7 +260,6 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
     middle = math.isnan(q0[0])
     if not middle and not finite(q0):
         return 1
-    tool = model[:1, TOOL : TOOL + 12].copy()
     J = np.empty((1, 6, n))
     T = np.empty((1, 4, 4))
     qc2 = np.empty((1, n))  # the configuration as the chain kernels take it
@@ -276,6 +275,7 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
     sw = np.empty(6)
     rows = np.empty(6, dtype=np.int64)
     world = np.int64(WORLD)  # integers passed on are np.int64, not literals (compile.py)
+    ee = np.int64(END_EFFECTOR)
     m = np.int64(0)
     for r in range(6):
         sw[r] = math.sqrt(w[r])
@@ -321,7 +321,7 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
             iterations += 1
             since += 1
             if not fresh:
-                jacobian(model, qc2, n, tool, world, J)
+                jacobian(model, qc2, ee, qc2, world, J)  # (qc2: a point it does not read)
                 fresh = True
             if limited_step(
                 J[0], e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try

@@ -175,8 +175,9 @@ def forward_dynamics_row(model, Q, QD, TAU, F, QDD, work):
     n = S.shape[0]
     # row 0 as an int64, as the batched kernel passes its row: a literal 0 would have numba
     # compile newton_euler and the chain walk again, for the literal
-    dynamics.newton_euler(model, Q, QD, zero, F, np.int64(0), bias, 0, S, M, frames)
-    dynamics.composite_inertia(model, S, M, D, 0)
+    first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
+    dynamics.newton_euler(model, Q, QD, zero, F, first, bias, first, S, M, frames)
+    dynamics.composite_inertia(model, S, M, D, first)
     if not cholesky(D[0], n, L):
         return False
     for i in range(n):

@@ -20,6 +20,7 @@ import numpy as np
 from .._packed import COM, GRAVITY, MASS
 from .chain import (
     BAD_SHAPE,
+    END_EFFECTOR,
     base,
     dynamic_joints,
     enter_joint,
@@ -28,6 +29,7 @@ from .chain import (
     leave_joint,
     row,
     rows_fit,
+    tool,
 )
 from .compile import jit
 from .spatial import (
@@ -48,15 +50,21 @@ from .spatial import (
 
 @jit(nogil=True)
 def joint_torques(model, Q, k, X, F, out):
-    """``out[b] = J^T F`` for the point ``p = T_world_k @ X`` (as ``chain.jacobian``) and the
-    world wrench ``F (N or 1, 6)`` about p; joints beyond link k feel nothing."""
+    """``out[b] = J^T F`` for the point ``p = T_world_k @ X`` (as ``chain.jacobian``: ``k =
+    END_EFFECTOR`` for the end effector) and the world wrench ``F (N or 1, 6)`` about p;
+    joints beyond link k feel nothing."""
     n = joints(model)
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or not rows_fit(F, N, 6) or out.shape[0] != N:
         return BAD_SHAPE
-    if out.shape[1] != n or not (0 <= k <= n) or X.shape[0] != 1 or X.shape[1] != 12:
+    if out.shape[1] != n:
         return BAD_SHAPE
-    X_k = transform(X, 0, 0)
+    if k == END_EFFECTOR:
+        k, X_k = n, tool(model)
+    elif 0 <= k <= n and X.shape[0] == 1 and X.shape[1] == 12:
+        X_k = transform(X, 0, 0)
+    else:
+        return BAD_SHAPE
     axes = np.empty((n, 6))  # z_prev, o_prev of each joint
     for b in range(N):
         T = base(model)
