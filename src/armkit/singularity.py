@@ -19,6 +19,7 @@ point of a link, restricted to ``rows``) or a matrix ``J`` directly (then ``q`` 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -36,7 +37,7 @@ from ._inputs import (
     row_labels,
     task_rows,
 )
-from ._linalg import CONDITION_CAP, condition, power_of_two, rcond_value
+from ._linalg import CONDITION_CAP, EPS, condition, power_of_two, rcond_value
 from .errors import InputError
 from .model import Robot
 
@@ -289,22 +290,31 @@ def _signed(M: Array) -> Array:
 
 def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
     m, n = J.shape
-    scale = float(power_of_two(np.abs(J).max()))
+    big = float(np.abs(J).max())
+    scale = math.ldexp(1.0, math.frexp(big)[1] - 1) if big > 0 else 1.0  # power_of_two
     U, s, Vt = np.linalg.svd(J / scale, full_matrices=True)  # no entry squared overflows
     k = min(m, n)
-    tol = rcond_value(rcond, m, n) * s[0]
-    rank = int(np.count_nonzero(s > tol))
-    w = manipulability(J)
+    values = s.tolist()
+    tol = rcond_value(rcond, m, n) * values[0]
+    rank = sum(v > tol for v in values)
+    # the product of the singular values, by logarithms where a partial product overflows
+    try:
+        w = math.prod(values) * scale**k
+    except OverflowError:
+        w = math.inf
+    if not math.isfinite(w) and all(v > 0 for v in values):
+        w = math.exp(sum(math.log(v) for v in values) + k * math.log(scale))
     with np.errstate(over="ignore"):
         s, tol = s * scale, tol * scale
-    finite_result(s, "singularity", {"J": J})
+    finite_result(np.array([*s, w]), "singularity", {"J": J})
+    smax, smin = float(s[0]), float(s[-1])
     return SingularityReport(
         rows=labels,
-        rank=rank,
+        rank=int(rank),
         singular_values=s,
         tolerance=float(tol),
         manipulability=float(w),
-        condition=float(condition(s)),
+        condition=smax / smin if smin > smax * EPS else CONDITION_CAP,  # _linalg.condition
         lost_directions=_signed(U[:, rank:].copy()),
         null_motions=_signed(Vt[rank:].T.copy()),
         ellipsoid_axes=U[:, :k] * s,
@@ -337,7 +347,9 @@ def singularity(
             "(use manipulability, condition_number or is_singular on batches)"
         )
     labels = TWIST if idx == ALL_ROWS and m == 6 else tuple(row_labels(idx, m))
-    if labels == TWIST:  # the reports of J_v and J_w are made when read: no overflow then
+    if labels == TWIST and not np.abs(J).max() < 1e100:
+        # the reports of J_v and J_w are made when read: they must not overflow then (with
+        # entries below 1e100 a product of three singular values cannot)
         manipulability(J[:3]), manipulability(J[3:])
     return _report(J, labels, rcond)
 

@@ -234,6 +234,14 @@ def solve_velocity(
     Returns:
         A :class:`VelocitySolution`.
     """
+    if (
+        type(method) is str and method == "auto" and damping is None and rcond is None
+        and z is None
+        and cond_max is COND_MAX and type(J) is np.ndarray and type(xdot) is np.ndarray
+        and J.ndim == 2 and xdot.ndim == 1 and J.dtype == xdot.dtype == np.float64
+        and J.shape[0] == xdot.shape[0] and J.size
+    ):  # fmt: skip
+        return _solve_one(J, xdot, "auto", -1.0, J.shape[0], J.shape[1], max(J.shape) * EPS)
     Jm = matrix_stack(J, "J", finite=False)  # the kernel checks J, xdot and z are finite
     m, n = Jm.shape[-2:]
     xd = as_float_array(xdot, "xdot")
@@ -253,7 +261,8 @@ def solve_velocity(
     rc = rcond_value(rcond, m, n)
     if method in ("inverse", "left_pinv", "right_pinv"):
         _check_case(method, m, n, np.full(1, min(m, n)), ())  # the shape; rank comes later
-    cond_max = number(cond_max, "cond_max", minimum=1.0)
+    if cond_max is not COND_MAX:
+        cond_max = number(cond_max, "cond_max", minimum=1.0)
     arrays = [Jm.shape[:-2], xd.shape[:-1]]
     zz = None
     if z is None and Jm.ndim == 2 and xd.ndim == 1:
@@ -280,29 +289,7 @@ def solve_velocity(
     lam_in = -1.0 if damping is None else damping
     k = min(m, n)
     if not batch:  # one matrix: straight into the kernel
-        Jc = Jm if Jm.flags.c_contiguous and Jm.flags.writeable else np.array(Jm, order="C")
-        xc = xd if xd.flags.c_contiguous and xd.flags.writeable else np.array(xd, order="C")
-        zc = _NO_Z if zz is None else np.array(zz, order="C")
-        qd, qn, sv, info = np.empty(n), np.empty(n), np.empty(k), np.empty(7)
-        bad = kern.solve_into(
-            Jc, xc, zc, code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL, qd, qn, sv, info
-        )
-        if bad:
-            raise _nonfinite(bad, Jm, xd, zz)
-        if code in (0, 1, 2):
-            _check_case(method, m, n, info[3:4], ())
-        return VelocitySolution(
-            qdot=qd,
-            method=_NAMES[int(info[0])],
-            exact=bool(info[1]),
-            residual=float(info[2]),
-            rank=int(info[3]),
-            condition=float(info[4]),
-            tolerance=float(info[5]),
-            damping=float(info[6]),
-            singular_values=sv,
-            qdot_null=qn,
-        )
+        return _solve_one(Jm, xd, method, lam_in, m, n, rc, cond_max, zz)
     N = int(np.prod(batch))
     Jb = np.ascontiguousarray(np.broadcast_to(Jm, (*batch, m, n)).reshape(N, m, n))
     xb = np.ascontiguousarray(np.broadcast_to(xd, (*batch, m)).reshape(N, m))
@@ -334,6 +321,46 @@ def solve_velocity(
         damping=info[..., 6].copy(),
         singular_values=sv.reshape(*batch, k),
         qdot_null=qn.reshape(*batch, n),
+    )
+
+
+def _solve_one(
+    J: Array,
+    xd: Array,
+    method: str,
+    lam_in: float,
+    m: int,
+    n: int,
+    rc: float,
+    cond_max: float = COND_MAX,
+    zz: Array | None = None,
+) -> VelocitySolution:
+    """One matrix, checked, straight into the kernel (which checks it is finite)."""
+    k = min(m, n)
+    code = _CODES[method]
+    Jc = J if J.flags.c_contiguous and J.flags.writeable else np.array(J, order="C")
+    xc = xd if xd.flags.c_contiguous and xd.flags.writeable else np.array(xd, order="C")
+    zc = _NO_Z if zz is None else np.array(zz, order="C")
+    out = np.empty(2 * n + k + 7)  # qdot, its null-space part, singular values, info
+    qd, qn, sv, info = out[:n], out[n : 2 * n], out[2 * n : 2 * n + k], out[2 * n + k :]
+    bad = kernels().velocity.solve_into(
+        Jc, xc, zc, code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL, qd, qn, sv, info
+    )
+    if bad:
+        raise _nonfinite(bad, J, xd, zz)
+    if code in (0, 1, 2):
+        _check_case(method, m, n, info[3:4], ())
+    return VelocitySolution(
+        qdot=qd,
+        method=_NAMES[int(info[0])],
+        exact=bool(info[1]),
+        residual=float(info[2]),
+        rank=int(info[3]),
+        condition=float(info[4]),
+        tolerance=float(info[5]),
+        damping=float(info[6]),
+        singular_values=sv,
+        qdot_null=qn,
     )
 
 

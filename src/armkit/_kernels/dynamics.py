@@ -88,7 +88,6 @@ def scratch(n):
     return work[0], work[1], work[2]
 
 
-
 @jit
 def chain_at_point(model, Q, b, S, M, frames):
     """Walk the chain at the configuration ``Q[b]`` and take every joint's twist ``S[i]``

@@ -1,9 +1,12 @@
-"""The one Cholesky factorisation of the kernels: forward dynamics solves ``D qdd = b`` with
-it, inverse kinematics its damped normal equations."""
+"""The kernels' linear algebra: the one Cholesky factorisation (forward dynamics solves
+``D qdd = b`` with it, inverse kinematics its damped normal equations) and the one SVD of
+small matrices (velocity solving)."""
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from .compile import jit
 
@@ -47,3 +50,69 @@ def cholesky_solve(L, k, b, x):
         for p in range(i + 1, k):
             s -= L[p, i] * x[p]
         x[i] = s / L[i, i]
+
+
+@jit
+def svd(A):
+    """The thin SVD ``A = U diag(s) V^T`` of a small matrix ``A (m, n)``: ``(U (m, k), s (k,),
+    Vt (k, n))`` with ``k = min(m, n)`` and s descending, by one-sided Jacobi rotations
+    (Hestenes): rotate pairs of columns (of A, or of A^T when it is wider than tall) until
+    every pair is orthogonal to rounding; their norms are then the singular values. As
+    accurate as LAPACK's gesdd and, for the 6 x 6 and 6 x 7 Jacobians of arms, several times
+    faster through numba (docs/dev/performance.md). A zero singular value gets a zero
+    column of U (or row of Vt, for a wide A)."""
+    m, n = A.shape
+    wide = m < n
+    W = A.T.copy() if wide else A.copy()  # tall: becomes U diag(s); V collects the turns
+    U, s, V = orthogonal_columns(W)
+    if wide:  # A^T = U diag(s) V^T, so A = V diag(s) U^T
+        return V, s, U.T.copy()
+    return U, s, V.T.copy()
+
+
+@jit
+def orthogonal_columns(W):
+    """``(U, s, V)`` with ``W = U diag(s) V^T`` for a tall ``W (m, k)`` (overwritten):
+    U's columns orthonormal (or zero), s descending, V orthogonal ``(k, k)``."""
+    m, k = W.shape
+    V = np.eye(k)
+    for _ in range(60):  # sweeps; a handful suffice
+        rotated = False
+        for p in range(k - 1):
+            for q in range(p + 1, k):
+                a, b, c = 0.0, 0.0, 0.0
+                for r in range(m):
+                    a += W[r, p] * W[r, p]
+                    b += W[r, q] * W[r, q]
+                    c += W[r, p] * W[r, q]
+                if c == 0.0 or abs(c) <= 1e-15 * math.sqrt(a * b):
+                    continue
+                rotated = True
+                zeta = (b - a) / (2.0 * c)  # the turn that makes columns p and q orthogonal
+                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                cs = 1.0 / math.sqrt(1.0 + t * t)
+                sn = cs * t
+                for r in range(m):
+                    wp, wq = W[r, p], W[r, q]
+                    W[r, p], W[r, q] = cs * wp - sn * wq, sn * wp + cs * wq
+                for r in range(k):
+                    vp, vq = V[r, p], V[r, q]
+                    V[r, p], V[r, q] = cs * vp - sn * vq, sn * vp + cs * vq
+        if not rotated:
+            break
+    norms = np.empty(k)
+    for j in range(k):
+        t = 0.0
+        for r in range(m):
+            t += W[r, j] * W[r, j]
+        norms[j] = math.sqrt(t)
+    order = np.argsort(-norms)
+    U, s, Vs = np.zeros((m, k)), np.empty(k), np.empty((k, k))
+    for i in range(k):
+        j = order[i]
+        s[i] = norms[j]
+        for r in range(m):
+            U[r, i] = W[r, j] / norms[j] if norms[j] > 0.0 else 0.0
+        for r in range(k):
+            Vs[r, i] = V[r, j]
+    return U, s, Vs

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from .compile import jit
+from .linalg import svd
 
 INVERSE, LEFT, RIGHT, SVD, DAMPED, AUTO = 0, 1, 2, 3, 4, -1
 EPS = float(np.finfo(np.float64).eps)
@@ -71,7 +72,7 @@ def solve_into(
         xs[r] = x[r] / sx
         for j in range(n):
             Js[r, j] = J[r, j] / sJ
-    U, s, Vt = np.linalg.svd(Js, full_matrices=False)  # (m, k), (k,), (k, n)
+    U, s, Vt = svd(Js)  # (m, k), (k,), (k, n)
     smax = s[0]
     tol = rcond * smax
     rank = 0
