@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import subprocess
 import sys
@@ -17,6 +18,13 @@ def run(*args: str, check: bool = True) -> subprocess.CompletedProcess:
     if check and proc.returncode != 0:
         raise AssertionError(f"armkit {' '.join(args)} failed ({proc.returncode}):\n{proc.stderr}")
     return proc
+
+
+@functools.lru_cache(maxsize=8)
+def run_once(*args: str) -> subprocess.CompletedProcess:
+    """``run(*args)`` for a command whose output does not change (the tour): its tests in
+    one process share one run."""
+    return run(*args)
 
 
 def run_json(*args: str) -> Any:

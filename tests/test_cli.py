@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import armkit
-from clirun import assert_user_error, run, run_json
+from clirun import assert_user_error, run, run_json, run_once
 
 
 def test_robots_lists_the_builtins():
@@ -101,7 +101,7 @@ def test_a_malformed_file_names_file_link_and_field(tmp_path):
 
 
 def test_demo_tours_a_robot():
-    out = run("demo").stdout
+    out = run_once("demo", "puma560").stdout  # puma560 is the tour's default robot
     for heading in [
         "The model: puma560",
         "Forward kinematics",
@@ -111,8 +111,11 @@ def test_demo_tours_a_robot():
     ]:
         assert heading in out
     assert "tour done" in out
-    out = run("demo", "planar-2r").stdout
+    out = run_once("demo", "planar-2r").stdout
     assert "The model: planar-2r" in out
+    from armkit.cli import build_parser
+
+    assert build_parser().parse_args(["demo"]).robot == "puma560"  # what make demo tours
 
 
 def test_help_and_version():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import armkit
-from clirun import assert_user_error, run, run_json
+from clirun import assert_user_error, run, run_json, run_once
 
 
 def test_velocity_json_matches_the_api():
@@ -71,7 +71,7 @@ def test_mistakes_are_one_line_errors(args, message):
 
 
 def test_demo_has_a_velocity_section():
-    out = run("demo", "puma560")
+    out = run_once("demo", "puma560")
     assert "Velocity kinematics: solving xdot = J qdot" in out.stdout
     assert "NOT a solution" in out.stdout and "with the wrist aligned" in out.stdout
     assert "1,000 random reachable targets" in out.stdout
