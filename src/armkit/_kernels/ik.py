@@ -70,18 +70,16 @@ def rigid(T):
 @jit
 def pose_error_into(Td, T, e):
     """``e = [p_d - p; log(R_d R^T)]``, the rotation as a rotation vector (axis * angle,
-    angle in [0, pi]) about world axes; ``Td``, ``T`` (4, 4), ``e`` (6,). Allocates
-    nothing (it runs in every iteration of the IK)."""
+    angle in [0, pi]) about world axes; ``Td``, ``T`` (4, 4), ``e`` (6,)."""
     for r in range(3):
         e[r] = Td[r, 3] - T[r, 3]
-
-    # R = R_d R^T: entry (i, j) = sum_k Rd[i, k] R[j, k]
-    def rr(i, j):
-        return Td[i, 0] * T[j, 0] + Td[i, 1] * T[j, 1] + Td[i, 2] * T[j, 2]
-
-    r00, r01, r02 = rr(0, 0), rr(0, 1), rr(0, 2)
-    r10, r11, r12 = rr(1, 0), rr(1, 1), rr(1, 2)
-    r20, r21, r22 = rr(2, 0), rr(2, 1), rr(2, 2)
+    R = np.empty((3, 3))  # R = R_d R^T: entry (i, j) = sum_k Rd[i, k] R[j, k]
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = Td[i, 0] * T[j, 0] + Td[i, 1] * T[j, 1] + Td[i, 2] * T[j, 2]
+    r00, r01, r02 = R[0, 0], R[0, 1], R[0, 2]
+    r10, r11, r12 = R[1, 0], R[1, 1], R[1, 2]
+    r20, r21, r22 = R[2, 0], R[2, 1], R[2, 2]
     vx = 0.5 * (r21 - r12)  # sin(angle) * axis
     vy = 0.5 * (r02 - r20)
     vz = 0.5 * (r10 - r01)

@@ -75,7 +75,9 @@ def orthogonal_columns(W):
     """``(U, s, V)`` with ``W = U diag(s) V^T`` for a tall ``W (m, k)`` (overwritten):
     U's columns orthonormal (or zero), s descending, V orthogonal ``(k, k)``."""
     m, k = W.shape
-    V = np.eye(k)
+    V = np.zeros((k, k))
+    for i in range(k):
+        V[i, i] = 1.0
     for _ in range(60):  # sweeps; a handful suffice
         rotated = False
         for p in range(k - 1):
@@ -106,7 +108,13 @@ def orthogonal_columns(W):
         for r in range(m):
             t += W[r, j] * W[r, j]
         norms[j] = math.sqrt(t)
-    order = np.argsort(-norms)
+    order = np.empty(k, dtype=np.int64)  # by descending norm: insertion sort, k is small
+    for i in range(k):  # (numba's argsort would compile its quicksort: seconds)
+        j = i
+        while j > 0 and norms[order[j - 1]] < norms[i]:
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = i
     U, s, Vs = np.zeros((m, k)), np.empty(k), np.empty((k, k))
     for i in range(k):
         j = order[i]
