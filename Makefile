@@ -7,6 +7,11 @@ PY     := $(VENV)/bin/python
 RUNTIME := $(VENV)/.armkit-runtime
 DEV     := $(VENV)/.armkit-dev
 BUILD   := pyproject.toml setup.py src/armkit/_fastcall.c
+PIP     := $(PY) -m pip install --quiet --disable-pip-version-check
+# uv installs the same versions as pip in a few seconds instead of ~30 (it downloads and
+# unpacks in parallel); where uv cannot be had, pip does the install.
+install = ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 && $(PY) -m uv pip install --quiet --python $(PY) $(1)) \
+	|| $(PIP) $(1)
 
 .PHONY: demo test bench lint clean
 
@@ -15,12 +20,12 @@ $(PY):
 
 # After an install, armkit warm compiles every kernel on every core (numba caches them).
 $(RUNTIME): $(BUILD) | $(PY)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e .
+	$(call install,-e .)
 	$(VENV)/bin/armkit warm
 	@touch $(RUNTIME)
 
 $(DEV): $(BUILD) | $(PY)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	$(call install,-e '.[dev]')
 	$(VENV)/bin/armkit warm
 	@touch $(DEV) $(RUNTIME)
 
@@ -31,7 +36,7 @@ test: $(DEV)
 	$(PY) -m pytest -q -n auto
 
 bench: $(DEV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev,bench]'
+	$(call install,-e '.[dev,bench]')
 	$(PY) benchmarks/compare.py
 	$(PY) benchmarks/ik.py
 

@@ -84,3 +84,57 @@ except KeyboardInterrupt:
     assert out.stdout.startswith("interrupted after"), out.stdout + out.stderr
     after = float(out.stdout.split()[-1])
     assert after < 1.0 + 0.5 + 5.0  # the signal at 1 s, then a chunk's time (generous here)
+
+
+def test_broadcast_inputs_reach_the_kernels_writable():
+    """numba compiles a kernel again for read-only arrays (the views np.broadcast_to makes):
+    a broadcast call must pass writable copies, or a user's first broadcast call compiles
+    for seconds after `armkit warm` (the demo's batch IK did). Every kernel signature seen
+    after broadcast calls of each batch function has writable arrays only."""
+    import numba
+
+    import armkit
+    from armkit._kernels import chain, dynamics, ik, statics, velocity
+
+    r = armkit.load("puma560")
+    Q = r.random_q(3, seed=0)
+    T = armkit.fk(r, Q)
+    qd = np.ones(6)
+    armkit.ik(r, T[0], q0=Q)  # one target, several starts
+    armkit.ik(r, T[:2])
+    armkit.pose_error(T[0], T)
+    J = armkit.jacobian(r, Q)
+    armkit.solve_velocity(J, np.ones(6))
+    armkit.solve_velocity(J[0], np.ones((3, 6)))
+    armkit.joint_torques(r, Q, np.ones(6))
+    armkit.joint_torques(r, Q[0], np.ones((3, 6)))
+    armkit.inverse_dynamics(r, Q, qd, qd)
+    armkit.forward_dynamics(r, Q[0], np.ones((3, 6)), qd)
+    armkit.coriolis_matrix(r, Q, qd)
+    armkit.kinetic_energy(r, Q, qd)
+    seen = 0
+    for module in (chain, dynamics, ik, statics, velocity):
+        for name, obj in vars(module).items():
+            if isinstance(obj, numba.core.registry.CPUDispatcher):
+                for sig in obj.signatures:
+                    seen += 1
+                    # The packed model (first, 2-D) is read-only by design; nothing else.
+                    args = [t for i, t in enumerate(sig) if not (i == 0 and getattr(t, "ndim", 0) == 2)]
+                    read_only = [
+                        t for t in args if isinstance(t, numba.types.Array) and not t.mutable
+                    ]
+                    assert not read_only, f"{module.__name__}.{name}{sig}"
+    assert seen >= 10
+
+
+def test_warm_lanes_hold_every_task_once_and_report_each():
+    """`armkit warm` runs its tasks in lanes (one process each): every task in exactly one
+    lane, and a line for every task (here on one core, in this process)."""
+    from armkit import _warm
+
+    in_lanes = [name for lane in _warm.LANES for name in lane]
+    assert sorted(in_lanes) == sorted(_warm.TASKS)
+    lines: list[str] = []
+    seconds = _warm.warm(jobs=1, say=lines.append)
+    assert [line.split()[0] for line in lines] == [name.split()[0] for name in _warm.TASKS]
+    assert seconds > 0

@@ -12,8 +12,9 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from queue import Empty
 from typing import Any
 
 import numpy as np
@@ -116,43 +117,82 @@ def _simulate_adaptive() -> None:
     armkit.simulate(r, r.random_q(seed=0), duration=0.002, method="RK45", progress=False)
 
 
-# The tasks, longest first (a cold compile on the development machine).
+# The tasks, in two lanes of about equal length (a cold compile on the development machine,
+# one process per lane: 28 s and 20 s). A lane runs in one process, so a task reuses what
+# the tasks before it compiled: the simulations come after the dynamics they are built on,
+# rather than compiling the same dynamics kernels at the same time in two processes.
+LANES: tuple[tuple[str, ...], ...] = (
+    ("energy_and_mass", "newton_euler", "simulate (rk4)", "simulate (RK45)"),
+    ("kinematics", "statics", "ik", "velocity", "coriolis"),
+)
 TASKS: dict[str, Callable[[], None]] = {
+    "energy_and_mass": _energy_and_mass,
+    "newton_euler": _newton_euler,
     "simulate (rk4)": _simulate_fixed,
     "simulate (RK45)": _simulate_adaptive,
-    "ik": _ik,
-    "newton_euler": _newton_euler,
-    "energy_and_mass": _energy_and_mass,
-    "coriolis": _coriolis,
     "kinematics": _kinematics,
-    "velocity": _velocity,
     "statics": _statics,
+    "ik": _ik,
+    "velocity": _velocity,
+    "coriolis": _coriolis,
 }
 
 
-def _run(name: str) -> tuple[str, float]:
+_progress: Any = None  # a worker's queue for a line per finished task
+
+
+def _worker(queue: Any) -> None:
+    global _progress
+    _progress = queue
+
+
+def _run(names: tuple[str, ...]) -> None:
     os.environ.setdefault("ARMKIT_QUIET", "1")
-    t = time.perf_counter()
-    TASKS[name]()
-    return name, time.perf_counter() - t
+    for name in names:
+        t = time.perf_counter()
+        TASKS[name]()
+        if _progress is not None:
+            _progress.put((name, time.perf_counter() - t))
 
 
 def warm(jobs: int | None = None, say: Callable[[str], None] | None = None) -> float:
-    """Compile (or load) every kernel, in ``jobs`` processes (default: the CPUs this
-    process may use). Returns the wall time in seconds; ``say`` gets a line per task."""
+    """Compile (or load) every kernel, the lanes in up to ``jobs`` processes at once
+    (default: the CPUs this process may use). Returns the wall time in seconds; ``say``
+    gets a line per task as it finishes."""
     from ._batch import threads
 
+    global _progress
     jobs = jobs or threads()
     t0 = time.perf_counter()
+    ctx = get_context("spawn")
+    queue = ctx.Queue()
+    lanes = LANES if jobs > 1 else (tuple(TASKS),)
     if jobs <= 1:
-        for name in TASKS:
-            _, dt = _run(name)
-            if say:
-                say(f"  {name:16s} {dt:6.1f} s")
+        _progress = queue
+        try:
+            for name in lanes[0]:
+                _run((name,))
+                _say(say, queue.get())
+        finally:
+            _progress = None
         return time.perf_counter() - t0
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
-        for done in as_completed([pool.submit(_run, name) for name in TASKS]):
-            name, dt = done.result()
-            if say:
-                say(f"  {name:16s} {dt:6.1f} s")
+    with ProcessPoolExecutor(
+        max_workers=min(jobs, len(lanes)), mp_context=ctx, initializer=_worker, initargs=(queue,)
+    ) as pool:
+        futures = [pool.submit(_run, lane) for lane in lanes]
+        for _ in TASKS:
+            while True:
+                failed = [f for f in futures if f.done() and f.exception() is not None]
+                if failed:
+                    raise failed[0].exception()  # type: ignore[misc]
+                try:
+                    _say(say, queue.get(timeout=0.5))
+                    break
+                except Empty:
+                    continue
     return time.perf_counter() - t0
+
+
+def _say(say: Callable[[str], None] | None, done: tuple[str, float]) -> None:
+    if say:
+        say(f"  {done[0]:16s} {done[1]:6.1f} s")

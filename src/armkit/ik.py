@@ -32,6 +32,7 @@ from ._inputs import (
     row_labels,
     show_matrix,
     task_rows,
+    writable,
 )
 from ._packed import sub_chain, with_changes
 from .errors import InputError, brief
@@ -183,8 +184,8 @@ def ik(
     else:
         batch = _broadcast(T, Q0)
         N = int(np.prod(batch))
-        Tb = np.ascontiguousarray(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
-        Qb = np.ascontiguousarray(np.broadcast_to(Q0, (*batch, k)).reshape(-1, k))
+        Tb = writable(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
+        Qb = writable(np.broadcast_to(Q0, (*batch, k)).reshape(-1, k))
     Q = np.empty((N, k))
     info = np.empty((N, 6))
     stop = np.zeros(1)
@@ -289,8 +290,8 @@ def pose_error(T_target: ArrayLike, T: ArrayLike) -> Array:
         raise InputError(
             f"batch shapes do not broadcast (T_target: {Td.shape}, T: {Tc.shape})"
         ) from None
-    A = np.ascontiguousarray(np.broadcast_to(Td, (*batch, 4, 4)).reshape(-1, 4, 4))
-    B = np.ascontiguousarray(np.broadcast_to(Tc, (*batch, 4, 4)).reshape(-1, 4, 4))
+    A = writable(np.broadcast_to(Td, (*batch, 4, 4)).reshape(-1, 4, 4))
+    B = writable(np.broadcast_to(Tc, (*batch, 4, 4)).reshape(-1, 4, 4))
     e = np.empty((A.shape[0], 6))
     kernels().ik.pose_error_batch(A, B, e)
     finite_result(e, "pose_error", {"T_target": A, "T": B})

@@ -43,6 +43,7 @@ from ._inputs import (
     number,
     row_labels,
     task_rows,
+    writable,
 )
 from ._linalg import EPS, ILL_CONDITIONED, power_of_two, rcond_value
 from .errors import InputError, SingularityError, brief
@@ -291,12 +292,12 @@ def solve_velocity(
     if not batch:  # one matrix: straight into the kernel
         return _solve_one(Jm, xd, method, lam_in, m, n, rc, cond_max, zz)
     N = int(np.prod(batch))
-    Jb = np.ascontiguousarray(np.broadcast_to(Jm, (*batch, m, n)).reshape(N, m, n))
-    xb = np.ascontiguousarray(np.broadcast_to(xd, (*batch, m)).reshape(N, m))
+    Jb = writable(np.broadcast_to(Jm, (*batch, m, n)).reshape(N, m, n))
+    xb = writable(np.broadcast_to(xd, (*batch, m)).reshape(N, m))
     if zz is None:
         zb = np.empty((N, 0))
     else:
-        zb = np.ascontiguousarray(np.broadcast_to(zz, (*batch, n)).reshape(N, n))
+        zb = writable(np.broadcast_to(zz, (*batch, n)).reshape(N, n))
     qd, qn, sv, info = np.empty((N, n)), np.empty((N, n)), np.empty((N, k)), np.empty((N, 7))
     args = (code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL)
 

@@ -64,9 +64,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
         folder = pictures_folder(args.pictures)
     print(
-        f"armkit tour of {robot.name}: the notes, section by section. (The first run on a "
-        "machine compiles armkit's kernels, about two minutes; later runs load them from "
-        "numba's cache.)"
+        f"armkit tour of {robot.name}: the notes, section by section. (Kernels not yet "
+        "compiled are compiled on first use and cached; `armkit warm` compiles them all "
+        "at once, about 30 s on two cores, and make demo runs it first.)"
     )
     t0 = time.perf_counter()
     for spec in SECTIONS:

@@ -13,7 +13,7 @@ def register(sub: Any) -> None:
         "warm",
         help="compile armkit's kernels now, on every core (once after an install)",
         description="numba compiles each of armkit's kernels the first time it is used and "
-        "caches it; this compiles them all now, in as many processes as there are CPUs, so "
+        "caches it; this compiles them all now, in two processes where there are two CPUs, so "
         "that no later call waits (make demo and make test run it first). Run again, it "
         "only loads them.",
     )
