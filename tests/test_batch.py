@@ -119,9 +119,12 @@ def test_broadcast_inputs_reach_the_kernels_writable():
                 for sig in obj.signatures:
                     seen += 1
                     # The packed model (first, 2-D) is read-only by design; nothing else.
-                    args = [t for i, t in enumerate(sig) if not (i == 0 and getattr(t, "ndim", 0) == 2)]
                     read_only = [
-                        t for t in args if isinstance(t, numba.types.Array) and not t.mutable
+                        i
+                        for i, t in enumerate(sig)
+                        if isinstance(t, numba.types.Array)
+                        and not t.mutable
+                        and not (i == 0 and t.ndim == 2)
                     ]
                     assert not read_only, f"{module.__name__}.{name}{sig}"
     assert seen >= 10
