@@ -10,8 +10,11 @@ BUILD   := pyproject.toml setup.py src/armkit/_fastcall.c
 PIP     := $(PY) -m pip install --quiet --disable-pip-version-check
 # uv installs the same versions as pip in a few seconds instead of ~30 (it downloads and
 # unpacks in parallel); where uv cannot be had, pip does the install.
-install = ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 && $(PY) -m uv pip install --quiet --python $(PY) $(1)) \
-	|| $(PIP) $(1)
+# Byte-code is compiled at install (as pip does): where PYTHONDONTWRITEBYTECODE is set,
+# nothing else would, and every process would compile sympy and matplotlib from source.
+install = ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 \
+	&& $(PY) -m uv pip install --quiet --compile-bytecode --python $(PY) $(1)) || $(PIP) $(1); \
+	$(PY) -m compileall -q src/armkit
 
 .PHONY: demo test bench lint clean
 

@@ -119,8 +119,9 @@ def test_demo_tours_a_robot():
 
 
 def test_help_and_version():
-    assert "fk" in run("--help").stdout and "jacobian" in run("--help").stdout
-    assert run("--version").stdout.startswith("armkit ")
+    """Through the installed script in a real process (the entry point itself)."""
+    assert "fk" in run("--help", process=True).stdout and "jacobian" in run("--help").stdout
+    assert run("--version", process=True).stdout.startswith("armkit ")
 
 
 def test_statics_command():

@@ -1,4 +1,4 @@
-"""URDF files on the command line (real subprocesses): every ROBOT argument takes one,
+"""URDF files on the command line (clirun.run): every ROBOT argument takes one,
 --tip/--base choose the chain, ``armkit convert`` writes YAML and URDF."""
 
 from __future__ import annotations

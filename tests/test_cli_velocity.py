@@ -1,5 +1,5 @@
-"""``armkit velocity | singular | ik`` and the demo's velocity section, through a real
-subprocess."""
+"""``armkit velocity | singular | ik`` and the demo's velocity section, as a user runs them
+(clirun.run)."""
 
 from __future__ import annotations
 

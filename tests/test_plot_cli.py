@@ -1,4 +1,4 @@
-"""``armkit draw`` and ``armkit demo --pictures``, through real subprocesses."""
+"""``armkit draw`` and ``armkit demo --pictures``, as a user runs them (clirun.run)."""
 
 from __future__ import annotations
 

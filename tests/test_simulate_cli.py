@@ -1,4 +1,4 @@
-"""``armkit simulate`` through a real subprocess, as a user runs it."""
+"""``armkit simulate``, as a user runs it (clirun.run)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``armkit derive`` through a real subprocess."""
+"""``armkit derive``, as a user runs it (clirun.run)."""
 
 from __future__ import annotations
 
