@@ -65,6 +65,9 @@ def test_a_small_batch_stays_on_the_calling_thread():
 def test_ctrl_c_stops_a_long_batch_within_a_chunk():
     code = """
 import os, signal, threading, time, sys
+# As at a terminal: a runner started in the background (`make test &`) passes SIGINT on
+# ignored, and Python then installs no KeyboardInterrupt handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import numpy as np
 import armkit
 r = armkit.load("puma560")

@@ -363,7 +363,10 @@ def test_byte_swapped_arrays_give_the_right_numbers():
 # ----------------------------------------------------------------------------- Ctrl-C
 INTERRUPTED = textwrap.dedent(
     """
-    import sys, time, numpy as np, armkit
+    import signal, sys, time, numpy as np, armkit
+    # As at a terminal: a runner started in the background (`make test &`) passes SIGINT
+    # on ignored, and Python then installs no KeyboardInterrupt handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     which = sys.argv[1]
     r = armkit.load("puma560")
     if which == "batch":  # 1e7 configurations, call after call
