@@ -115,6 +115,17 @@ def test_broadcast_inputs_reach_the_kernels_writable():
     armkit.forward_dynamics(r, Q[0], np.ones((3, 6)), qd)
     armkit.coriolis_matrix(r, Q, qd)
     armkit.kinetic_energy(r, Q, qd)
+    Q_read_only = Q.copy()
+    Q_read_only.setflags(write=False)  # a user's read-only array
+    for f in (
+        armkit.fk,
+        armkit.fk_all,
+        armkit.jacobian,
+        armkit.mass_matrix,
+        armkit.gravity_torques,
+    ):
+        f(r, Q_read_only)
+    armkit.ik(r, T[0], q0=Q_read_only)
     seen = 0
     for module in (chain, dynamics, ik, statics, velocity):
         for name, obj in vars(module).items():

@@ -170,11 +170,18 @@ def call(
     IK) has its results checked always, the others only when their inputs are large
     (SAFE_SCALE)."""
     split = len(args) - results
+    # numba compiles a kernel again for read-only arrays (a user's, or a view from
+    # np.broadcast_to): the kernels get writable ones, so that one compile serves all.
+    args = tuple(
+        np.array(a) if isinstance(a, np.ndarray) and not a.flags.writeable else a for a in args
+    )
     model_small: list[bool] = []  # found when a chunk first needs it
 
     def work(lo: int, hi: int) -> int:
-        cut = [a[lo:hi] if isinstance(a, np.ndarray) and a.ndim > 1 and a.shape[0] == N else a
-               for a in args]  # fmt: skip
+        cut = args if hi - lo == N else [
+            a[lo:hi] if isinstance(a, np.ndarray) and a.ndim > 1 and a.shape[0] == N else a
+            for a in args
+        ]  # fmt: skip
         status = int(kernel(model, *cut))
         if status == 0:
             outs = cut[split:]
@@ -192,7 +199,10 @@ def call(
                     return OVERFLOW - b
         return status
 
-    status, lo = run_batch(what, work, N, max_rows=max_rows, stop=stop)
+    if N == 1 and stop is None and what in _compiled:  # one row: no chunks, no threads
+        status, lo = work(0, 1), 0
+    else:
+        status, lo = run_batch(what, work, N, max_rows=max_rows, stop=stop)
     if status == -1:
         raise RuntimeError(f"armkit bug: {what} got arrays that do not fit the robot")
     if status <= OVERFLOW:

@@ -139,7 +139,7 @@ def as_float_array(x: Any, name: str) -> np.ndarray:
 
 
 def check_finite(arr: np.ndarray, name: str) -> None:
-    if not np.all(np.isfinite(arr)):
+    if not all_finite(arr):
         raise nonfinite_error(arr, name)
 
 
