@@ -39,7 +39,8 @@ class Bound:
             calling that is only about batches (``armkit_into``): it has no one-call row.
         many: ``many(*batch)`` for a whole batch (``(N, n)`` arrays), returning armkit's
             batched layout ``(N, ...)``; ``None`` when the library has no batched call, and
-            the batch is then a Python loop over ``one``.
+            the batch is then a Python loop over ``one``. ``None`` in armkit's own
+            implementation: the operation is compared one call at a time only.
         to_armkit: ``to_armkit(result, row)`` turns what ``one`` returned into armkit's
             convention (for the check; not timed).
         lead, trail: arguments before and after the row's arrays: the call timed is

@@ -151,6 +151,8 @@ def prepare(
         q0 = bound.call([np.array(a[0]) for a in arrays])  # the configuration all get
         number, t_one = calibrate(bound.one, q0, s.target)
         one_job = Job(bound.one, q0, number)
+    if ref.shape[0] < N:  # armkit has no batch of it (a report on one configuration)
+        return Prepared(one, None, one_job, None)
 
     if bound.many is not None:
         err, m, how = error_to(ref, bound.many(*arrays)), N, "batched call"
@@ -178,7 +180,12 @@ def run_operation(
     op: Operation, impls: list[Impl], models: Models, arrays: list[np.ndarray], s: Settings
 ) -> list[dict[str, Any]]:
     """Check every implementation, then time the ones that passed, in rounds."""
-    ref = np.asarray(op.impls[0].bind(models).many(*arrays))
+    b0 = op.impls[0].bind(models)
+    if b0.many is not None:
+        ref = np.asarray(b0.many(*arrays))
+    else:  # one calls only: the reference on the rows the one-call check reads
+        rows_k = [tuple(a[k] for a in arrays) for k in range(min(arrays[0].shape[0], CHECK_ROWS))]
+        ref = np.array([b0.to_armkit(b0.one(*b0.call(r)), r) for r in rows_k])
     rows: list[dict[str, Any]] = []
     ready: list[Prepared] = []
     for impl in impls:

@@ -151,3 +151,22 @@ def test_dynamics_cases_agree_with_pinocchio() -> None:
             modes = [(r["implementation"], r["mode"]) for r in rows]
             assert len(modes) == 5 and ("armkit, out=", "batch") in modes
             assert ("armkit, out=", "one call") not in modes
+
+
+def test_single_call_cases_agree_with_their_references() -> None:
+    """The case module of issue 10's other single calls (gravity, energies beside Pinocchio;
+    statics, velocity solving and singularity reports beside NumPy) passes the driver's
+    check for every implementation; a singularity report is compared one call at a time."""
+    import cases_single
+
+    s = compare.Settings(batch=30, repeats=2, batch_repeats=2, target=1e-4, loop_budget=1e-3)
+    robot = cases_single.make_robot("puma560")
+    inputs = compare.make_inputs(robot, s.batch, s.seed)
+    for op in cases_single.OPERATIONS:
+        rows = compare.run_operation(
+            op, list(op.impls), Models(robot), [inputs[k] for k in op.inputs], s
+        )
+        assert {r["status"] for r in rows} == {"ok"}, (op.name, rows)
+        modes = {r["mode"] for r in rows}
+        assert modes == ({"one call"} if op.name == "singularity" else {"one call", "batch"})
+        assert all(r["max_abs_error"] <= 1e-9 for r in rows)
