@@ -22,6 +22,9 @@ Arms:
   - sympy: ``LagrangesMethod`` on the same arm (mass matrix and forcing), then
     ``sympy.lambdify(..., cse=True)`` of the mass matrix and forcing (numpy) and one
     evaluation of both.
+- Every arm, unsimplified: sympy's ``System`` with joints (``PinJoint``,
+  ``PrismaticJoint``, attached as the DH table says, gravity applied), its equations by
+  Kane's method (``form_eoms``), then ``lambdify`` as above.
 
 Every case runs in a fresh interpreter (sympy's caches start empty), under a time limit;
 every result is checked against armkit's numeric kernels before it is timed (a wrong
@@ -234,6 +237,90 @@ def mechanics_model(robot: Any) -> tuple[Any, list, Any]:
     return me.LagrangesMethod(L, q), q, qd
 
 
+def system_model(robot: Any) -> tuple[Any, list, list]:
+    """``sympy.physics.mechanics.System`` of the robot with joints (``PinJoint``,
+    ``PrismaticJoint``) built from its DH table, gravity applied: (system, q, u), the joint
+    speeds ``u = q'``. A joint's attachment points are given from each body's centre of
+    mass, as sympy's joints take them."""
+    import sympy as sp
+    from sympy.physics import mechanics as me
+
+    import armkit.symbolic as S
+
+    srobot = S.symbolic_robot(robot)
+    n = robot.n
+    if srobot.base != sp.eye(4):
+        raise ValueError("the benchmark arms have no base")
+    q = me.dynamicsymbols(f"q1:{n + 1}")
+    u = me.dynamicsymbols(f"u1:{n + 1}")
+    ground = me.RigidBody("ground")  # (massless: System takes its frame as the Newtonian)
+    system = me.System.from_newtonian(ground)
+    N = ground.frame
+    parent, parent_com = ground, sp.zeros(3, 1)
+    for i, lk in enumerate(srobot.links):
+        F = me.ReferenceFrame(f"F{i + 1}")
+        c = lk.com
+        I = lk.inertia
+        Pc = me.Point(f"C{i + 1}")
+        dyadic = me.inertia(F, I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[1, 2], I[0, 2])
+        body = me.RigidBody(f"B{i + 1}", Pc, F, lk.mass, (dyadic, Pc))
+        com = c[0] * F.x + c[1] * F.y + c[2] * F.z  # the centre of mass from F's origin
+        Pf = parent.frame
+        from_parent_com = -(parent_com[0] * Pf.x + parent_com[1] * Pf.y + parent_com[2] * Pf.z)
+        theta0, d0 = lk.theta, lk.d  # the table's constant parts (the joint adds q)
+        kind = me.PinJoint if lk.is_revolute else me.PrismaticJoint
+        if robot.convention == "standard":  # joint axis z_{i-1} at o_{i-1}; Rz Tz Tx Rx
+            Pint = me.ReferenceFrame(f"Pint{i + 1}")
+            Pint.orient_axis(Pf, Pf.z, theta0)
+            Cint = me.ReferenceFrame(f"Cint{i + 1}")
+            Cint.orient_axis(F, F.x, -lk.alpha)
+            parent_point = from_parent_com
+            child_point = -lk.a * Cint.x - d0 * Cint.z - com
+        else:  # modified: Rx(alpha) Tx(a), then the joint about z_i; Rz Tz
+            Pint = me.ReferenceFrame(f"Pint{i + 1}")
+            Pint.orient_axis(Pf, Pf.x, lk.alpha)
+            Cint = me.ReferenceFrame(f"Cint{i + 1}")
+            Cint.orient_axis(F, F.z, -theta0)
+            parent_point = from_parent_com + lk.a * Pf.x
+            child_point = -d0 * F.z - com
+        joint = kind(
+            f"J{i + 1}", parent, body, coordinates=q[i], speeds=u[i],
+            parent_point=parent_point, child_point=child_point,
+            parent_interframe=Pint, child_interframe=Cint, joint_axis=Pint.z,
+        )  # fmt: skip
+        system.add_bodies(body)
+        system.add_joints(joint)
+        parent, parent_com = body, c
+    gvec = sum((srobot.gravity[k] * [N.x, N.y, N.z][k] for k in range(3)), me.Vector(0))
+    system.apply_uniform_gravity(gvec)
+    return system, q, u
+
+
+def sympy_system(name: str) -> dict:
+    """``System`` with joints, its equations of motion by Kane's method (sympy's default),
+    unsimplified; then ``lambdify(..., cse=True)`` of the mass matrix and forcing."""
+    import sympy as sp
+
+    robot = arm(name)
+    t = time.perf_counter()
+    system, q, u = system_model(robot)
+    system.validate_system()
+    system.form_eoms()
+    M, F = system.mass_matrix, system.forcing
+    out: dict[str, Any] = {"seconds": time.perf_counter() - t}
+    kde = {qi.diff(): ui for qi, ui in zip(q, u, strict=True)}
+    M, F = M.xreplace(kde), F.xreplace(kde)
+    mechanics_check(robot, M, F, q, u)
+    syms = sp.symbols(f"x0:{2 * robot.n}")
+    sub = dict(zip(u, syms[robot.n :], strict=True)) | dict(zip(q, syms[: robot.n], strict=True))
+    t = time.perf_counter()
+    f = sp.lambdify(syms, [M.xreplace(sub), F.xreplace(sub)], "numpy", cse=True)
+    out["lambdify_seconds"] = time.perf_counter() - t
+    qv, qdv = state(robot)
+    out["eval_seconds"] = median_time(f, *qv, *qdv)
+    return out
+
+
 def mechanics_check(robot: Any, M: Any, F: Any, q: list, qd: list) -> None:
     """M and the forcing -(C qd + g) against armkit's numeric kernels."""
     import sympy as sp
@@ -365,16 +452,39 @@ CASES = {
     "armkit-numba": lambda a: armkit_lambdify(a, "numba"),
     "armkit-symengine": lambda a: armkit_lambdify(a, "symengine"),
     "sympy-lagrange": lambda a: sympy_lagrange(a, False),
+    "sympy-system": lambda a: sympy_system(a),
 }
 PLAN = [
-    ("planar-3r", ["armkit-simplified", "sympy-lagrange-simplified", "sympy-jacobian-trigsimp"]),
+    (
+        "planar-3r",
+        [
+            "armkit-simplified",
+            "sympy-lagrange-simplified",
+            "sympy-jacobian-trigsimp",
+            "sympy-system",
+        ],
+    ),
     (
         "stanford-general",
-        ["armkit-derive", "armkit-llvm", "armkit-numba", "armkit-symengine", "sympy-lagrange"],
+        [
+            "armkit-derive",
+            "armkit-llvm",
+            "armkit-numba",
+            "armkit-symengine",
+            "sympy-lagrange",
+            "sympy-system",
+        ],
     ),
     (
         "panda-2p",
-        ["armkit-derive", "armkit-llvm", "armkit-numba", "armkit-symengine", "sympy-lagrange"],
+        [
+            "armkit-derive",
+            "armkit-llvm",
+            "armkit-numba",
+            "armkit-symengine",
+            "sympy-lagrange",
+            "sympy-system",
+        ],
     ),
 ]
 

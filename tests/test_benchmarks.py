@@ -170,3 +170,29 @@ def test_single_call_cases_agree_with_their_references() -> None:
         modes = {r["mode"] for r in rows}
         assert modes == ({"one call"} if op.name == "singularity" else {"one call", "batch"})
         assert all(r["max_abs_error"] <= 1e-9 for r in rows)
+
+
+@pytest.mark.parametrize("name", ["planar-3r", "standard-rpr", "modified-rpr"])
+def test_the_symbolic_benchmarks_sympy_models_are_the_same_arms(name: str) -> None:
+    """The symbolic benchmark's sympy.physics.mechanics models (LagrangesMethod from frames
+    and points, System with PinJoint/PrismaticJoint) give armkit's D and C qd + g at a
+    state (their own check raises otherwise): the comparison is between the same arms.
+    The random RPR chains have offsets in every DH entry and general inertias."""
+    import sympy as sp
+
+    import symbolic as bench
+
+    if name.endswith("-rpr"):
+        robot = random_chain(5, n=3, convention=name.split("-")[0]).replace(base=np.eye(4))
+    else:
+        robot = armkit.load(name)
+    system, q, u = bench.system_model(robot)
+    system.form_eoms()
+    kde = {qi.diff(): ui for qi, ui in zip(q, u, strict=True)}
+    M, F = system.mass_matrix.xreplace(kde), system.forcing.xreplace(kde)
+    bench.mechanics_check(robot, M, F, q, u)
+    LM, q_l, qd_l = bench.mechanics_model(robot)
+    LM.form_lagranges_equations()
+    bench.mechanics_check(robot, LM.mass_matrix, LM.forcing, q_l, qd_l)
+    with pytest.raises(SystemExit, match="disagrees"):  # and the check can fail
+        bench.mechanics_check(robot, 2 * M, sp.zeros(robot.n, 1), q, u)
