@@ -454,38 +454,12 @@ CASES = {
     "sympy-lagrange": lambda a: sympy_lagrange(a, False),
     "sympy-system": lambda a: sympy_system(a),
 }
-PLAN = [
-    (
-        "planar-3r",
-        [
-            "armkit-simplified",
-            "sympy-lagrange-simplified",
-            "sympy-jacobian-trigsimp",
-            "sympy-system",
-        ],
-    ),
-    (
-        "stanford-general",
-        [
-            "armkit-derive",
-            "armkit-llvm",
-            "armkit-numba",
-            "armkit-symengine",
-            "sympy-lagrange",
-            "sympy-system",
-        ],
-    ),
-    (
-        "panda-2p",
-        [
-            "armkit-derive",
-            "armkit-llvm",
-            "armkit-numba",
-            "armkit-symengine",
-            "sympy-lagrange",
-            "sympy-system",
-        ],
-    ),
+SIMPLIFIED = ["armkit-simplified", "sympy-lagrange-simplified", "sympy-jacobian-trigsimp"]
+DERIVED = ["armkit-derive", "armkit-llvm", "armkit-numba", "armkit-symengine", "sympy-lagrange"]
+PLAN = [  # sympy's System with joints on every arm (unsimplified)
+    ("planar-3r", [*SIMPLIFIED, "sympy-system"]),
+    ("stanford-general", [*DERIVED, "sympy-system"]),
+    ("panda-2p", [*DERIVED, "sympy-system"]),
 ]
 
 
