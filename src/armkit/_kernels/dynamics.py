@@ -216,8 +216,11 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
     if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
         return BAD_SHAPE
     S, M, frames = scratch(n)
-    D, L = np.empty((1, n, n)), np.empty((n, n))
-    zero, bias, rhs = np.zeros((1, n)), np.empty((1, n)), np.empty(n)
+    mats = np.empty((2, n, n))  # D (a batch of one) and its Cholesky factor: one allocation
+    D, L = mats[0:1], mats[1]
+    vecs = np.empty((3, n))  # qdd = 0, the bias (rows of one) and the right-hand side
+    zero, bias, rhs = vecs[0:1], vecs[1:2], vecs[2]
+    zero[0, :] = 0.0
     status = 0
     for b in range(N):
         first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
@@ -281,7 +284,8 @@ def coriolis_matrix(model, Q, QD, out):
     if out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
         return BAD_SHAPE
     S, M, frames = scratch(n)
-    V, h = np.empty((n, 6)), np.empty((n, 6))
+    twists = np.empty((2, n, 6))  # each link's twist and momentum, in one allocation
+    V, h = twists[0], twists[1]
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
         coriolis_at(S, M, QD, row(QD, b), out, b, V, h)
@@ -300,7 +304,12 @@ def christoffel(model, Q, out):
     if out.shape[2] != n or out.shape[3] != n:
         return BAD_SHAPE
     S, M, frames = scratch(n)
-    V, h, C, E = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, n, n)), np.eye(n)
+    twists = np.empty((2, n, 6))  # each link's twist and momentum
+    V, h = twists[0], twists[1]
+    CE = np.zeros((n + 1, n, n))  # C(q, e_i) for every i, then the unit vectors e_i
+    C, E = CE[:n], CE[n]
+    for i in range(n):
+        E[i, i] = 1.0
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
         for i in range(n):
