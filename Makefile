@@ -12,9 +12,9 @@ PIP     := $(PY) -m pip install --quiet --disable-pip-version-check
 # unpacks in parallel); where uv cannot be had, pip does the install.
 # Byte-code is compiled at install (as pip does): where PYTHONDONTWRITEBYTECODE is set,
 # nothing else would, and every process would compile sympy and matplotlib from source.
-install = ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 \
-	&& $(PY) -m uv pip install --quiet --compile-bytecode --python $(PY) $(1)) || $(PIP) $(1); \
-	$(PY) -m compileall -q src/armkit
+install = { ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 \
+	&& $(PY) -m uv pip install --quiet --compile-bytecode --python $(PY) $(1)) || $(PIP) $(1); } \
+	&& $(PY) -m compileall -q src/armkit
 
 .PHONY: demo test bench lint clean
 
