@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from . import _batch
-from ._inputs import all_finite, overflow_error
+from ._inputs import all_finite, overflow_error, writable
 
 # name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
 # function of armkit._kernels.entry.
@@ -170,11 +170,10 @@ def call(
     IK) has its results checked always, the others only when their inputs are large
     (SAFE_SCALE)."""
     split = len(args) - results
-    # numba compiles a kernel again for read-only arrays (a user's, or a view from
-    # np.broadcast_to): the kernels get writable ones, so that one compile serves all.
-    args = tuple(
-        np.array(a) if isinstance(a, np.ndarray) and not a.flags.writeable else a for a in args
-    )
+    # numba compiles a kernel again for read-only or strided arrays (a user's, or a view
+    # from np.broadcast_to): the kernels get writable C-contiguous ones (copies only where
+    # needed), so that one compile serves all.
+    args = tuple(writable(a) if isinstance(a, np.ndarray) else a for a in args)
     model_small: list[bool] = []  # found when a chunk first needs it
 
     def work(lo: int, hi: int) -> int:

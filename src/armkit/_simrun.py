@@ -446,6 +446,22 @@ class Runner:
         return ("upper", 1.0, self.limits[j, 1]) if upper else ("lower", -1.0, self.limits[j, 0])
 
     # ------------------------------------------------------------------ impacts
+    def stop_at_limits(self, res: Any, t: float, y: Array, joints: Array, member: int) -> Array:
+        """``joint_limits="stop"``: the state with ``joints`` put on the limits they reached,
+        recorded in ``res`` (events, status, message, the final sample) as the run's end."""
+        y = y.copy()
+        for j in joints:
+            name, _, lim = self.side(int(j), y)
+            y[j] = lim
+            res.events.append(Event(t, int(j) + 1, "stopped", name, member))
+        res.status = LIMIT_STOP
+        names = ", ".join(
+            f"joint {e.joint} at its {e.side} limit" for e in res.events[-len(joints) :]
+        )
+        res.message = f"stopped at t = {t:.6g} s: {names} (joint_limits='stop')"
+        res.extra = (t, y)
+        return y
+
     def impact(self, t: float, y: Array, lock: Array, member: int, joints: Array) -> Array:
         """Hold ``joints`` at the limits they reached: an inelastic impact, the impulse on the
         held joints that brings their speeds to zero (``qd+ = qd- + D^-1 E L``), its energy
@@ -511,18 +527,7 @@ class Runner:
             t_star = t_a + hi
             joints = self.outside(y_hi, lock)
             if self.mode == "stop":
-                y_hi = y_hi.copy()
-                for j in joints:
-                    name, _, lim = self.side(int(j), y_hi)
-                    y_hi[j] = lim
-                    res.events.append(Event(t_star, int(j) + 1, "stopped", name, member))
-                res.status = LIMIT_STOP
-                names = ", ".join(
-                    f"joint {e.joint} at its {e.side} limit" for e in res.events[-len(joints) :]
-                )
-                res.message = f"stopped at t = {t_star:.6g} s: {names} (joint_limits='stop')"
-                res.extra = (t_star, y_hi)
-                return y_hi, True
+                return self.stop_at_limits(res, t_star, y_hi, joints, member), True
             y = self.impact(t_star, y_hi, lock, member, joints)
             t_a = t_star
             self.anchors.append((t_a, y.copy(), lock.copy()))
@@ -545,6 +550,19 @@ class Runner:
     def stop(self, member: int, stop: Stop) -> None:
         res = self.results[member]
         res.status, res.message = stop.status, stop.message
+
+    def work(self, lo: int, hi: int) -> int:
+        """The batch driver's work on members ``lo:hi`` (``_work``, the subclass's); Ctrl-C
+        in one chunk tells the others to stop."""
+        try:
+            self._work(lo, hi)
+        except KeyboardInterrupt:
+            self.cancel.set()
+            raise
+        return 0
+
+    def _work(self, lo: int, hi: int) -> None:
+        raise NotImplementedError
 
     def budget(self, member: int, t: float) -> bool:
         """True (and the member's status set) when the time budget or Ctrl-C ends it."""
@@ -605,14 +623,6 @@ class FixedRun(Runner):
     def finish(self, b: int) -> None:
         self.finished[b] = True
         self.K[b] = np.iinfo(np.int64).max // 2  # the kernel passes it by
-
-    def work(self, lo: int, hi: int) -> int:
-        try:
-            self._work(lo, hi)
-        except KeyboardInterrupt:
-            self.cancel.set()
-            raise
-        return 0
 
     def _work(self, lo: int, hi: int) -> None:
         sim, ig = self.sim, self.sim.ig
@@ -750,14 +760,6 @@ class CompiledRK45(Runner):
         self.results = [Member() for _ in range(B)]
         self.finished = np.zeros(B, dtype=bool)
         self.chunk = 32
-
-    def work(self, lo: int, hi: int) -> int:
-        try:
-            self._work(lo, hi)
-        except KeyboardInterrupt:
-            self.cancel.set()
-            raise
-        return 0
 
     def _work(self, lo: int, hi: int) -> None:
         sim, ig = self.sim, self.sim.ig
@@ -951,17 +953,7 @@ class AdaptiveRun(Runner):
                         res.events.append(Event(t_star, int(j) + 1, "released", name, b))
                     y_next = y_star
                 elif self.mode == "stop":
-                    y_star = y_star.copy()
-                    for j in joints:
-                        name, _, lim = self.side(int(j), y_star)
-                        y_star[j] = lim
-                        res.events.append(Event(t_star, int(j) + 1, "stopped", name, b))
-                    res.status = LIMIT_STOP
-                    names = ", ".join(
-                        f"joint {e.joint} at its {e.side} limit" for e in res.events[-len(joints) :]
-                    )
-                    res.message = f"stopped at t = {t_star:.6g} s: {names} (joint_limits='stop')"
-                    res.extra = (t_star, y_star)
+                    y_star = self.stop_at_limits(res, t_star, y_star, joints, b)
                     if t_eval is None:
                         ts.append(t_star)
                         ys.append(y_star)

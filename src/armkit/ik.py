@@ -180,12 +180,12 @@ def ik(
         model = sub_chain(model, k, X)  # the joints that move the frame, the frame as tool
     if T.ndim == 2 and Q0.ndim == 1:  # one target: no broadcasting to pay for
         batch: tuple[int, ...] = ()
-        N, Tb, Qb = 1, np.ascontiguousarray(T).reshape(1, 4, 4), np.ascontiguousarray(Q0)[None]
+        N, Tb, Qb = 1, T.reshape(1, 4, 4), Q0[None]
     else:
         batch = _broadcast(T, Q0)
         N = int(np.prod(batch))
-        Tb = writable(np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4))
-        Qb = writable(np.broadcast_to(Q0, (*batch, k)).reshape(-1, k))
+        Tb = np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4)  # (call() makes them
+        Qb = np.broadcast_to(Q0, (*batch, k)).reshape(-1, k)  # writable and contiguous)
     Q = np.empty((N, k))
     info = np.empty((N, 6))
     stop = np.zeros(1)

@@ -38,7 +38,6 @@ from ._inputs import (
     require_masses,
     task_rows,
     vector,
-    writable,
 )
 from .errors import InputError, ModelError, brief
 from .kinematics import fk_all, jacobian
@@ -288,9 +287,8 @@ def joint_torques(
     Fw, Qb, shape = wrench_vectors(robot, Q, bshape, F, link, point)
     k, X = point_target(robot, link, point)
     X12 = np.ascontiguousarray(X[:3].reshape(1, 12))
-    Fw = writable(-Fw if applied else Fw)
+    Fw = -Fw if applied else Fw
     tau = np.empty((Qb.shape[0], robot.n))
-    Qb = writable(Qb)
     call("joint_torques", kernels().statics.joint_torques, Qb.shape[0], robot.packed, Qb, k,
          X12, Fw, tau, names=("q", "", "point", "F"), batch=shape)  # fmt: skip
     return tau.reshape(*shape, robot.n)

@@ -97,6 +97,18 @@ def tool(model):
     return transform(model, 0, TOOL)
 
 
+@jit
+def target_frame(model, n, k, X):
+    """``(k, X_k, fits)``: the link whose frame carries the point and the point's frame in
+    it, for ``k = END_EFFECTOR`` (link n and the tool) or ``0 <= k <= n`` with ``X`` the
+    (1, 12) transform from frame {k}; ``fits`` is False for anything else."""
+    if k == END_EFFECTOR:
+        return n, tool(model), True
+    if 0 <= k <= n and X.shape[0] == 1 and X.shape[1] == 12:
+        return k, transform(X, 0, 0), True
+    return k, tool(model), False
+
+
 @jit(inline="always")
 def column(J, i, r):
     """``J[r:r + 3, i]`` as a 3-vector."""
@@ -212,11 +224,8 @@ def jacobian(model, Q, k, X, axes, out):
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != 6 or out.shape[2] != n:
         return BAD_SHAPE
-    if k == END_EFFECTOR:
-        k, X_k = n, tool(model)
-    elif 0 <= k <= n and X.shape[0] == 1 and X.shape[1] == 12:
-        X_k = transform(X, 0, 0)
-    else:
+    k, X_k, fits = target_frame(model, n, k, X)
+    if not fits:
         return BAD_SHAPE
     for b in range(N):
         J = out[b]

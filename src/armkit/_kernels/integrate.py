@@ -341,6 +341,15 @@ def step(plant, src, method, tab, t, h, y, lock, out, work):
 
 
 @jit(inline="always")
+def any_held(lock):
+    """Is any joint held at a limit (``lock[j] != 0``)?"""
+    for j in range(lock.shape[0]):
+        if lock[j] != 0.0:
+            return True
+    return False
+
+
+@jit(inline="always")
 def keep_torque(work):
     """``tau0 = TAU``: the torque at the start of the step (the sample's, for the output)."""
     TAU, tau0 = work[3], work[10]
@@ -413,10 +422,7 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
         while k < until:
             t = k * h
             t_next = duration if k + 1 >= steps else (k + 1) * h
-            held = False
-            for j in range(n):
-                held = held or lock[j] != 0.0
-            if held:
+            if any_held(lock):
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
                     INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
@@ -547,10 +553,7 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
         if t >= duration:
             continue
         if h_abs == 0.0:  # a fresh start: the rate here, and scipy's first step
-            held = False
-            for j in range(n):
-                held = held or lock[j] != 0.0
-            if held:
+            if any_held(lock):
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
                     INFO[b, 0], INFO[b, 2] = RELEASED, let_go
@@ -642,10 +645,7 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
                 f[i] = k[6, i]
             t = t_end
             taken += 1
-            held = False
-            for j in range(n):
-                held = held or lock[j] != 0.0
-            if held and t < duration:
+            if any_held(lock) and t < duration:
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
                     INFO[b, 0], INFO[b, 2] = RELEASED, let_go

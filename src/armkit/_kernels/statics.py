@@ -20,7 +20,6 @@ import numpy as np
 from .._packed import COM, GRAVITY, MASS
 from .chain import (
     BAD_SHAPE,
-    END_EFFECTOR,
     base,
     dynamic_joints,
     enter_joint,
@@ -29,7 +28,7 @@ from .chain import (
     leave_joint,
     row,
     rows_fit,
-    tool,
+    target_frame,
 )
 from .compile import jit
 from .spatial import (
@@ -42,7 +41,6 @@ from .spatial import (
     put,
     scale,
     sub,
-    transform,
     vec3,
     z_axis,
 )
@@ -59,11 +57,8 @@ def joint_torques(model, Q, k, X, F, out):
         return BAD_SHAPE
     if out.shape[1] != n:
         return BAD_SHAPE
-    if k == END_EFFECTOR:
-        k, X_k = n, tool(model)
-    elif 0 <= k <= n and X.shape[0] == 1 and X.shape[1] == 12:
-        X_k = transform(X, 0, 0)
-    else:
+    k, X_k, fits = target_frame(model, n, k, X)
+    if not fits:
         return BAD_SHAPE
     axes = np.empty((n, 6))  # z_prev, o_prev of each joint
     for b in range(N):

@@ -19,8 +19,8 @@ from ._program import Program, Unsupported, named
 
 __all__ = ["cache_dir", "compile_llvm"]
 
-_INTRINSIC = {sp.sin: "sin", sp.cos: "cos", sp.exp: "exp", sp.log: "log", sp.Abs: "fabs"}
-_LIBM1 = {
+INTRINSICS = {sp.sin: "sin", sp.cos: "cos", sp.exp: "exp", sp.log: "log", sp.Abs: "fabs"}
+LIBM_UNARY = {
     sp.tan: "tan",
     sp.asin: "asin",
     sp.acos: "acos",
@@ -116,10 +116,10 @@ class _IR:
                 return self._op("fdiv", _double(1.0), self._call("sqrt", bv))
             return self._call("pow", bv, self._value(x))
         f = type(e)
-        if f in _INTRINSIC:
-            return self._call(_INTRINSIC[f], self._value(e.args[0]))
-        if f in _LIBM1:
-            return self._call(_LIBM1[f], self._value(e.args[0]), intrinsic=False)
+        if f in INTRINSICS:
+            return self._call(INTRINSICS[f], self._value(e.args[0]))
+        if f in LIBM_UNARY:
+            return self._call(LIBM_UNARY[f], self._value(e.args[0]), intrinsic=False)
         if f is sp.atan2:
             return self._call(
                 "atan2", self._value(e.args[0]), self._value(e.args[1]), intrinsic=False

@@ -12,26 +12,13 @@ from typing import Any
 import sympy as sp
 
 from ..errors import InputError
-from ._llvm import cache_dir
+from ._llvm import INTRINSICS, LIBM_UNARY, cache_dir
 from ._program import Program, Unsupported, named
 
 __all__ = ["compile_numba", "compile_python", "compile_symengine"]
 
-_PYFUNC = {
-    sp.sin: "sin",
-    sp.cos: "cos",
-    sp.tan: "tan",
-    sp.exp: "exp",
-    sp.log: "log",
-    sp.Abs: "fabs",
-    sp.asin: "asin",
-    sp.acos: "acos",
-    sp.atan: "atan",
-    sp.sinh: "sinh",
-    sp.cosh: "cosh",
-    sp.tanh: "tanh",
-    sp.atan2: "atan2",
-}
+# The C library's names, as the LLVM backend calls them, are the math module's too.
+_PYFUNC = {**INTRINSICS, **LIBM_UNARY, sp.atan2: "atan2"}
 
 
 def python_source(prog: Program, name: str, numba: bool) -> str:
