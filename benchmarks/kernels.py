@@ -5,7 +5,8 @@
 Calls each kernel of ``armkit._kernels`` directly on a whole batch (``--threads 1``, the
 default: on the calling thread, no batch driver) or through the batch driver
 (``--threads 2``), on the same configurations as ``compare.py`` (the built-in PUMA 560 and
-Panda): the cost of the kernel itself, which is what a change to a kernel changes. Prints
+Panda): the cost of the kernel itself, which is what a change to a kernel changes; the
+dynamics kernels also as their `_blocks` forms, which a batch runs (lanes). Prints
 the median and the best of 7 runs, in ns per configuration.
 """
 
@@ -42,6 +43,11 @@ def cases(robot, Q, QD, X):
         "rnea": (dynamics.inverse_dynamics, (m, Q, QD, X, no_wrench, v)),
         "fd": (dynamics.forward_dynamics, (m, Q, QD, X, no_wrench, v)),
         "coriolis": (dynamics.coriolis_matrix, (m, Q, QD, nn)),
+        # the same four on blocks of lanes.LANES configurations (what a batch runs)
+        "crba_blocks": (dynamics.mass_matrix_blocks, (m, Q, nn)),
+        "rnea_blocks": (dynamics.inverse_dynamics_blocks, (m, Q, QD, X, no_wrench, v)),
+        "fd_blocks": (dynamics.forward_dynamics_blocks, (m, Q, QD, X, no_wrench, v)),
+        "coriolis_blocks": (dynamics.coriolis_matrix_blocks, (m, Q, QD, nn)),
     }
 
 
@@ -80,7 +86,7 @@ def main() -> None:
                 t = time.perf_counter()
                 run()
                 times.append((time.perf_counter() - t) / N * 1e9)
-            print(f"  {name:8s} {kernel:9s} {statistics.median(times):7.1f} ({min(times):.1f})")
+            print(f"  {name:8s} {kernel:15s} {statistics.median(times):7.1f} ({min(times):.1f})")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ thread, and Ctrl-C noticed between chunks."""
 
 from __future__ import annotations
 
+import inspect
 import subprocess
 import sys
 import threading
@@ -130,15 +131,16 @@ def test_broadcast_inputs_reach_the_kernels_writable():
     for module in (chain, dynamics, ik, statics, velocity):
         for name, obj in vars(module).items():
             if isinstance(obj, numba.core.registry.CPUDispatcher):
+                params = list(inspect.signature(obj.py_func).parameters)
                 for sig in obj.signatures:
                     seen += 1
-                    # The packed model (first, 2-D) is read-only by design; nothing else.
+                    # The packed model is read-only by design; nothing else.
                     read_only = [
-                        i
+                        params[i]
                         for i, t in enumerate(sig)
                         if isinstance(t, numba.types.Array)
                         and not t.mutable
-                        and not (i == 0 and t.ndim == 2)
+                        and params[i] != "model"
                     ]
                     assert not read_only, f"{module.__name__}.{name}{sig}"
     assert seen >= 10

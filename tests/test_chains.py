@@ -179,7 +179,7 @@ def drawn_robot(kind: str, seed: int, n: int) -> armkit.Robot:
     return random_chain(seed, n=n, convention=kind)
 
 
-BATCH_SHAPES = [(1,), (5,), (3, 1, 2), (2, 3)]
+BATCH_SHAPES = [(1,), (5,), (3, 1, 2), (2, 3), (11,), (3, 4)]  # 8 and more: in lanes
 
 
 @given(

@@ -5,6 +5,8 @@ elbow arm, energy drift, controllers with closed-form errors, joint limits."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -317,6 +319,46 @@ def test_a_batch_equals_a_loop_of_single_runs():
     for b in (0, 4):
         one = armkit.simulate(robot, Q0[b], QD0[b], duration=0.2, method="rk4", dt=2e-3, tau=tau)
         assert np.array_equal(py.q[b], one.q) and np.array_equal(py.tau[b], one.tau)
+
+
+def test_a_batch_in_lanes_equals_single_runs_bit_for_bit():
+    """A batch of more than LANES runs steps blocks of them together in lanes
+    (integrate.run_blocks) while nothing happens, and hands a block to the one-run kernel
+    at its first event: every member still gets the single run's numbers to the bit, with
+    friction (tanh in lanes), a PD torque, a controller that is not run in lanes
+    (PDGravity), a member that stops at a joint limit and one that blows up."""
+    from armkit._kernels.lanes import LANES
+
+    robot = armkit.load("puma560")
+    rng = np.random.default_rng(7)
+    B = 2 * LANES + 3
+    Q0 = np.array([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0]) + rng.uniform(-0.2, 0.2, (B, 6))
+    QD0 = rng.uniform(-0.5, 0.5, (B, 6))
+    QD0[3, 1] = 40.0  # joint 2 of member 3 runs into its limit
+    QD0[LANES + 1, 0] = 300.0  # member LANES + 1 past the speed bound at once
+    cases = [
+        dict(method="rk4", dt=2e-3),
+        dict(method="semi-implicit-euler", dt=1e-3, tau=armkit.PD(kp=50, kd=5, target=Q0[0])),
+        dict(method="rk4", dt=2e-3, tau=armkit.PDGravity(kp=200, kd=20, target=Q0[0])),
+        dict(method="rk4", dt=2e-3, friction=False, joint_limits="ignore"),
+    ]
+    for opts in cases:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", armkit.SimulationWarning)
+            batch = armkit.simulate(robot, Q0, QD0, duration=0.3, max_speed=100.0, **opts)
+            for b in range(B):
+                one = armkit.simulate(robot, Q0[b], QD0[b], duration=0.3, max_speed=100.0, **opts)
+                on_grid = len(one.t) if one.t[-1] in batch.t else len(one.t) - 1
+                for name in ("q", "qd", "qdd", "tau", "energy"):
+                    np.testing.assert_array_equal(
+                        getattr(batch, name)[b][:on_grid], getattr(one, name)[:on_grid],
+                        err_msg=f"{opts} member {b}: {name}",
+                    )  # fmt: skip
+                assert batch.status[b] == one.status[0], (opts, b)
+    with pytest.warns(armkit.SimulationWarning, match="2 of 19 runs stopped early"):
+        stopped = armkit.simulate(robot, Q0, QD0, duration=0.3, max_speed=100.0, dt=2e-3,
+                                  method="rk4")  # fmt: skip
+    assert stopped.status[3] != "completed" and stopped.status[0] == "completed"
 
 
 # --------------------------------------------------------------------------- joint limits

@@ -80,12 +80,21 @@ def kernels() -> Any:
     ``ik``, ``entry``), imported, and numba with them, on first use."""
     global _modules
     if _modules is None:
-        from ._kernels import chain, dynamics, entry, ik, statics, velocity
+        from ._kernels import chain, dynamics, entry, ik, lanes, statics, velocity
 
         _modules = SimpleNamespace(
-            chain=chain, dynamics=dynamics, statics=statics, velocity=velocity, ik=ik, entry=entry
-        )
+            chain=chain, dynamics=dynamics, statics=statics, velocity=velocity, ik=ik,
+            entry=entry, lanes=lanes,
+        )  # fmt: skip
     return _modules
+
+
+def dynamics_kernel(name: str, N: int) -> Any:
+    """The dynamics kernel ``name`` for a batch of N rows: its ``_blocks`` form, which runs
+    ``lanes.LANES`` configurations at a time, once N fills a block (the same bits, 2-4x
+    faster), else the one-configuration-at-a-time kernel."""
+    k = kernels()
+    return getattr(k.dynamics, name + "_blocks" if N >= k.lanes.LANES else name)
 
 
 def run_batch(

@@ -639,7 +639,7 @@ class FixedRun(Runner):
             until = min(self.steps, base + self.chunk)
             t0 = time.perf_counter()
             if sim.compiled:
-                ig.run(sim.plant, sim.src, sim.code, sim.tab, self.limits, self.mode_code,
+                ig.run_blocks(sim.plant, sim.src, sim.code, sim.tab, self.limits, self.mode_code,
                        float(self.max_speed), grid, self.stride, self.Y[lo:hi],
                        self.LOCK[lo:hi], self.K[lo:hi], until, self.OUT[lo:hi],
                        self.INFO[lo:hi])  # fmt: skip

@@ -39,6 +39,10 @@ def _kinematics() -> None:
     armkit.jacobian_numeric(r, q)
 
 
+#: Batches of two rows (one at a time) and of 8 (the dynamics kernels' blocks, lanes.LANES).
+_BATCHES = tuple(np.random.default_rng(k).uniform(-1.0, 1.0, (k, 6)) for k in (2, 8))
+
+
 def _statics() -> None:
     import armkit
 
@@ -74,8 +78,8 @@ def _energy_and_mass() -> None:
     import armkit
 
     r = _robot()
-    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
-    for x in (q, Q):
+    q, qd = r.random_q(seed=0), np.ones(6)
+    for x in (q, *_BATCHES):
         armkit.kinetic_energy(r, x, qd)
         armkit.potential_energy(r, x)
         armkit.mass_matrix(r, x)
@@ -85,8 +89,8 @@ def _coriolis() -> None:
     import armkit
 
     r = _robot()
-    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
-    for x in (q, Q):
+    q, qd = r.random_q(seed=0), np.ones(6)
+    for x in (q, *_BATCHES):
         armkit.coriolis_matrix(r, x, qd)
         armkit.christoffel(r, x)
 
@@ -95,8 +99,8 @@ def _newton_euler() -> None:
     import armkit
 
     r = _robot()
-    q, Q, qd = r.random_q(seed=0), r.random_q(2, seed=1), np.ones(6)
-    for x in (q, Q):
+    q, qd = r.random_q(seed=0), np.ones(6)
+    for x in (q, *_BATCHES):
         armkit.inverse_dynamics(r, x, qd, qd)
         armkit.forward_dynamics(r, x, qd, qd)
 

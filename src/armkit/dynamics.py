@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._dispatch import call, fast, kernels
+from ._dispatch import call, dynamics_kernel, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
     check_robot,
@@ -264,7 +264,8 @@ def mass_matrix(
     Q, bshape = joint_array(robot, q)
     n = robot.n
     D = output(out, (*bshape, n, n), "mass_matrix", Q)
-    call("mass_matrix", kernels().dynamics.mass_matrix, Q.shape[0], model, Q, D.reshape(-1, n, n),
+    kernel = dynamics_kernel("mass_matrix", Q.shape[0])
+    call("mass_matrix", kernel, Q.shape[0], model, Q, D.reshape(-1, n, n),
          names=("q",), batch=bshape)  # fmt: skip
     return D
 
@@ -311,7 +312,8 @@ def coriolis_matrix(
     n = robot.n
     C = output(out, (*bshape, n, n), "coriolis_matrix", Q, QD)
     flat = C.reshape(-1, n, n)
-    call("coriolis_matrix", kernels().dynamics.coriolis_matrix, Q.shape[0], model, Q, QD, flat,
+    kernel = dynamics_kernel("coriolis_matrix", Q.shape[0])
+    call("coriolis_matrix", kernel, Q.shape[0], model, Q, QD, flat,
          names=("q", "qd"), batch=bshape)  # fmt: skip
     return C
 
@@ -419,12 +421,12 @@ def _newton_euler(
 ) -> Array:
     """The general path of inverse (``third = {"qdd": ...}``) and forward (``{"tau": ...}``)
     dynamics: validate, broadcast, run the kernel over the batch."""
-    dyn = kernels().dynamics
     model = _model(robot, what, payload, friction, armature)
     (Q, QD, X), bshape, Fw = _joint_inputs(robot, wrench, applied, q=q, qd=qd, **third)
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)
-    kernel = dyn.forward_dynamics if "tau" in third else dyn.inverse_dynamics
+    name = "forward_dynamics" if "tau" in third else "inverse_dynamics"
+    kernel = dynamics_kernel(name, Q.shape[0])
     third_name = "tau" if "tau" in third else "qdd"
     status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n),
                        names=("q", "qd", third_name, "wrench"), batch=bshape,

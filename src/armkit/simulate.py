@@ -344,9 +344,11 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
     m = 2 * n + 2
     B, k, width = OUT.shape
     valid = np.arange(k)[None, :] < count[:, None]  # (B, k)
+    whole = bool(valid.all())  # every run has every sample: the results are views of OUT
     rows = np.argwhere(valid)
-    Wv = OUT[valid]  # (N, width): the states, and qdd and tau where the kernel gave them
-    Yv = np.ascontiguousarray(Wv[:, :m])
+    # (N, width): the states, and qdd and tau where the kernel gave them
+    Wv = OUT.reshape(B * k, width) if whole else OUT[valid]
+    Yv = Wv[:, :m]
     Tv = T[rows[:, 1]]
     LOCK = np.zeros((len(Yv), n))
     for b in range(B):
@@ -354,7 +356,7 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
             sel = rows[:, 0] == b
             LOCK[sel] = _locks_at(Tv[sel], members[b].events, n)
     if width > m:
-        QDD, TAU = Wv[:, m : m + n].copy(), Wv[:, m + n :].copy()
+        QDD, TAU = Wv[:, m : m + n], Wv[:, m + n :]
         todo = np.flatnonzero(np.isnan(QDD).any(axis=1))
     else:
         QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
@@ -372,8 +374,11 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
 
     def full(values: Array, width: int | None) -> Array:
         shape = (B, k) if width is None else (B, k, width)
-        out = np.full(shape, np.nan)
-        out[valid] = values
+        if whole:
+            out = values.reshape(shape)
+        else:
+            out = np.full(shape, np.nan)
+            out[valid] = values
         return out if batch else out[0]
 
     E = K + P

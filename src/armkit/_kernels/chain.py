@@ -14,8 +14,6 @@ before a kernel runs (by the API, or by the C caller).
 
 from __future__ import annotations
 
-import math
-
 from .._packed import (
     BASE,
     DH,
@@ -40,6 +38,7 @@ from .._packed import (
 from .compile import jit
 from .spatial import (
     compose,
+    cos_sin,
     cross,
     dh_step,
     mdh_enter,
@@ -154,11 +153,12 @@ def leave_joint(T, model, i, q):
     if model[j, DH] == STANDARD_DH:
         d = model[j, DH_D] + q if prismatic else model[j, DH_D]
         ca, sa = model[j, DH_COS_ALPHA], model[j, DH_SIN_ALPHA]
-        return dh_step(T, math.cos(theta), math.sin(theta), d, model[j, DH_A], ca, sa)
+        c, s = cos_sin(theta)
+        return dh_step(T, c, s, d, model[j, DH_A], ca, sa)
     if model[j, DH] == MODIFIED_DH:
         T = slide_along_z(T, q) if prismatic else T
-        return turn_about_z(T, math.cos(theta), math.sin(theta))
-    T = slide_along_z(T, q) if prismatic else turn_about_z(T, math.cos(q), math.sin(q))
+        return turn_about_z(T, *cos_sin(theta))
+    T = slide_along_z(T, q) if prismatic else turn_about_z(T, *cos_sin(q))
     return compose(T, transform(model, j, POST)) if model[j, HAS_POST] else T
 
 

@@ -46,6 +46,16 @@ from .chain import (
     tool,
 )
 from .compile import jit
+from .lanes import (
+    LANES,
+    empty_for,
+    gather,
+    lane_array,
+    scatter_matrices,
+    scatter_rows,
+    sign,
+    zeros_for,
+)
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
     add,
@@ -81,10 +91,11 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 # ------------------------------------------------------------------ the pass along the chain
 @jit(inline="always")
-def scratch(n):
+def scratch(X, n):
     """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
-    frames (12), in one allocation (a kernel's single call pays for each)."""
-    work = np.empty((3, n, 12))
+    frames (12), in one allocation (a kernel's single call pays for each), for a step on
+    the rows X (``lanes.empty_for``)."""
+    work = empty_for(X, (3, n, 12))
     return work[0], work[1], work[2]
 
 
@@ -115,8 +126,7 @@ def chain_at_point(model, Q, b, S, M, frames):
 def joint_friction(model, i, qd):
     """``viscous qd + coulomb sign(qd)`` of joint i+1 (``sign(0) = 0``: Coulomb friction holds
     nothing at rest)."""
-    sign = 1.0 if qd > 0.0 else (-1.0 if qd < 0.0 else 0.0)
-    return model[1 + i, VISCOUS] * qd + model[1 + i, COULOMB] * sign
+    return model[1 + i, VISCOUS] * qd + model[1 + i, COULOMB] * sign(qd)
 
 
 @jit
@@ -126,6 +136,32 @@ def ee_wrench_at(model, T_n, F, P):
     p_ee = origin(compose(T_n, tool(model)))
     f, n = (F[0], F[1], F[2]), (F[3], F[4], F[5])
     return six(f, add(n, cross(sub(p_ee, P), f)))
+
+
+@jit(inline="always")
+def torque_shapes(model, Q, QD, X, F, out):
+    """``(n, N)`` when rows Q (N, n), QD and X (N or 1 rows of n), wrenches F (N or 1, 6)
+    and ``out`` (N, n) fit the robot (inverse and forward dynamics); n is -1 otherwise."""
+    n = dynamic_joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not (rows_fit(QD, N, n) and rows_fit(X, N, n)):
+        return -1, N
+    if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
+        return -1, N
+    return n, N
+
+
+@jit(inline="always")
+def matrix_shapes(model, Q, QD, out):
+    """``(n, N)`` when rows Q (N, n), QD (N or 1 rows of n) and ``out`` (N, n, n) fit the
+    robot (the mass and Coriolis matrices); n is -1 otherwise."""
+    n = dynamic_joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n):
+        return -1, N
+    if out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
+        return -1, N
+    return n, N
 
 
 # ------------------------------------------------------------------ inverse dynamics (RNEA)
@@ -159,13 +195,10 @@ def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
 def inverse_dynamics(model, Q, QD, QDD, F, out):
     """``out[b] = tau`` for rows of Q, QD, QDD (N, n) and end-effector wrenches F (N or 1, 6);
     QD, QDD may have one row for all."""
-    n = dynamic_joints(model)
-    N = Q.shape[0]
-    if n < 0 or Q.shape[1] != n or not (rows_fit(QD, N, n) and rows_fit(QDD, N, n)):
+    n, N = torque_shapes(model, Q, QD, QDD, F, out)
+    if n < 0:
         return BAD_SHAPE
-    if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
-        return BAD_SHAPE
-    S, M, frames = scratch(n)
+    S, M, frames = scratch(Q, n)
     for b in range(N):
         newton_euler(model, Q, QD, QDD, F, b, out, b, S, M, frames)
     return 0
@@ -191,11 +224,10 @@ def composite_inertia(model, S, M, D, b):
 @jit(nogil=True)
 def mass_matrix(model, Q, out):
     """``out[b] = D(q)`` (N, n, n) for the rows of Q."""
-    n = dynamic_joints(model)
-    N = Q.shape[0]
-    if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
+    n, N = matrix_shapes(model, Q, Q, out)
+    if n < 0:
         return BAD_SHAPE
-    S, M, frames = scratch(n)
+    S, M, frames = scratch(Q, n)
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
         composite_inertia(model, S, M, out, b)
@@ -203,24 +235,41 @@ def mass_matrix(model, Q, out):
 
 
 # -------------------------------------------------------------------- forward dynamics
+@jit(inline="always")
+def forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rhs):
+    """``out[b] = qdd = D^-1 (tau - C qd - g - friction - J^T F)`` at row b: the bias by
+    Newton-Euler with ``qdd = 0`` (``zero``, a row of zeros), D from the same walk by
+    composite inertias (``D``: a batch of one), then a Cholesky solve (``L`` its factor,
+    ``bias`` a row, ``rhs`` n numbers: scratch). False, and ``out[b]`` left as it was, when
+    D is not positive definite."""
+    n = S.shape[0]
+    first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
+    newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
+    composite_inertia(model, S, M, D, first)
+    if not cholesky(D[0], n, L):
+        return False
+    t = row(TAU, b)
+    for i in range(n):
+        rhs[i] = TAU[t, i] - bias[0, i]
+    cholesky_solve(L, n, rhs, out[b])
+    return True
+
+
+@jit(inline="always")
+def forward_scratch(X, n):
+    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X, in two allocations."""
+    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    vecs = zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one) and the right-hand side
+    return mats[0], mats[1, 0], vecs[0], vecs[1], vecs[2, 0]
+
+
 @jit(nogil=True)
 def forward_dynamics(model, Q, QD, TAU, F, out):
-    """``out[b] = qdd = D^-1 (tau - C qd - g - friction - J^T F)``: the bias by Newton-Euler
-    with ``qdd = 0``, D from the same walk by composite inertias, then a Cholesky solve.
-    Returns ``1 + b`` for the first row b whose D is not positive definite (the rows after
-    it are still solved; its own is left as it was)."""
-    n = dynamic_joints(model)
-    N = Q.shape[0]
-    if n < 0 or Q.shape[1] != n or not (rows_fit(QD, N, n) and rows_fit(TAU, N, n)):
+    n, N = torque_shapes(model, Q, QD, TAU, F, out)
+    if n < 0:
         return BAD_SHAPE
-    if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != n:
-        return BAD_SHAPE
-    S, M, frames = scratch(n)
-    mats = np.empty((2, n, n))  # D (a batch of one) and its Cholesky factor: one allocation
-    D, L = mats[0:1], mats[1]
-    vecs = np.empty((3, n))  # qdd = 0, the bias (rows of one) and the right-hand side
-    zero, bias, rhs = vecs[0:1], vecs[1:2], vecs[2]
-    zero[0, :] = 0.0
+    S, M, frames = scratch(Q, n)
+    D, L, zero, bias, rhs = forward_scratch(Q, n)
     status = 0
     for b in range(N):
         first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
@@ -277,14 +326,11 @@ def coriolis_at(S, M, QD, r, C, c, V, h):
 @jit(nogil=True)
 def coriolis_matrix(model, Q, QD, out):
     """``out[b] = C(q, qd)`` (N, n, n); QD may have one row for all."""
-    n = dynamic_joints(model)
-    N = Q.shape[0]
-    if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n):
+    n, N = matrix_shapes(model, Q, QD, out)
+    if n < 0:
         return BAD_SHAPE
-    if out.shape[0] != N or out.shape[1] != n or out.shape[2] != n:
-        return BAD_SHAPE
-    S, M, frames = scratch(n)
-    twists = np.empty((2, n, 6))  # each link's twist and momentum, in one allocation
+    S, M, frames = scratch(Q, n)
+    twists = empty_for(Q, (2, n, 6))  # each link's twist and momentum, in one allocation
     V, h = twists[0], twists[1]
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)
@@ -303,7 +349,7 @@ def christoffel(model, Q, out):
         return BAD_SHAPE
     if out.shape[2] != n or out.shape[3] != n:
         return BAD_SHAPE
-    S, M, frames = scratch(n)
+    S, M, frames = scratch(Q, n)
     twists = np.empty((2, n, 6))  # each link's twist and momentum
     V, h = twists[0], twists[1]
     CE = np.zeros((n + 1, n, n))  # C(q, e_i) for every i, then the unit vectors e_i
@@ -379,4 +425,138 @@ def potential_energy(model, Q, out):
             T = leave_joint(enter_joint(T, model, i), model, i, Q[b, i])
             P -= model[1 + i, MASS] * dot(g, apply(T, vec3(model, 1 + i, COM)))
         out[b, 0] = P
+    return 0
+
+
+# ------------------------------------------------- batches: LANES configurations at a time
+# The batch kernels run the steps above on blocks of LANES configurations, each number a
+# vector of LANES lanes (armkit._kernels.lanes): the same code, so a lane gets the bits
+# the one-configuration kernel gets. The rows after the last full block go one at a time.
+# Measured 2-4x the one-at-a-time kernels on one thread (docs/dev/performance.md).
+@jit(inline="always")
+def lane_scratch(X, n):
+    """``scratch(X, n)`` in three allocations: the kernels run faster when LLVM can see
+    that S, M and the frames do not overlap, and a batch allocates them once."""
+    return empty_for(X, (n, 6)), empty_for(X, (n, 10)), empty_for(X, (n, 12))
+
+
+@jit(inline="always")
+def block(n):
+    """A block's joint values: the array ``gather`` fills, and it as a LaneArray."""
+    q = np.empty((1, n, LANES))
+    return q, lane_array(q)
+
+
+@jit(nogil=True)
+def mass_matrix_blocks(model, Q, out):
+    """``mass_matrix`` for a batch."""
+    n, N = matrix_shapes(model, Q, Q, out)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = lane_scratch(q_lanes, n)
+    D = np.empty((1, n, n, LANES))
+    D_lanes, first = lane_array(D), np.int64(0)
+    full = N - N % LANES
+    for b in range(0, full, LANES):
+        gather(Q, b, q)
+        chain_at_point(model, q_lanes, first, S, M, frames)
+        composite_inertia(model, S, M, D_lanes, first)
+        scatter_matrices(D, b, out)
+    S1, M1, frames1 = scratch(Q, n)
+    for b in range(full, N):
+        chain_at_point(model, Q, b, S1, M1, frames1)
+        composite_inertia(model, S1, M1, out, b)
+    return 0
+
+
+@jit(nogil=True)
+def inverse_dynamics_blocks(model, Q, QD, QDD, F, out):
+    """``inverse_dynamics`` for a batch."""
+    n, N = torque_shapes(model, Q, QD, QDD, F, out)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = lane_scratch(q_lanes, n)
+    rows = np.empty((3, 1, n, LANES))  # qd, qdd and tau of a block, and its wrenches f
+    qd, qdd, tau, f = rows[0], rows[1], rows[2], np.empty((1, 6, LANES))
+    qd_l, qdd_l, f_l, tau_l = lane_array(qd), lane_array(qdd), lane_array(f), lane_array(tau)
+    first = np.int64(0)
+    full = N - N % LANES
+    for b in range(0, full, LANES):
+        gather(Q, b, q)
+        gather(QD, b, qd)
+        gather(QDD, b, qdd)
+        gather(F, b, f)
+        newton_euler(model, q_lanes, qd_l, qdd_l, f_l, first, tau_l, first, S, M, frames)
+        scatter_rows(tau, b, out)
+    S1, M1, frames1 = scratch(Q, n)
+    for b in range(full, N):
+        newton_euler(model, Q, QD, QDD, F, b, out, b, S1, M1, frames1)
+    return 0
+
+
+@jit(nogil=True)
+def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
+    """``forward_dynamics`` for a batch; a block in which some D is not positive definite
+    is solved again one row at a time, to say which."""
+    n, N = torque_shapes(model, Q, QD, TAU, F, out)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = lane_scratch(q_lanes, n)
+    rows = np.empty((3, 1, n, LANES))  # qd, tau and qdd of a block
+    qd, tau, qdd, f = rows[0], rows[1], rows[2], np.empty((1, 6, LANES))
+    D_l, L_l, zero_l, bias_l, rhs_l = forward_scratch(q_lanes, n)
+    qd_l, tau_l, f_l, qdd_l = lane_array(qd), lane_array(tau), lane_array(f), lane_array(qdd)
+    S1, M1, frames1 = scratch(Q, n)
+    D, L, zero, bias, rhs = forward_scratch(Q, n)
+    first = np.int64(0)
+    full = N - N % LANES
+    status = 0
+    for b in range(0, N, LANES):
+        if b < full:
+            gather(Q, b, q)
+            gather(QD, b, qd)
+            gather(TAU, b, tau)
+            gather(F, b, f)
+            if forward_row(model, q_lanes, qd_l, tau_l, f_l, first, qdd_l, S, M, frames,
+                           D_l, L_l, zero_l, bias_l, rhs_l):  # fmt: skip
+                scatter_rows(qdd, b, out)
+                continue
+        for r in range(b, min(b + LANES, N)):
+            solved = forward_row(
+                model, Q, QD, TAU, F, r, out, S1, M1, frames1, D, L, zero, bias, rhs
+            )
+            if not solved and status == 0:
+                status = SINGULAR_ROW + r
+    return status
+
+
+@jit(nogil=True)
+def coriolis_matrix_blocks(model, Q, QD, out):
+    """``coriolis_matrix`` for a batch."""
+    n, N = matrix_shapes(model, Q, QD, out)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = lane_scratch(q_lanes, n)
+    qd = np.empty((1, n, LANES))
+    C = np.empty((1, n, n, LANES))
+    twists = empty_for(q_lanes, (2, n, 6))
+    qd_l, C_l = lane_array(qd), lane_array(C)
+    V_l, h_l = twists[0], twists[1]
+    first = np.int64(0)
+    full = N - N % LANES
+    for b in range(0, full, LANES):
+        gather(Q, b, q)
+        gather(QD, b, qd)
+        chain_at_point(model, q_lanes, first, S, M, frames)
+        coriolis_at(S, M, qd_l, first, C_l, first, V_l, h_l)
+        scatter_matrices(C, b, out)
+    S1, M1, frames1 = scratch(Q, n)
+    twists1 = empty_for(Q, (2, n, 6))
+    for b in range(full, N):
+        chain_at_point(model, Q, b, S1, M1, frames1)
+        coriolis_at(S1, M1, QD, row(QD, b), out, b, twists1[0], twists1[1])
     return 0

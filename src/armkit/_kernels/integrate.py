@@ -1,5 +1,5 @@
 """Compiled fixed-step integrators of the notes' §5 equations of motion, around the one
-forward-dynamics kernel's steps (``forward_dynamics_row``: Newton-Euler for the bias, the
+forward-dynamics kernel's steps (``dynamics.forward_row``: Newton-Euler for the bias, the
 composite inertias for D, the one Cholesky, in the order ``dynamics.forward_dynamics`` runs
 them, so the same numbers to the bit).
 
@@ -43,6 +43,7 @@ import numpy as np
 
 from . import dynamics, statics
 from .compile import jit
+from .lanes import LANES, empty_for, lane_array, sign, zeros_for
 from .linalg import cholesky, cholesky_solve
 
 # torque sources
@@ -114,10 +115,7 @@ def target_at(knots, coef, t, j):
 def friction_torque(friction, j, speed, qd):
     """Joint j's ``viscous qd + coulomb tanh(qd / speed)`` (the bare sign for ``speed =
     0``) from the rows of ``friction`` (2, n)."""
-    if speed > 0.0:
-        s = math.tanh(qd / speed)
-    else:
-        s = 1.0 if qd > 0.0 else (-1.0 if qd < 0.0 else 0.0)
+    s = math.tanh(qd / speed) if speed > 0.0 else sign(qd)
     return friction[0, j] * qd + friction[1, j] * s
 
 
@@ -157,45 +155,28 @@ def source_torque(src, speed, t, Q, QD, out, V, A, F):
 
 # ---------------------------------------------------------------------------- dynamics
 @jit
-def forward_dynamics_work(n):
-    """Scratch of :func:`forward_dynamics_row`: ``(S, M, frames, D, L, zero, bias, rhs)``."""
+def forward_dynamics_work(X, n):
+    """Scratch of ``dynamics.forward_row`` on rows like X (``lanes.empty_for``): ``(S,
+    M, frames, D, L, zero, bias, rhs)``."""
     return (
-        np.empty((n, 6)), np.empty((n, 10)), np.empty((n, 12)), np.empty((1, n, n)),
-        np.empty((n, n)), np.zeros((1, n)), np.empty((1, n)), np.empty(n),
+        empty_for(X, (n, 6)), empty_for(X, (n, 10)), empty_for(X, (n, 12)),
+        empty_for(X, (1, n, n)), empty_for(X, (n, n)), zeros_for(X, (1, n)),
+        empty_for(X, (1, n)), empty_for(X, (n,)),
     )  # fmt: skip
 
 
 @jit
-def forward_dynamics_row(model, Q, QD, TAU, F, QDD, work):
-    """``QDD[0] = D^-1 (tau - C qd - g - J^T F)`` for the one row of Q, QD, TAU: the steps of
-    ``dynamics.forward_dynamics`` (the bias by Newton-Euler at ``qdd = 0``, D from the same
-    walk by composite inertias, the one Cholesky), in its order. False when D is not
-    positive definite."""
-    S, M, frames, D, L, zero, bias, rhs = work
-    n = S.shape[0]
-    # row 0 as an int64, as the batched kernel passes its row: a literal 0 would have numba
-    # compile newton_euler and the chain walk again, for the literal
-    first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-    dynamics.newton_euler(model, Q, QD, zero, F, first, bias, first, S, M, frames)
-    dynamics.composite_inertia(model, S, M, D, first)
-    if not cholesky(D[0], n, L):
-        return False
-    for i in range(n):
-        rhs[i] = TAU[0, i] - bias[0, i]
-    cholesky_solve(L, n, rhs, QDD[0])
-    return True
-
-
-@jit
-def work_arrays(n):
-    """Scratch of one run: ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, tau0)``, the
+def work_arrays(X, n):
+    """Scratch of one run on rows like X (a plain array, or a LaneArray for runs in lanes:
+    ``lanes.empty_for``): ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, tau0)``, the
     forward-dynamics kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no
     end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,) and
     the torque of a step's first stage ``tau0`` (n,)."""
     return (
-        forward_dynamics_work(n), np.empty((1, n)), np.empty((1, n)),
-        np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
-        np.zeros((1, 6)), np.empty((7, 2 * n + 2)), np.zeros(n), np.zeros(n),
+        forward_dynamics_work(X, n), empty_for(X, (1, n)), empty_for(X, (1, n)),
+        empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
+        zeros_for(X, (1, 6)), empty_for(X, (7, 2 * n + 2)), zeros_for(X, (n,)),
+        zeros_for(X, (n,)),
     )  # fmt: skip
 
 
@@ -205,10 +186,10 @@ def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
     h)_f`` over the free joints, and ``lam = D qdd + h - tau`` on the held ones, the torque
     their stops supply. Returns False when ``D_ff`` is not positive definite."""
     n = Q.shape[1]
-    D = np.empty((1, n, n))
-    h = np.empty((1, n))
+    D = empty_for(Q, (1, n, n))
+    h = empty_for(Q, (1, n))
     dynamics.mass_matrix(model, Q, D)
-    dynamics.inverse_dynamics(model, Q, QD, np.zeros((1, n)), F, h)
+    dynamics.inverse_dynamics(model, Q, QD, zeros_for(Q, (1, n)), F, h)
     free = np.empty(n, np.int64)
     k = 0
     for j in range(n):
@@ -218,7 +199,7 @@ def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
     for j in range(n):
         QDD[0, j] = 0.0
     if k > 0:
-        A, L, b = np.empty((k, k)), np.empty((k, k)), np.empty(k)
+        A, L, b = empty_for(Q, (k, k)), empty_for(Q, (k, k)), empty_for(Q, (k,))
         for a in range(k):
             b[a] = NET[0, free[a]] - h[0, free[a]]
             for c in range(k):
@@ -265,8 +246,13 @@ def rates(plant, src, t, y, lock, dy, work):
     if held:
         if not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
             return SINGULAR
-    elif not forward_dynamics_row(model, Q, QD, NET, F, QDD, fd_work):
-        return SINGULAR
+    else:
+        S, M, frames, D, L, zero, bias, rhs = fd_work
+        first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
+        if not dynamics.forward_row(
+            model, Q, QD, NET, F, first, QDD, S, M, frames, D, L, zero, bias, rhs
+        ):
+            return SINGULAR
     for j in range(n):
         dy[j] = QD[0, j]
         dy[n + j] = QDD[0, j]
@@ -413,7 +399,7 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     if INFO.shape[1] != 3:
         return -1
     wide = OUT.shape[2] == m + 2 * n  # room for each sample's qdd and tau
-    work = work_arrays(n)
+    work = work_arrays(Y, n)
     y_next = np.empty(m)
     for b in range(B):
         y, lock = Y[b], LOCK[b]
@@ -451,11 +437,81 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
 
 
 @jit(nogil=True)
+def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until,
+               OUT, INFO):  # fmt: skip
+    """``run``, with the members in blocks of LANES stepped together in lanes
+    (armkit._kernels.lanes) while nothing happens in any of them: a block whose members
+    are at one step and hold no joint, with RK4 or semi-implicit Euler and a table or PD
+    torque, goes in lanes until a step is not OK in some lane (an event, a blow-up, a
+    singular D); ``run`` then takes every member on from where it is. The steps are the
+    same code, so each member gets the bits ``run`` alone gives it."""
+    h, duration, steps = grid
+    B, m = Y.shape
+    n = (m - 2) // 2
+    fixed = method == RK4 or method == SEMI_IMPLICIT_EULER
+    lanes_fit = fixed and (src[0] == TABLE or src[0] == PD)
+    if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B or not lanes_fit:
+        return run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K,
+                   until, OUT, INFO)  # fmt: skip
+    if OUT.shape[2] not in (m, m + 2 * n) or K.shape[0] != B:
+        return -1
+    wide = OUT.shape[2] == m + 2 * n
+    y, y_next, one = np.empty((m, LANES)), np.empty((m, LANES)), np.empty(m)
+    y_l, y_next_l = lane_array(y), lane_array(y_next)
+    work = work_arrays(y_l, n)
+    stages, tau0 = work[8].data, work[10].data  # (7, m, LANES), (n, LANES)
+    free = np.zeros(n)  # no joint held
+    for b in range(0, B - B % LANES, LANES):
+        together = True
+        for lane in range(LANES):
+            together = together and K[b + lane] == K[b] and not any_held(LOCK[b + lane])
+        if not together:
+            continue
+        for i in range(m):
+            for lane in range(LANES):
+                y[i, lane] = Y[b + lane, i]
+        k = int(K[b])
+        while k < until:
+            t = k * h
+            t_next = duration if k + 1 >= steps else (k + 1) * h
+            if step(plant, src, method, tab, t, t_next - t, y_l, free, y_next_l, work) != OK:
+                break
+            fine = True
+            for lane in range(LANES):
+                for i in range(m):
+                    one[i] = y_next[i, lane]
+                fine = fine and check_state(one, n, free, limits, mode, max_speed)[0] == OK
+            if not fine:
+                break
+            for lane in range(LANES):
+                if wide and k % stride == 0:  # the sample at step k: qdd, tau
+                    r = k // stride
+                    for j in range(n):
+                        OUT[b + lane, r, m + j] = stages[0, n + j, lane]
+                        OUT[b + lane, r, m + n + j] = tau0[j, lane]
+            for i in range(m):
+                for lane in range(LANES):
+                    y[i, lane] = y_next[i, lane]
+            k += 1
+            if k % stride == 0 or k == steps:
+                r = k // stride if k % stride == 0 else k // stride + 1
+                for lane in range(LANES):
+                    for i in range(m):
+                        OUT[b + lane, r, i] = y[i, lane]
+        for lane in range(LANES):
+            for i in range(m):
+                Y[b + lane, i] = y[i, lane]
+            K[b + lane] = k
+    return run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until,
+               OUT, INFO)  # fmt: skip
+
+
+@jit(nogil=True)
 def step_entry(plant, src, method, tab, t, h, y, lock, out):
     """One step from Python (events, and runs whose torque comes from Python): ``out =
     y(t + h)``; returns the status."""
     n = (y.shape[0] - 2) // 2
-    return step(plant, src, method, tab, t, h, y, lock, out, work_arrays(n))
+    return step(plant, src, method, tab, t, h, y, lock, out, work_arrays(y, n))
 
 
 @jit(nogil=True)
@@ -463,7 +519,7 @@ def rates_entry(plant, src, t, y, lock, dy, lam):
     """``dy`` at (t, y) from Python (the adaptive solvers' right-hand side); ``lam`` gets the
     torques of the held joints' stops. Returns the status."""
     n = (y.shape[0] - 2) // 2
-    work = work_arrays(n)
+    work = work_arrays(y, n)
     status = rates(plant, src, t, y, lock, dy, work)
     for j in range(n):
         lam[j] = work[9][j]
@@ -476,7 +532,7 @@ def sample_rates(plant, src, T, Y, LOCK, QDD, TAU):
     the source's ``TAU`` (N, n); a row whose D is singular gets NaN in QDD. Returns 0."""
     N, m = Y.shape
     n = (m - 2) // 2
-    work = work_arrays(n)
+    work = work_arrays(Y, n)
     dy = np.empty(m)
     for b in range(N):
         ok = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, work) == OK
@@ -541,7 +597,7 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
     P, E = tab[4], tab[3]
     B_, m = Y.shape
     n = (m - 2) // 2
-    work = work_arrays(n)
+    work = work_arrays(Y, n)
     k = work[8]
     y_new, scale, Q = np.empty(m), np.empty(m), np.empty((m, 4))
     cap = OUT.shape[1]

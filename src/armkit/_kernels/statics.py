@@ -31,6 +31,7 @@ from .chain import (
     target_frame,
 )
 from .compile import jit
+from .lanes import empty_for
 from .spatial import (
     add,
     apply,
@@ -91,7 +92,7 @@ def gravity_torques(model, Q, out):
     if n < 0 or Q.shape[1] != n or out.shape[0] != N or out.shape[1] != n:
         return BAD_SHAPE
     g = vec3(model, 0, GRAVITY)
-    axes = np.empty((n, 9))  # per joint: z_prev, o_prev and m c (its link's mass moment)
+    axes = empty_for(Q, (n, 9))  # per joint: z_prev, o_prev and m c (its link's mass moment)
     for b in range(N):
         T = base(model)
         for i in range(n):

@@ -1,0 +1,481 @@
+"""Lanes: ``LANES`` configurations in one number, so that the plain kernels' own steps run on
+several configurations at once in the processor's vector registers.
+
+A ``Lanes`` value is an LLVM vector of ``LANES`` doubles, lane l belonging to configuration l
+of a block. It has ``+ - * /``, unary minus, ``abs``, ``max``, ``min``, ``math.sqrt``,
+``math.sin`` and ``math.cos``, each lane by lane (the same IEEE operation a float gets, so a
+lane gives the bits the plain kernel gives its configuration), and a float used with it
+counts for every lane. A comparison is true when it holds in **every** lane (``bool``), and
+``math.isfinite`` when every lane is finite: a kernel step that writes its test as the good
+case (``if not d > floor: return False``, as the Cholesky factorisation does) then gives
+up for the block when any lane fails, and the batch kernel computes that block again one
+configuration at a time. ``sign`` is the one step that needs a choice per lane (friction).
+
+A ``LaneArray`` holds an array whose last axis has ``LANES`` entries, one per lane;
+indexing it by all but that axis reads or writes a ``Lanes`` (``S[i, k]``), by fewer gives
+another ``LaneArray`` (``D[0]``), and ``.shape`` leaves the lane axis out. So a step
+written for ``S[i, k]`` floats runs unchanged on lane scratch.
+
+This is numba's extension API (a type, its data model, typing and lowering); the kernels
+themselves are written once, for floats.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.core.imputils import lower_builtin, lower_cast
+from numba.core.typing.templates import AbstractTemplate, infer_global, signature
+from numba.extending import (
+    intrinsic,
+    make_attribute_wrapper,
+    models,
+    overload,
+    overload_attribute,
+    register_model,
+)
+
+from .compile import jit
+
+LANES = 8  # doubles per vector: one AVX-512 register, two AVX2 ones
+
+
+class LanesType(types.Type):
+    """``LANES`` doubles, one per configuration of a block."""
+
+    def __init__(self) -> None:
+        super().__init__(name=f"Lanes{LANES}")
+
+    def unify(self, typingctx, other):  # a float and Lanes meet as Lanes (loop variables)
+        if isinstance(other, (types.Float, types.Integer)) or other == self:
+            return self
+        return None
+
+    def can_convert_from(self, typingctx, other):
+        if isinstance(other, (types.Float, types.Integer)):
+            from numba.core.typeconv import Conversion
+
+            return Conversion.promote
+        return None
+
+
+lanes = LanesType()
+_VEC = ir.VectorType(ir.DoubleType(), LANES)
+
+
+@register_model(LanesType)
+class _LanesModel(models.PrimitiveModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, _VEC)
+
+
+def _splat(builder, x):
+    """A float in every lane."""
+    v = builder.insert_element(ir.Constant(_VEC, ir.Undefined), x, ir.Constant(ir.IntType(32), 0))
+    zeros = ir.Constant(ir.VectorType(ir.IntType(32), LANES), [0] * LANES)
+    return builder.shuffle_vector(v, v, zeros)
+
+
+def _as_lanes(context, builder, ty, val):
+    if isinstance(ty, LanesType):
+        return val
+    return _splat(builder, context.cast(builder, val, ty, types.float64))
+
+
+@lower_cast(types.Float, LanesType)
+@lower_cast(types.Integer, LanesType)
+def _float_to_lanes(context, builder, fromty, toty, val):
+    return _as_lanes(context, builder, fromty, val)
+
+
+def _is_number(t) -> bool:
+    return isinstance(t, (LanesType, types.Float, types.Integer))
+
+
+_MIXES = (
+    (LanesType, LanesType),
+    (LanesType, types.Float),
+    (types.Float, LanesType),
+    (LanesType, types.Integer),
+    (types.Integer, LanesType),
+)
+
+
+def _type_pairs(fn, result):
+    """Type ``fn(a, b)`` as ``result`` when a and b are numbers and one of them Lanes."""
+
+    @infer_global(fn)
+    class _Template(AbstractTemplate):
+        def generic(self, args, kws):
+            if len(args) == 2 and all(_is_number(a) for a in args):
+                if any(isinstance(a, LanesType) for a in args):
+                    return signature(result, *args)
+            return None
+
+
+def _binary(op, emit):
+    _type_pairs(op, lanes)
+
+    def lower(context, builder, sig, args):
+        a = _as_lanes(context, builder, sig.args[0], args[0])
+        b = _as_lanes(context, builder, sig.args[1], args[1])
+        return emit(builder, a, b)
+
+    for x, y in _MIXES:
+        lower_builtin(op, x, y)(lower)
+
+
+for _op, _emit in (
+    (operator.add, lambda b, x, y: b.fadd(x, y)),
+    (operator.iadd, lambda b, x, y: b.fadd(x, y)),
+    (operator.sub, lambda b, x, y: b.fsub(x, y)),
+    (operator.isub, lambda b, x, y: b.fsub(x, y)),
+    (operator.mul, lambda b, x, y: b.fmul(x, y)),
+    (operator.imul, lambda b, x, y: b.fmul(x, y)),
+    (operator.truediv, lambda b, x, y: b.fdiv(x, y)),
+    (operator.itruediv, lambda b, x, y: b.fdiv(x, y)),
+):
+    _binary(_op, _emit)
+
+
+@infer_global(operator.neg)
+class _Neg(AbstractTemplate):
+    def generic(self, args, kws):
+        if len(args) == 1 and isinstance(args[0], LanesType):
+            return signature(lanes, lanes)
+        return None
+
+
+@lower_builtin(operator.neg, LanesType)
+def _neg(context, builder, sig, args):
+    return builder.fneg(args[0])
+
+
+def _compare(op, code):
+    _type_pairs(op, types.boolean)
+
+    def lower(context, builder, sig, args):  # true when it holds in every lane
+        a = _as_lanes(context, builder, sig.args[0], args[0])
+        b = _as_lanes(context, builder, sig.args[1], args[1])
+        return _all(builder, builder.fcmp_ordered(code, a, b))
+
+    for x, y in _MIXES:
+        lower_builtin(op, x, y)(lower)
+
+
+def _all(builder, mask):
+    bits = builder.bitcast(mask, ir.IntType(LANES))
+    return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(LANES), (1 << LANES) - 1))
+
+
+for _op, _code in (
+    (operator.gt, ">"),
+    (operator.ge, ">="),
+    (operator.lt, "<"),
+    (operator.le, "<="),
+):
+    _compare(_op, _code)
+
+
+def _vector_intrinsic(builder, name, arity):
+    """LLVM's intrinsic ``name`` on vectors of LANES doubles (``llvm.sqrt.v8f64`` ...)."""
+    fnty = ir.FunctionType(_VEC, [_VEC] * arity)
+    return cgutils.get_or_insert_function(builder.module, fnty, f"{name}.v{LANES}f64")
+
+
+def _unary_intrinsic(name):
+    def lower(context, builder, sig, args):
+        return builder.call(_vector_intrinsic(builder, name, 1), [args[0]])
+
+    return lower
+
+
+def _unary_function(fn, lower):
+    @infer_global(fn)
+    class _Template(AbstractTemplate):
+        def generic(self, args, kws):
+            if len(args) == 1 and isinstance(args[0], LanesType):
+                return signature(lanes, lanes)
+            return None
+
+    lower_builtin(fn, LanesType)(lower)
+
+
+_unary_function(math.sqrt, _unary_intrinsic("llvm.sqrt"))
+_unary_function(abs, _unary_intrinsic("llvm.fabs"))
+_unary_function(np.floor, _unary_intrinsic("llvm.floor"))
+
+
+def _lane_by_lane(scalar):
+    """A libm function applied to each lane in turn (the same call the plain kernel makes)."""
+
+    def lower(context, builder, sig, args):
+        fn = context.get_function(scalar, signature(types.float64, types.float64))
+        out = ir.Constant(_VEC, ir.Undefined)
+        for lane in range(LANES):
+            k = ir.Constant(ir.IntType(32), lane)
+            out = builder.insert_element(out, fn(builder, [builder.extract_element(args[0], k)]), k)
+        return out
+
+    return lower
+
+
+_unary_function(math.sin, _lane_by_lane(math.sin))
+_unary_function(math.cos, _lane_by_lane(math.cos))
+_unary_function(math.tanh, _lane_by_lane(math.tanh))
+
+
+@infer_global(math.isfinite)
+class _IsFinite(AbstractTemplate):
+    def generic(self, args, kws):
+        if len(args) == 1 and isinstance(args[0], LanesType):
+            return signature(types.boolean, lanes)
+        return None
+
+
+@lower_builtin(math.isfinite, LanesType)
+def _isfinite(context, builder, sig, args):  # |x| < inf in every lane (NaN compares false)
+    inf = _splat(builder, ir.Constant(ir.DoubleType(), math.inf))
+    fabs = _vector_intrinsic(builder, "llvm.fabs", 1)
+    return _all(builder, builder.fcmp_ordered("<", builder.call(fabs, [args[0]]), inf))
+
+
+def _minmax(fn, name):
+    _type_pairs(fn, lanes)
+
+    def lower(context, builder, sig, args):
+        a = _as_lanes(context, builder, sig.args[0], args[0])
+        b = _as_lanes(context, builder, sig.args[1], args[1])
+        return builder.call(_vector_intrinsic(builder, name, 2), [a, b])
+
+    lower_builtin(fn, LanesType, LanesType)(lower)
+    lower_builtin(fn, types.Float, LanesType)(lower)
+    lower_builtin(fn, LanesType, types.Float)(lower)
+
+
+_minmax(max, "llvm.maxnum")
+_minmax(min, "llvm.minnum")
+
+
+# ----------------------------------------------------------------------------- sign
+def sign(x):
+    """1, -1 or 0 as x is positive, negative or zero (lane by lane for Lanes)."""
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@overload(sign)
+def _sign(x):
+    if isinstance(x, LanesType):
+        return lambda x: _lanes_sign(x)
+    if isinstance(x, (types.Float, types.Integer)):
+        return lambda x: 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+    return None
+
+
+@intrinsic
+def _lanes_sign(typingctx, x):
+    def codegen(context, builder, sig, args):
+        zero = ir.Constant(_VEC, [0.0] * LANES)
+        one, minus = ir.Constant(_VEC, [1.0] * LANES), ir.Constant(_VEC, [-1.0] * LANES)
+        pos = builder.select(builder.fcmp_ordered(">", args[0], zero), one, zero)
+        return builder.select(builder.fcmp_ordered("<", args[0], zero), minus, pos)
+
+    return signature(lanes, lanes), codegen
+
+
+def where_below(x, limit, a, b):
+    """``a if abs(x) < limit else b``, lane by lane for Lanes."""
+    return a if abs(x) < limit else b
+
+
+@overload(where_below)
+def _where_below(x, limit, a, b):
+    if isinstance(x, LanesType):
+        return lambda x, limit, a, b: _lanes_where_below(x, limit, a, b)
+    if isinstance(x, (types.Float, types.Integer)):
+        return lambda x, limit, a, b: a if abs(x) < limit else b
+    return None
+
+
+@intrinsic
+def _lanes_where_below(typingctx, x, limit, a, b):
+    def codegen(context, builder, sig, args):
+        size = builder.call(_vector_intrinsic(builder, "llvm.fabs", 1), [args[0]])
+        bound = _as_lanes(context, builder, sig.args[1], args[1])
+        a = _as_lanes(context, builder, sig.args[2], args[2])
+        b = _as_lanes(context, builder, sig.args[3], args[3])
+        return builder.select(builder.fcmp_ordered("<", size, bound), a, b)
+
+    return signature(lanes, x, limit, a, b), codegen
+
+
+# ------------------------------------------------------------------------ lane arrays
+class LaneArrayType(types.Type):
+    """An array whose last axis holds the lanes, indexed by the others."""
+
+    def __init__(self, array: types.Array) -> None:
+        self.array = array
+        self.ndim = array.ndim - 1
+        super().__init__(name=f"LaneArray({array})")
+
+
+@register_model(LaneArrayType)
+class _LaneArrayModel(models.StructModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, [("data", fe_type.array)])
+
+
+make_attribute_wrapper(LaneArrayType, "data", "data")
+
+
+@intrinsic
+def lane_array(typingctx, a):
+    """``a`` (``(..., LANES)``, C-contiguous) seen as a LaneArray."""
+    if not (isinstance(a, types.Array) and a.layout == "C" and a.ndim >= 2):
+        return None
+    ty = LaneArrayType(a)
+
+    def codegen(context, builder, sig, args):
+        out = cgutils.create_struct_proxy(ty)(context, builder)
+        out.data = args[0]
+        context.nrt.incref(builder, a, args[0])
+        return out._getvalue()
+
+    return ty(a), codegen
+
+
+@overload_attribute(LaneArrayType, "shape")
+def _shape(a):
+    k = a.ndim
+
+    def impl(a):
+        return a.data.shape[:k]
+
+    return impl
+
+
+def _indices(idx):
+    if isinstance(idx, types.Integer):
+        return 1
+    if isinstance(idx, types.BaseTuple) and all(isinstance(t, types.Integer) for t in idx):
+        return len(idx)
+    return None
+
+
+def _pointer(context, builder, aryty, ary, idxty, idx):
+    """The address of ``ary[idx..., 0]``."""
+    arr = context.make_array(aryty)(context, builder, ary)
+    if isinstance(idxty, types.Integer):
+        inds = [context.cast(builder, idx, idxty, types.intp)]
+    else:
+        inds = [
+            context.cast(builder, builder.extract_value(idx, k), t, types.intp)
+            for k, t in enumerate(idxty)
+        ]
+    inds += [context.get_constant(types.intp, 0)]
+    shapes = cgutils.unpack_tuple(builder, arr.shape, aryty.ndim)
+    strides = cgutils.unpack_tuple(builder, arr.strides, aryty.ndim)
+    return cgutils.get_item_pointer2(
+        context, builder, arr.data, shapes, strides, aryty.layout, inds, wraparound=False
+    )
+
+
+@intrinsic
+def _load(typingctx, a, idx):
+    def codegen(context, builder, sig, args):
+        ptr = _pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1])
+        return builder.load(builder.bitcast(ptr, _VEC.as_pointer()), align=8)
+
+    return signature(lanes, a, idx), codegen
+
+
+@intrinsic
+def _store(typingctx, a, idx, value):
+    def codegen(context, builder, sig, args):
+        ptr = _pointer(context, builder, sig.args[0], args[0], sig.args[1], args[1])
+        v = _as_lanes(context, builder, sig.args[2], args[2])
+        builder.store(v, builder.bitcast(ptr, _VEC.as_pointer()), align=8)
+        return context.get_dummy_value()
+
+    return signature(types.none, a, idx, value), codegen
+
+
+@overload(operator.getitem)
+def _getitem(a, idx):
+    if not isinstance(a, LaneArrayType):
+        return None
+    k = _indices(idx)
+    if k is None or k > a.ndim:
+        return None
+    if k == a.ndim:
+        return lambda a, idx: _load(a.data, idx)
+    return lambda a, idx: lane_array(a.data[idx])
+
+
+@overload(operator.setitem)
+def _setitem(a, idx, value):
+    if not isinstance(a, LaneArrayType) or _indices(idx) != a.ndim:
+        return None
+    if not _is_number(value):
+        return None
+    return lambda a, idx, value: _store(a.data, idx, value)
+
+
+def empty_for(X, shape):
+    """``np.empty(shape)``: scratch for a step that works on the rows X, with a lane axis
+    (a LaneArray) when X is a LaneArray."""
+    return np.empty(shape)
+
+
+def zeros_for(X, shape):
+    """``np.zeros(shape)``, as ``empty_for``."""
+    return np.zeros(shape)
+
+
+@overload(empty_for)
+def _empty_for(X, shape):
+    if isinstance(X, LaneArrayType):
+        return lambda X, shape: lane_array(np.empty(shape + (LANES,)))
+    return lambda X, shape: np.empty(shape)
+
+
+@overload(zeros_for)
+def _zeros_for(X, shape):
+    if isinstance(X, LaneArrayType):
+        return lambda X, shape: lane_array(np.zeros(shape + (LANES,)))
+    return lambda X, shape: np.zeros(shape)
+
+
+# ------------------------------------------------------- moving rows in and out of lanes
+@jit(inline="always")
+def gather(X, b, x):
+    """``x[0, i, l] = X[b + l, i]`` (rows b .. b + LANES - 1 of X (N, n), or its one row
+    LANES times when X has one row for all), so that ``lane_array(x)[0, i]`` is column i
+    of the block."""
+    shared = X.shape[0] == 1
+    for lane in range(LANES):
+        r = 0 if shared else b + lane
+        for i in range(X.shape[1]):
+            x[0, i, lane] = X[r, i]
+
+
+@jit(inline="always")
+def scatter_rows(x, b, out):
+    """``out[b + l, i] = x[0, i, l]``: a block's rows back."""
+    for lane in range(LANES):
+        for i in range(out.shape[1]):
+            out[b + lane, i] = x[0, i, lane]
+
+
+@jit(inline="always")
+def scatter_matrices(x, b, out):
+    """``out[b + l, i, j] = x[0, i, j, l]``."""
+    for lane in range(LANES):
+        for i in range(out.shape[1]):
+            for j in range(out.shape[2]):
+                out[b + lane, i, j] = x[0, i, j, lane]
