@@ -595,7 +595,8 @@ class FixedRun(Runner):
             ks.append(steps)
         self.sample_steps = np.array(ks)
         self.T = np.where(self.sample_steps >= steps, duration, self.sample_steps * h)
-        self.OUT = np.full((B, len(ks), m + 2 * self.n), np.nan)  # + each sample's qdd, tau
+        # + each sample's qdd, tau, K and P
+        self.OUT = np.full((B, len(ks), m + 2 * self.n + 2), np.nan)
         self.OUT[:, 0, :m] = Y0
         self.Y = Y0.copy()
         self.LOCK = np.zeros((B, self.n))

@@ -356,15 +356,23 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
             sel = rows[:, 0] == b
             LOCK[sel] = _locks_at(Tv[sel], members[b].events, n)
     if width > m:
-        QDD, TAU = Wv[:, m : m + n], Wv[:, m + n :]
+        QDD, TAU = Wv[:, m : m + n], Wv[:, m + n : m + 2 * n]
         todo = np.flatnonzero(np.isnan(QDD).any(axis=1))
     else:
         QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
         todo = np.arange(len(Yv))
     if len(todo):
         QDD[todo], TAU[todo] = sim.sample(Tv[todo], Yv[todo], LOCK[todo])
-    K = kinetic_energy(robot, Yv[:, :n], Yv[:, n : 2 * n], armature=sim.armature)
-    P = potential_energy(robot, Yv[:, :n])
+    if width == m + 2 * n + 2:  # the kernel gave K and P at its samples; the others here
+        K, P = Wv[:, m + 2 * n], Wv[:, m + 2 * n + 1]
+        rest = np.flatnonzero(np.isnan(K))
+    else:
+        K, P = np.empty(len(Yv)), np.empty(len(Yv))
+        rest = np.arange(len(Yv))
+    if len(rest):
+        Yr = Yv[rest]
+        K[rest] = kinetic_energy(robot, Yr[:, :n], Yr[:, n : 2 * n], armature=sim.armature)
+        P[rest] = potential_energy(robot, Yr[:, :n])
     first = np.flatnonzero(rows[:, 1] == 0)
     if len(first) == B and np.all(Tv[first] == 0.0) and np.array_equal(Yv[first], Y0):
         E0 = (K + P)[first]  # the first samples are the start

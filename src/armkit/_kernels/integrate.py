@@ -385,7 +385,8 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     ``t_k = k h``, the last at ``duration``), writing the state after each step k with
     ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k), :2n + 2]`` (and, when
     OUT has 2n more columns, the sample's qdd and tau after them, from the first stage of
-    the step that leaves it: a sample no step leaves keeps what was there). A member stops early
+    the step that leaves it: a sample no step leaves keeps what was there; with two more,
+    the sample's K and P, ``sample_energies``). A member stops early
     at a step whose status is not OK (its state and K stay before that step), or after
     letting a held joint go (RELEASED, before the step), and records ``INFO[b] = (status,
     step, joint)``. Returns -1 for arrays that do not fit, else 0."""
@@ -394,13 +395,13 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     n = (m - 2) // 2
     if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B:
         return -1
-    if OUT.shape[2] not in (m, m + 2 * n) or K.shape[0] != B or INFO.shape[0] != B:
+    if not out_fits(OUT, m, n) or K.shape[0] != B or INFO.shape[0] != B or INFO.shape[1] != 3:
         return -1
-    if INFO.shape[1] != 3:
-        return -1
-    wide = OUT.shape[2] == m + 2 * n  # room for each sample's qdd and tau
+    wide = OUT.shape[2] >= m + 2 * n  # room for each sample's qdd and tau
+    energies = OUT.shape[2] == m + 2 * n + 2  # and its K and P
     work = work_arrays(Y, n)
     y_next = np.empty(m)
+    rows, e = np.empty((2, 1, n)), np.empty((2, 1, 1))
     for b in range(B):
         y, lock = Y[b], LOCK[b]
         INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
@@ -432,8 +433,30 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
                 r = k // stride if k % stride == 0 else k // stride + 1
                 for i in range(m):
                     OUT[b, r, i] = y[i]
+                if energies:
+                    sample_energies(plant[0], y, rows, e)
+                    OUT[b, r, m + 2 * n], OUT[b, r, m + 2 * n + 1] = e[0, 0, 0], e[1, 0, 0]
         K[b] = k
     return 0
+
+
+@jit(inline="always")
+def out_fits(OUT, m, n):
+    """A run's samples ``OUT (B, k, w)`` hold the state (``w = m``), and qdd and tau (``m +
+    2n``), and K and P (``m + 2n + 2``)."""
+    return OUT.shape[2] == m or OUT.shape[2] == m + 2 * n or OUT.shape[2] == m + 2 * n + 2
+
+
+@jit
+def sample_energies(model, y, rows, e):
+    """``e[0, 0, 0] = K`` and ``e[1, 0, 0] = P`` at the state y, through ``rows`` (2, 1, n)
+    for its q and qd (a float run, or a block of them in lanes)."""
+    n = rows.shape[2]
+    for j in range(n):
+        rows[0, 0, j] = y[j]
+        rows[1, 0, j] = y[n + j]
+    dynamics.kinetic_energy(model, rows[0], rows[1], e[0])
+    dynamics.potential_energy(model, rows[0], e[1])
 
 
 @jit(nogil=True)
@@ -453,12 +476,14 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
     if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B or not lanes_fit:
         return run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K,
                    until, OUT, INFO)  # fmt: skip
-    if OUT.shape[2] not in (m, m + 2 * n) or K.shape[0] != B:
+    if not out_fits(OUT, m, n) or K.shape[0] != B:
         return -1
-    wide = OUT.shape[2] == m + 2 * n
+    wide = OUT.shape[2] >= m + 2 * n
+    energies = OUT.shape[2] == m + 2 * n + 2
     y, y_next, one = np.empty((m, LANES)), np.empty((m, LANES)), np.empty(m)
     y_l, y_next_l = lane_array(y), lane_array(y_next)
     work = work_arrays(y_l, n)
+    rows, e = empty_for(y_l, (2, 1, n)), empty_for(y_l, (2, 1, 1))
     stages, tau0 = work[8].data, work[10].data  # (7, m, LANES), (n, LANES)
     free = np.zeros(n)  # no joint held
     for b in range(0, B - B % LANES, LANES):
@@ -498,6 +523,11 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
                 for lane in range(LANES):
                     for i in range(m):
                         OUT[b + lane, r, i] = y[i, lane]
+                if energies:
+                    sample_energies(plant[0], y_l, rows, e)
+                    for lane in range(LANES):
+                        OUT[b + lane, r, m + 2 * n] = e.data[0, 0, 0, lane]
+                        OUT[b + lane, r, m + 2 * n + 1] = e.data[1, 0, 0, lane]
         for lane in range(LANES):
             for i in range(m):
                 Y[b + lane, i] = y[i, lane]
