@@ -149,16 +149,16 @@ def leave_joint(T, model, i, q):
     Tz(q) Rz(theta)`` (modified, after ``enter_joint``)."""
     j = 1 + i
     prismatic = model[j, KIND] == PRISMATIC
-    theta = model[j, DH_THETA] if prismatic else model[j, DH_THETA] + q
+    # the turn by theta, plus q for a revolute joint (a general joint's theta is 0)
+    c, s = cos_sin(model[j, DH_THETA] if prismatic else model[j, DH_THETA] + q)
     if model[j, DH] == STANDARD_DH:
         d = model[j, DH_D] + q if prismatic else model[j, DH_D]
         ca, sa = model[j, DH_COS_ALPHA], model[j, DH_SIN_ALPHA]
-        c, s = cos_sin(theta)
         return dh_step(T, c, s, d, model[j, DH_A], ca, sa)
     if model[j, DH] == MODIFIED_DH:
         T = slide_along_z(T, q) if prismatic else T
-        return turn_about_z(T, *cos_sin(theta))
-    T = slide_along_z(T, q) if prismatic else turn_about_z(T, *cos_sin(q))
+        return turn_about_z(T, c, s)
+    T = slide_along_z(T, q) if prismatic else turn_about_z(T, c, s)
     return compose(T, transform(model, j, POST)) if model[j, HAS_POST] else T
 
 
