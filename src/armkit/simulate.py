@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _batch
-from ._dispatch import announce, run_batch
+from ._dispatch import announce, kernels, run_batch
 from ._inputs import as_float_array, check_robot, joint_array, require_masses
 from ._simrun import AdaptiveRun, CompiledRK45, FixedRun, Member, Progress, Simulation, number
 from .controllers import PD, ComputedTorque, PDGravity
@@ -261,8 +261,8 @@ def simulate(
                 _batch.progress_enabled = False
             if B == 1 or not sim.compiled:  # a Python torque: one member at a time
                 runner.work(0, B)
-            else:
-                run_batch("simulate", runner.work, B)
+            else:  # chunks of one block of lanes each, so that every core has its share
+                run_batch("simulate", runner.work, B, max_rows=kernels().lanes.LANES)
             T, members = runner.T, runner.results
             OUT, count = runner.OUT, runner.count
         elif method == "RK45" and sim.compiled:
