@@ -122,12 +122,13 @@ def _simulate_adaptive() -> None:
 
 
 # The tasks, in two lanes of about equal length (a cold compile on the development machine,
-# one process per lane: 28 s and 20 s). A lane runs in one process, so a task reuses what
-# the tasks before it compiled: the simulations come after the dynamics they are built on,
-# rather than compiling the same dynamics kernels at the same time in two processes.
+# one process per lane: 39 s and 38 s). A lane runs in one process, so a task reuses what
+# the tasks before it compiled: the simulations come after the batched dynamics they are
+# built on (the block kernels in lanes), rather than compiling the same kernels at the same
+# time in two processes.
 LANES: tuple[tuple[str, ...], ...] = (
-    ("energy_and_mass", "newton_euler", "simulate (rk4)", "simulate (RK45)"),
-    ("kinematics", "statics", "ik", "velocity", "coriolis"),
+    ("newton_euler", "simulate (rk4)"),
+    ("energy_and_mass", "kinematics", "statics", "ik", "coriolis", "velocity", "simulate (RK45)"),
 )
 TASKS: dict[str, Callable[[], None]] = {
     "energy_and_mass": _energy_and_mass,

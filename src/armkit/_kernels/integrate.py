@@ -120,10 +120,11 @@ def friction_torque(friction, j, speed, qd):
 
 
 @jit
-def source_torque(src, speed, t, Q, QD, out, V, A, F):
+def source_torque(src, cmodel, speed, t, Q, QD, out, V, A, F):
     """``out[0] = tau(t, q, qd)`` of the source, for ``Q``, ``QD`` (1, n); ``V`` and ``A``
-    (1, n) are scratch, ``F`` (1, 6) zeros."""
-    kind, times, values, gains, knots, coef, tau_max, cmodel, cfriction = src
+    (1, n) are scratch, ``F`` (1, 6) zeros. ``cmodel`` is ``src[7]``, or None for runs in
+    lanes, whose sources need no model (the branches that do are then not compiled)."""
+    kind, times, values, gains, knots, coef, tau_max, _, cfriction = src
     n = Q.shape[1]
     tau = out[0]
     table_torque(times, values, t, tau)
@@ -137,6 +138,8 @@ def source_torque(src, speed, t, Q, QD, out, V, A, F):
         if kind == PD:
             for j in range(n):
                 tau[j] += V[0, j]
+        elif cmodel is None:
+            pass
         elif kind == PD_GRAVITY:
             for j in range(n):
                 tau[j] += V[0, j]
@@ -229,24 +232,28 @@ def rates(plant, src, t, y, lock, dy, work):
     held = False
     for j in range(n):
         Q[0, j] = y[j]
-        QD[0, j] = 0.0 if lock[j] != 0.0 else y[n + j]
-        held = held or lock[j] != 0.0
+        QD[0, j] = y[n + j]
+    if lock is not None:  # (None for runs in lanes, which hold no joint: not compiled there)
+        for j in range(n):
+            if lock[j] != 0.0:
+                QD[0, j] = 0.0
+                held = True
     if src[0] == TABLE and src[2].shape[0] == 1:  # a constant: no call
         values = src[2]
         for j in range(n):
             TAU[0, j] = values[0, j]
-    else:
-        source_torque(src, speed, t, Q, QD, TAU, V, NET, F)  # NET: scratch until below
+    else:  # NET: scratch until below
+        source_torque(src, src[7], speed, t, Q, QD, TAU, V, NET, F)
     power, loss = 0.0, 0.0
     for j in range(n):
         tau_f = friction_torque(friction, j, speed, QD[0, j]) if rubbing else 0.0
         NET[0, j] = TAU[0, j] - tau_f
         power += QD[0, j] * TAU[0, j]
         loss += QD[0, j] * tau_f
-    if held:
-        if not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
+    if lock is not None:
+        if held and not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
             return SINGULAR
-    else:
+    if not held:
         S, M, frames, D, L, zero, bias, rhs = fd_work
         first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
         if not dynamics.forward_row(
@@ -486,6 +493,8 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
     rows, e = empty_for(y_l, (2, 1, n)), empty_for(y_l, (2, 1, 1))
     stages, tau0 = work[8].data, work[10].data  # (7, m, LANES), (n, LANES)
     free = np.zeros(n)  # no joint held
+    # the source without its model (a table or PD needs none): what needs it is not compiled
+    lane_src = (src[0], src[1], src[2], src[3], src[4], src[5], src[6], None, src[8])
     for b in range(0, B - B % LANES, LANES):
         together = True
         for lane in range(LANES):
@@ -499,7 +508,7 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
         while k < until:
             t = k * h
             t_next = duration if k + 1 >= steps else (k + 1) * h
-            if step(plant, src, method, tab, t, t_next - t, y_l, free, y_next_l, work) != OK:
+            if step(plant, lane_src, method, tab, t, t_next - t, y_l, None, y_next_l, work) != OK:
                 break
             fine = True
             for lane in range(LANES):
