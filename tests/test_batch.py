@@ -157,3 +157,26 @@ def test_warm_lanes_hold_every_task_once_and_report_each():
     seconds = _warm.warm(jobs=1, say=lines.append)
     assert [line.split()[0] for line in lines] == [name.split()[0] for name in _warm.TASKS]
     assert seconds > 0
+
+
+def test_a_long_first_compile_is_said_and_timed(monkeypatch, capsys):
+    """A first call that takes longer than ANNOUNCE_AFTER says it is compiling, then how
+    long it has taken every TICK, then that it is ready; a second call of the same says
+    nothing, nor does a quick one."""
+    from armkit import _dispatch
+
+    monkeypatch.delenv("ARMKIT_QUIET", raising=False)
+    monkeypatch.setattr(_dispatch, "ANNOUNCE_AFTER", 0.05)
+    monkeypatch.setattr(_dispatch, "TICK", 0.1)
+    with _dispatch.announce("test-long-kernel"):
+        time.sleep(0.38)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines[0].startswith("armkit: compiling test-long-kernel (only on first use")
+    ticks = [line.split(":")[1].strip() for line in lines[1:-1]]  # at 0.15, 0.25, 0.35 s
+    assert 2 <= len(ticks) <= 4 and set(ticks) == {"still compiling test-long-kernel"}
+    assert lines[-1].startswith("armkit: test-long-kernel ready after 0 s")
+    with _dispatch.announce("test-long-kernel"):
+        time.sleep(0.1)
+    with _dispatch.announce("test-quick-kernel"):
+        pass
+    assert capsys.readouterr().err == ""

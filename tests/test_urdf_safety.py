@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 import textwrap
+import warnings
 
 import numpy as np
 import pytest
@@ -387,7 +388,9 @@ def mutated(draw: st.DrawFn) -> str:
 def test_fuzz_mutated_urdf_is_a_robot_or_an_armkit_error(text, tip, as_bytes):
     data = text.encode("utf-8", "surrogatepass") if as_bytes else text
     try:
-        chain = read_urdf(data, "fuzz.urdf", tip=tip)
+        with warnings.catch_warnings():  # a mutated inertia may be implausible: said, not an error
+            warnings.simplefilter("ignore", armkit.PhysicallyImplausibleWarning)
+            chain = read_urdf(data, "fuzz.urdf", tip=tip)
     except armkit.ArmkitError as e:
         assert str(e).startswith("fuzz.urdf"), str(e)
         return

@@ -17,6 +17,7 @@ import contextlib
 import os
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterator
 from types import SimpleNamespace
 from typing import Any
@@ -42,6 +43,7 @@ TABLE: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
     "potential_energy": ((-1,), ()),
 }
 ANNOUNCE_AFTER = 2.0  # seconds of compiling before armkit says so
+TICK = 5.0  # then a line every this many seconds until it is done
 _compiled: set[str] = set()
 _lock = threading.Lock()
 
@@ -49,25 +51,35 @@ _lock = threading.Lock()
 @contextlib.contextmanager
 def announce(what: str) -> Iterator[None]:
     """Say on stderr, once ``ANNOUNCE_AFTER`` seconds have passed, that ``what`` is being
-    compiled (the first use after an install; numba caches the result on disk)."""
+    compiled (the first use after an install; numba caches the result on disk), then how
+    long it has taken every ``TICK`` seconds, and when it is done."""
     if what in _compiled or os.environ.get("ARMKIT_QUIET"):
         yield
         return
+    done = threading.Event()
+    start = time.monotonic()
 
-    def say() -> None:
+    def tell() -> None:
+        if done.wait(ANNOUNCE_AFTER):
+            return
         print(
             f"armkit: compiling {what} (only on first use after an install; cached after)...",
             file=sys.stderr,
             flush=True,
         )
+        while not done.wait(TICK):
+            print(f"armkit: still compiling {what}: {time.monotonic() - start:.0f} s",
+                  file=sys.stderr, flush=True)  # fmt: skip
+        print(f"armkit: {what} ready after {time.monotonic() - start:.0f} s", file=sys.stderr,
+              flush=True)  # fmt: skip
 
-    timer = threading.Timer(ANNOUNCE_AFTER, say)
-    timer.daemon = True
-    timer.start()
+    teller = threading.Thread(target=tell, name="armkit-announce", daemon=True)
+    teller.start()
     try:
         yield
     finally:
-        timer.cancel()
+        done.set()
+        teller.join()
         with _lock:
             _compiled.add(what)
 
