@@ -357,7 +357,7 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
             LOCK[sel] = _locks_at(Tv[sel], members[b].events, n)
     if width > m:
         QDD, TAU = Wv[:, m : m + n], Wv[:, m + n : m + 2 * n]
-        todo = np.flatnonzero(np.isnan(QDD).any(axis=1))
+        todo = np.flatnonzero(np.isnan(QDD[:, 0]))  # the kernel writes a row whole, or not
     else:
         QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
         todo = np.arange(len(Yv))
@@ -391,8 +391,10 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
 
     E = K + P
     W, Wf = Yv[:, 2 * n], Yv[:, 2 * n + 1]
-    resid = (E - E0[rows[:, 0]]) - (W - Wf)
-    moved = [np.abs(E - E0[rows[:, 0]]), np.abs(W), np.abs(Wf), K]
+    # E - E0 of each sample's run (by broadcasting when every run has every sample)
+    gained = (E.reshape(B, k) - E0[:, None]).ravel() if whole else E - E0[rows[:, 0]]
+    resid = gained - (W - Wf)
+    moved = [np.abs(gained), np.abs(W), np.abs(Wf), K]
     floor = 1e-9 * max(1.0, float(np.max(np.abs(P))) if len(P) else 1.0)
     scale = max(floor, *(float(a.max()) if len(a) else 0.0 for a in moved))
     drift = float(np.max(np.abs(resid))) if len(resid) else 0.0
