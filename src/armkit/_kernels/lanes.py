@@ -3,18 +3,23 @@ several configurations at once in the processor's vector registers.
 
 A ``Lanes`` value is an LLVM vector of ``LANES`` doubles, lane l belonging to configuration l
 of a block. It has ``+ - * /``, unary minus, ``abs``, ``max``, ``min``, ``math.sqrt``,
-``math.sin`` and ``math.cos``, each lane by lane (the same IEEE operation a float gets, so a
-lane gives the bits the plain kernel gives its configuration), and a float used with it
-counts for every lane. A comparison is true when it holds in **every** lane (``bool``), and
-``math.isfinite`` when every lane is finite: a kernel step that writes its test as the good
-case (``if not d > floor: return False``, as the Cholesky factorisation does) then gives
-up for the block when any lane fails, and the batch kernel computes that block again one
-configuration at a time. ``sign`` is the one step that needs a choice per lane (friction).
+``np.floor``, ``math.sin``, ``math.cos`` and ``math.tanh``, each lane by lane (the same IEEE
+operation a float gets, or the same libm call for each lane, so a lane gives the bits the
+plain kernel gives its configuration), and a float used with it counts for every lane.
+A comparison is true when it holds in **every** lane (``bool``), and ``math.isfinite``
+when every lane is finite: a kernel step that writes its test as the good case (``if not
+d > floor: return False``, as the Cholesky factorisation does) then gives up for the block
+when any lane fails, and the batch kernel computes that block again one configuration at
+a time. ``sign`` (friction) and ``where_below`` (cos and sin beyond
+their polynomial's range) are the choices made lane by lane; each has a float form, so a
+step calls them the same way for both.
 
 A ``LaneArray`` holds an array whose last axis has ``LANES`` entries, one per lane;
 indexing it by all but that axis reads or writes a ``Lanes`` (``S[i, k]``), by fewer gives
 another ``LaneArray`` (``D[0]``), and ``.shape`` leaves the lane axis out. So a step
-written for ``S[i, k]`` floats runs unchanged on lane scratch.
+written for ``S[i, k]`` floats runs unchanged on lane scratch, which it makes with
+``empty_for(X, shape)`` (a LaneArray when the rows X it works on are one). ``gather`` and
+the ``scatter`` functions move a block's rows in and out of lanes.
 
 This is numba's extension API (a type, its data model, typing and lowering); the kernels
 themselves are written once, for floats.
