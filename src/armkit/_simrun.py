@@ -640,7 +640,10 @@ class FixedRun(Runner):
             until = min(self.steps, base + self.chunk)
             t0 = time.perf_counter()
             if sim.compiled:
-                ig.run_blocks(sim.plant, sim.src, sim.code, sim.tab, self.limits, self.mode_code,
+                # a block of lanes needs LANES runs: fewer go one at a time, and a single
+                # run never compiles the lane forms (a cold first call 38 -> 22 s)
+                kernel = ig.run_blocks if hi - lo >= ig.LANES else ig.run
+                kernel(sim.plant, sim.src, sim.code, sim.tab, self.limits, self.mode_code,
                        float(self.max_speed), grid, self.stride, self.Y[lo:hi],
                        self.LOCK[lo:hi], self.K[lo:hi], until, self.OUT[lo:hi],
                        self.INFO[lo:hi])  # fmt: skip

@@ -110,8 +110,9 @@ def _simulate_fixed() -> None:
 
     r = _robot()
     q = r.random_q(seed=0)
-    for method in ("rk4", "semi-implicit-euler"):
-        armkit.simulate(r, q, duration=0.002, method=method, dt=1e-3, progress=False)
+    for x in (q, r.random_q(8, seed=1)):  # one run, and a block of runs in lanes
+        for method in ("rk4", "semi-implicit-euler"):
+            armkit.simulate(r, x, duration=0.002, method=method, dt=1e-3, progress=False)
 
 
 def _simulate_adaptive() -> None:
