@@ -485,3 +485,26 @@ def test_compiled_rk45_takes_scipys_steps():
     sol = solve_ivp(f, (0, 1.0), np.concatenate([q0, np.zeros(n + 2)]), rtol=1e-9, atol=1e-9,
                     t_eval=compiled.t)  # fmt: skip
     assert np.abs(sol.y[:n].T - compiled.q).max() < 1e-10
+
+
+def test_the_energy_balance_pass_equals_numpy_and_keeps_a_nan():
+    """integrate.energy_balance (one pass over a result's samples) gives numpy's residual,
+    maxima and energies to the bit, per run or per sample, and a NaN makes the drift NaN."""
+    from armkit._kernels import integrate
+
+    rng = np.random.default_rng(3)
+    B, k = 3, 7
+    K, W, Wf = rng.uniform(0, 2, (3, B * k))
+    P = rng.normal(size=B * k)
+    E0 = rng.normal(size=B)
+    E, resid = np.empty(B * k), np.empty(B * k)
+    drift, scale, peak = integrate.energy_balance(K, P, W, Wf, E0, k, E, resid)
+    gained = (K + P) - np.repeat(E0, k)
+    np.testing.assert_array_equal(E, K + P)
+    np.testing.assert_array_equal(resid, gained - (W - Wf))
+    assert drift == np.abs(resid).max() and peak == np.abs(P).max()
+    assert scale == max(np.abs(gained).max(), np.abs(W).max(), np.abs(Wf).max(), K.max())
+    per_sample = integrate.energy_balance(K, P, W, Wf, np.repeat(E0, k), -1, E, resid)
+    assert per_sample == (drift, scale, peak)
+    P[4] = np.nan
+    assert np.isnan(integrate.energy_balance(K, P, W, Wf, E0, k, E, resid)[0])

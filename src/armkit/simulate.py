@@ -345,16 +345,20 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
     B, k, width = OUT.shape
     valid = np.arange(k)[None, :] < count[:, None]  # (B, k)
     whole = bool(valid.all())  # every run has every sample: the results are views of OUT
-    rows = np.argwhere(valid)
     # (N, width): the states, and qdd and tau where the kernel gave them
     Wv = OUT.reshape(B * k, width) if whole else OUT[valid]
     Yv = Wv[:, :m]
-    Tv = T[rows[:, 1]]
-    LOCK = np.zeros((len(Yv), n))
+    N = len(Yv)
+    rows = None if whole else np.argwhere(valid)  # (run, sample) of each row of Wv
+
+    def run_and_sample(i: Array) -> tuple[Array, Array]:
+        return (i // k, i % k) if whole else (rows[i, 0], rows[i, 1])
+
+    LOCK = np.zeros((N, n))
     for b in range(B):
         if members[b].events:
-            sel = rows[:, 0] == b
-            LOCK[sel] = _locks_at(Tv[sel], members[b].events, n)
+            sel = np.flatnonzero(run_and_sample(np.arange(N))[0] == b)
+            LOCK[sel] = _locks_at(T[run_and_sample(sel)[1]], members[b].events, n)
     if width > m:
         QDD, TAU = Wv[:, m : m + n], Wv[:, m + n : m + 2 * n]
         todo = np.flatnonzero(np.isnan(QDD[:, 0]))  # the kernel writes a row whole, or not
@@ -362,7 +366,7 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
         QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
         todo = np.arange(len(Yv))
     if len(todo):
-        QDD[todo], TAU[todo] = sim.sample(Tv[todo], Yv[todo], LOCK[todo])
+        QDD[todo], TAU[todo] = sim.sample(T[run_and_sample(todo)[1]], Yv[todo], LOCK[todo])
     if width == m + 2 * n + 2:  # the kernel gave K and P at its samples; the others here
         K, P = Wv[:, m + 2 * n], Wv[:, m + 2 * n + 1]
         rest = np.flatnonzero(np.isnan(K))
@@ -373,8 +377,8 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
         Yr = Yv[rest]
         K[rest] = kinetic_energy(robot, Yr[:, :n], Yr[:, n : 2 * n], armature=sim.armature)
         P[rest] = potential_energy(robot, Yr[:, :n])
-    first = np.flatnonzero(rows[:, 1] == 0)
-    if len(first) == B and np.all(Tv[first] == 0.0) and np.array_equal(Yv[first], Y0):
+    first = np.arange(B) * k if whole else np.flatnonzero(rows[:, 1] == 0)
+    if len(first) == B and T[0] == 0.0 and np.array_equal(Yv[first], Y0):
         E0 = (K + P)[first]  # the first samples are the start
     else:
         K0 = kinetic_energy(robot, Y0[:, :n], Y0[:, n : 2 * n], armature=sim.armature)
@@ -389,15 +393,12 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
             out[valid] = values
         return out if batch else out[0]
 
-    E = K + P
     W, Wf = Yv[:, 2 * n], Yv[:, 2 * n + 1]
-    # E - E0 of each sample's run (by broadcasting when every run has every sample)
-    gained = (E.reshape(B, k) - E0[:, None]).ravel() if whole else E - E0[rows[:, 0]]
-    resid = gained - (W - Wf)
-    moved = [np.abs(gained), np.abs(W), np.abs(Wf), K]
-    floor = 1e-9 * max(1.0, float(np.max(np.abs(P))) if len(P) else 1.0)
-    scale = max(floor, *(float(a.max()) if len(a) else 0.0 for a in moved))
-    drift = float(np.max(np.abs(resid))) if len(resid) else 0.0
+    E, resid = np.empty(len(K)), np.empty(len(K))
+    drift, moved, peak = sim.ig.energy_balance(
+        K, P, W, Wf, E0 if whole else E0[rows[:, 0]], k if whole else -1, E, resid
+    )
+    scale = max(1e-9 * max(1.0, peak), moved)
     events = [e for mem in members for e in mem.events]
     passive = sim.passive and not sim.rubbing and not any(e.what == "held" for e in events)
     relative = drift / scale

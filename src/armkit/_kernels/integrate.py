@@ -749,3 +749,27 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
         STATE[b, 0], STATE[b, 1] = t, h_abs
         STATE[b, 3] += taken
     return 0
+
+
+# ------------------------------------------------------------------- the energy balance
+@jit(nogil=True)
+def energy_balance(K, P, W, Wf, E0, runs, E, resid):
+    """Over the samples of a result (K, P, the work W and the friction loss Wf at each,
+    ``E0[b]`` the start energy of run b, ``runs`` samples per run when every run has every
+    sample, else ``-1`` and ``E0`` given per sample): ``E = K + P`` and the residual
+    ``resid = (E - E0) - (W - Wf)``, which stays 0 for an exact integration. Returns the
+    largest ``|resid|``, the largest of ``|E - E0|``, ``|W|``, ``|Wf|`` and K (the scale the
+    residual is measured against) and the largest ``|P|``, in one pass; a NaN anywhere makes
+    the drift NaN (the balance then fails), as numpy's maxima would."""
+    drift, scale, peak = 0.0, 0.0, 0.0
+    finite = True
+    for i in range(K.shape[0]):
+        e = K[i] + P[i]
+        gained = e - (E0[i // runs] if runs > 0 else E0[i])
+        r = gained - (W[i] - Wf[i])
+        E[i], resid[i] = e, r
+        finite = finite and r == r and gained == gained and P[i] == P[i]
+        drift = max(drift, abs(r))
+        scale = max(scale, abs(gained), abs(W[i]), abs(Wf[i]), K[i])
+        peak = max(peak, abs(P[i]))
+    return (drift if finite else np.nan), scale, peak
