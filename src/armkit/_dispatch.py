@@ -103,7 +103,7 @@ def kernels() -> Any:
 
 def dynamics_kernel(name: str, N: int) -> Any:
     """The dynamics kernel ``name`` for a batch of N rows: its ``_blocks`` form, which runs
-    ``lanes.LANES`` configurations at a time, once N fills a block (the same bits, 2-4x
+    ``lanes.LANES`` configurations at a time, once N fills a block (the same bits, 3-4.5x
     faster), else the one-configuration-at-a-time kernel."""
     k = kernels()
     return getattr(k.dynamics, name + "_blocks" if N >= k.lanes.LANES else name)

@@ -431,12 +431,19 @@ def potential_energy(model, Q, out):
 # ------------------------------------------------- batches: LANES configurations at a time
 # The batch kernels run the steps above on blocks of LANES configurations, each number a
 # vector of LANES lanes (armkit._kernels.lanes): the same code, so a lane gets the bits
-# the one-configuration kernel gets. The rows after the last full block go one at a time.
-# Measured 2-4x the one-at-a-time kernels on one thread (docs/dev/performance.md).
+# the one-configuration kernel gets. The rows after the last full block go to the
+# one-at-a-time kernel. Measured 3-4.5x it on one thread (docs/dev/performance.md).
 @jit(inline="always")
-def lane_scratch(X, n):
-    """``scratch(X, n)`` in three allocations: the kernels run faster when LLVM can see
-    that S, M and the frames do not overlap, and a batch allocates them once."""
+def rows_from(X, b):
+    """Rows b.. of X, or X itself when it has one row for all."""
+    return X if X.shape[0] == 1 else X[b:]
+
+
+@jit(inline="always")
+def scratch_apart(X, n):
+    """``scratch(X, n)`` in three allocations: the steps run faster when LLVM can see that
+    S, M and the frames do not overlap (a batch in lanes, a simulation: they allocate them
+    once, where a single call would pay for each)."""
     return empty_for(X, (n, 6)), empty_for(X, (n, 10)), empty_for(X, (n, 12))
 
 
@@ -454,7 +461,7 @@ def mass_matrix_blocks(model, Q, out):
     if n < 0:
         return BAD_SHAPE
     q, q_lanes = block(n)
-    S, M, frames = lane_scratch(q_lanes, n)
+    S, M, frames = scratch_apart(q_lanes, n)
     D = np.empty((1, n, n, LANES))
     D_lanes, first = lane_array(D), np.int64(0)
     full = N - N % LANES
@@ -463,11 +470,7 @@ def mass_matrix_blocks(model, Q, out):
         chain_at_point(model, q_lanes, first, S, M, frames)
         composite_inertia(model, S, M, D_lanes, first)
         scatter_matrices(D, b, out)
-    S1, M1, frames1 = scratch(Q, n)
-    for b in range(full, N):
-        chain_at_point(model, Q, b, S1, M1, frames1)
-        composite_inertia(model, S1, M1, out, b)
-    return 0
+    return mass_matrix(model, Q[full:], out[full:])
 
 
 @jit(nogil=True)
@@ -477,7 +480,7 @@ def inverse_dynamics_blocks(model, Q, QD, QDD, F, out):
     if n < 0:
         return BAD_SHAPE
     q, q_lanes = block(n)
-    S, M, frames = lane_scratch(q_lanes, n)
+    S, M, frames = scratch_apart(q_lanes, n)
     rows = np.empty((3, 1, n, LANES))  # qd, qdd and tau of a block, and its wrenches f
     qd, qdd, tau, f = rows[0], rows[1], rows[2], np.empty((1, 6, LANES))
     qd_l, qdd_l, f_l, tau_l = lane_array(qd), lane_array(qdd), lane_array(f), lane_array(tau)
@@ -490,27 +493,25 @@ def inverse_dynamics_blocks(model, Q, QD, QDD, F, out):
         gather(F, b, f)
         newton_euler(model, q_lanes, qd_l, qdd_l, f_l, first, tau_l, first, S, M, frames)
         scatter_rows(tau, b, out)
-    S1, M1, frames1 = scratch(Q, n)
-    for b in range(full, N):
-        newton_euler(model, Q, QD, QDD, F, b, out, b, S1, M1, frames1)
-    return 0
+    return inverse_dynamics(
+        model, Q[full:], rows_from(QD, full), rows_from(QDD, full), rows_from(F, full), out[full:]
+    )
 
 
 @jit(nogil=True)
 def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
-    """``forward_dynamics`` for a batch; a block in which some D is not positive definite
-    is solved again one row at a time, to say which."""
+    """``forward_dynamics`` for a batch; a block in which some D is not positive definite,
+    and the rows after the last block, go to the one-at-a-time kernel (which says which
+    row)."""
     n, N = torque_shapes(model, Q, QD, TAU, F, out)
     if n < 0:
         return BAD_SHAPE
     q, q_lanes = block(n)
-    S, M, frames = lane_scratch(q_lanes, n)
+    S, M, frames = scratch_apart(q_lanes, n)
     rows = np.empty((3, 1, n, LANES))  # qd, tau and qdd of a block
     qd, tau, qdd, f = rows[0], rows[1], rows[2], np.empty((1, 6, LANES))
     D_l, L_l, zero_l, bias_l, rhs_l = forward_scratch(q_lanes, n)
     qd_l, tau_l, f_l, qdd_l = lane_array(qd), lane_array(tau), lane_array(f), lane_array(qdd)
-    S1, M1, frames1 = scratch(Q, n)
-    D, L, zero, bias, rhs = forward_scratch(Q, n)
     first = np.int64(0)
     full = N - N % LANES
     status = 0
@@ -524,12 +525,13 @@ def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
                            D_l, L_l, zero_l, bias_l, rhs_l):  # fmt: skip
                 scatter_rows(qdd, b, out)
                 continue
-        for r in range(b, min(b + LANES, N)):
-            solved = forward_row(
-                model, Q, QD, TAU, F, r, out, S1, M1, frames1, D, L, zero, bias, rhs
-            )
-            if not solved and status == 0:
-                status = SINGULAR_ROW + r
+        hi = min(b + LANES, N)
+        one = forward_dynamics(
+            model, Q[b:hi], rows_from(QD, b)[: hi - b], rows_from(TAU, b)[: hi - b],
+            rows_from(F, b)[: hi - b], out[b:hi],
+        )  # fmt: skip
+        if one > 0 and status == 0:  # 1 + the row in the block
+            status = b + one
     return status
 
 
@@ -540,7 +542,7 @@ def coriolis_matrix_blocks(model, Q, QD, out):
     if n < 0:
         return BAD_SHAPE
     q, q_lanes = block(n)
-    S, M, frames = lane_scratch(q_lanes, n)
+    S, M, frames = scratch_apart(q_lanes, n)
     qd = np.empty((1, n, LANES))
     C = np.empty((1, n, n, LANES))
     twists = empty_for(q_lanes, (2, n, 6))
@@ -554,9 +556,4 @@ def coriolis_matrix_blocks(model, Q, QD, out):
         chain_at_point(model, q_lanes, first, S, M, frames)
         coriolis_at(S, M, qd_l, first, C_l, first, V_l, h_l)
         scatter_matrices(C, b, out)
-    S1, M1, frames1 = scratch(Q, n)
-    twists1 = empty_for(Q, (2, n, 6))
-    for b in range(full, N):
-        chain_at_point(model, Q, b, S1, M1, frames1)
-        coriolis_at(S1, M1, QD, row(QD, b), out, b, twists1[0], twists1[1])
-    return 0
+    return coriolis_matrix(model, Q[full:], rows_from(QD, full), out[full:])

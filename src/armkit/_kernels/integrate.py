@@ -161,9 +161,9 @@ def source_torque(src, cmodel, speed, t, Q, QD, out, V, A, F):
 def forward_dynamics_work(X, n):
     """Scratch of ``dynamics.forward_row`` on rows like X (``lanes.empty_for``): ``(S,
     M, frames, D, L, zero, bias, rhs)``."""
+    S, M, frames = dynamics.scratch_apart(X, n)
     return (
-        empty_for(X, (n, 6)), empty_for(X, (n, 10)), empty_for(X, (n, 12)),
-        empty_for(X, (1, n, n)), empty_for(X, (n, n)), zeros_for(X, (1, n)),
+        S, M, frames, empty_for(X, (1, n, n)), empty_for(X, (n, n)), zeros_for(X, (1, n)),
         empty_for(X, (1, n)), empty_for(X, (n,)),
     )  # fmt: skip
 
