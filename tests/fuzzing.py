@@ -295,6 +295,8 @@ def attempt(label: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tu
     exception, a warning, an overlong message)."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        # an object another test left open may be collected here and warn; it is not fn's
+        warnings.simplefilter("ignore", ResourceWarning)
         try:
             result = fn(*args, **kwargs)
         except armkit.ArmkitError as e:

@@ -8,6 +8,8 @@ for a 2D axes ``ax.transData`` of the picture coordinates.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -20,6 +22,39 @@ def render(fig) -> np.ndarray:
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+@dataclass(frozen=True)
+class Picture:
+    """What a test reads from a picture file; the file is closed again when it is made."""
+
+    format: str
+    size: tuple[int, int]
+    frames: np.ndarray  # (frames, H, W, 3) uint8, RGB
+    durations: list[int]  # ms per frame (GIF), else []
+
+    @property
+    def n_frames(self) -> int:
+        return len(self.frames)
+
+    @property
+    def rgb(self) -> np.ndarray:
+        return self.frames[0]
+
+
+def picture(path: str | Path) -> Picture:
+    """Read every frame of ``path`` and close it (an image left open warns when collected,
+    inside whatever test is running then)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        frames, durations = [], []
+        for i in range(getattr(im, "n_frames", 1)):
+            im.seek(i)
+            frames.append(np.asarray(im.convert("RGB")))
+            if "duration" in im.info:
+                durations.append(im.info["duration"])
+        return Picture(im.format, im.size, np.array(frames), durations)
 
 
 def pixel_of(ax, p, height: int) -> np.ndarray:

@@ -22,12 +22,23 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from PIL import Image
 
 import armkit
 import armkit.plot as plot
 from conftest import random_chain, random_transform
-from pixels import blue, dark, gid_artists, green, line_points, near, pixel_of, purple, red, render
+from pixels import (
+    blue,
+    dark,
+    gid_artists,
+    green,
+    line_points,
+    near,
+    picture,
+    pixel_of,
+    purple,
+    red,
+    render,
+)
 
 Q_PUMA = np.array([0.0, np.pi / 4, -np.pi, 0.0, np.pi / 4, 0.0])
 Q_STANFORD = np.array([0.2, 0.9, 0.6, 0.3, 0.5, 0.1])
@@ -59,7 +70,7 @@ def test_import_armkit_does_not_load_matplotlib():
 def test_a_puma_png_is_a_real_picture(tmp_path):
     robot = armkit.load("puma560")
     plot.arm(robot, Q_PUMA, out=tmp_path / "puma.png")
-    img = np.asarray(Image.open(tmp_path / "puma.png").convert("RGB"))
+    img = picture(tmp_path / "puma.png").rgb
     assert img.shape == (480, 480, 3)
     ink = np.any(img < 200, axis=-1).mean()  # not background, panes or grid
     assert 0.01 < ink < 0.4, ink
@@ -347,7 +358,7 @@ def test_no_figure_survives_a_loop_of_200_drawings(tmp_path):
     gc.collect()
     assert sum(r() is not None for r in refs) == 0
     assert plt.get_fignums() == []  # pyplot never saw them
-    assert Image.open(tmp_path / "loop.png").size == (64, 64)
+    assert picture(tmp_path / "loop.png").size == (64, 64)
 
 
 def test_figures_show_inline_and_write_svg_with_named_parts(tmp_path):

@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from clirun import assert_user_error, run
+from pixels import picture
 
 
 def test_draw_writes_the_picture_asked_for(tmp_path):
@@ -29,9 +29,9 @@ def test_draw_writes_the_picture_asked_for(tmp_path):
     ).stdout
     assert text.startswith(f"wrote {out}: planar-2r at q = [20.0000, 45.0000], 2D, 320 x 240 px")
     assert "velocity ellipsoid and Jacobian columns at the end effector" in text
-    img = Image.open(out)
+    img = picture(out)
     assert img.format == "PNG" and img.size == (320, 240)
-    assert np.any(np.asarray(img.convert("RGB")) < 100)  # something drawn
+    assert np.any(img.rgb < 100)  # something drawn
 
 
 def test_draw_json_and_svg(tmp_path, capsys):
@@ -82,9 +82,8 @@ def test_demo_writes_the_tours_pictures(tmp_path):
     assert {p.name for p in folder.iterdir()} == names
     for name in names:
         assert name in out
-        img = Image.open(folder / name)
-        assert img.format == ("GIF" if name.endswith(".gif") else "PNG")
-    gif = Image.open(folder / "motion.gif")
+        assert picture(folder / name).format == ("GIF" if name.endswith(".gif") else "PNG")
+    gif = picture(folder / "motion.gif")
     assert gif.n_frames >= 20 and gif.size == (400, 400)
     not_a_folder = tmp_path / "file.txt"
     not_a_folder.write_text("x")

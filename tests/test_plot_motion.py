@@ -14,11 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from PIL import Image
 
 import armkit
 import armkit.plot as plot
-from pixels import gid_artists, line_points
+from pixels import gid_artists, line_points, picture
 
 
 @dataclass
@@ -49,13 +48,8 @@ def swing(robot, duration=2.0, k=401, batch=None, still_after=None):
 
 
 def gif_frames(path):
-    im = Image.open(path)
-    frames, durations = [], []
-    for i in range(im.n_frames):
-        im.seek(i)
-        durations.append(im.info["duration"])
-        frames.append(np.asarray(im.convert("RGB")))
-    return np.array(frames), durations
+    gif = picture(path)
+    return gif.frames, gif.durations
 
 
 def test_a_resolved_rate_motion_becomes_a_gif(tmp_path):
@@ -101,14 +95,14 @@ def test_a_batch_side_by_side_or_overlaid(tmp_path):
     f_side, _ = gif_frames(side)
     f_over, _ = gif_frames(over)
     assert f_side.shape == (11, 200, 400, 3) and f_over.shape == (11, 200, 200, 3)
-    assert Image.open(plot.animate(tr, tmp_path / "auto.gif", fps=2)).size == (960, 480)
+    assert picture(plot.animate(tr, tmp_path / "auto.gif", fps=2)).size == (960, 480)
     # left and right halves differ: two members, each in its own panel
     assert np.abs(f_side[5, :, :200].astype(int) - f_side[5, :, 200:]).sum() > 0
     # a list of Motions is a batch too
     m = [armkit.resolved_rate(robot, q0, xdot=[0.2, 0], rows="x,y", duration=0.5)
          for q0 in ([0.3, 0.8], [0.5, 1.2])]  # fmt: skip
     two = plot.animate(m, tmp_path / "two.gif", robot=robot, fps=10, size=(320, 160))
-    assert Image.open(two).n_frames == 6
+    assert picture(two).n_frames == 6
 
 
 def test_mp4_goes_through_ffmpeg(tmp_path, monkeypatch):

@@ -38,6 +38,8 @@ MODELS = [*armkit.robots.names(), *IMPLAUSIBLE]
 def load_model(name: str) -> tuple[armkit.Robot, list[warnings.WarningMessage]]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        # an object another test left open may be collected here and warn; it is not load's
+        warnings.simplefilter("ignore", ResourceWarning)
         robot = armkit.load(PUBLISHED / name if name.endswith(".yaml") else name)
     return robot, list(caught)
 
