@@ -173,6 +173,29 @@ def test_passive_energy_drift_below_1e_8_at_tight_tolerances():
     assert np.allclose(E, tr.energy, rtol=0, atol=1e-12)
 
 
+def test_each_samples_energy_is_k_plus_p_at_its_state(chain):
+    """The compiled integrators take a sample's K and P from the walk of the step that
+    leaves it (``K = 1/2 qd^T D qd`` from its D, ``P`` from its link inertias' first
+    moments); the samples no step leaves (the last) get them from kinetic_energy and
+    potential_energy. Either way they are K + P at the sample's state: one run, and a batch
+    in lanes, on 7-joint chains with prismatic joints, base and tool."""
+    from armkit._kernels.lanes import LANES
+
+    robot, q0, qd0, _ = chain
+    rng = np.random.default_rng(3)
+    for B in (1, LANES + 3):
+        Q0 = q0 + rng.uniform(-0.05, 0.05, (B, robot.n))
+        QD0 = qd0 + rng.uniform(-0.5, 0.5, (B, robot.n))
+        for method in ("rk4", "semi-implicit-euler"):
+            tr = armkit.simulate(robot, Q0 if B > 1 else Q0[0], QD0 if B > 1 else QD0[0],
+                                 duration=0.05, method=method, dt=1e-3, joint_limits="ignore",
+                                 progress=False)  # fmt: skip
+            E = armkit.kinetic_energy(robot, tr.q, tr.qd) + armkit.potential_energy(robot, tr.q)
+            scale = max(1.0, np.abs(E).max())
+            assert np.isfinite(tr.energy).all()
+            assert np.abs(tr.energy - E).max() <= 1e-12 * scale, (B, method)
+
+
 def test_a_loose_integration_is_flagged():
     robot = armkit.load("planar-2r")
     tr = armkit.simulate(robot, [0.3, 0.9], duration=2.0, method="semi-implicit-euler", dt=0.02,

@@ -595,9 +595,14 @@ class FixedRun(Runner):
             ks.append(steps)
         self.sample_steps = np.array(ks)
         self.T = np.where(self.sample_steps >= steps, duration, self.sample_steps * h)
-        # + each sample's qdd, tau, K and P
-        self.OUT = np.full((B, len(ks), m + 2 * self.n + 2), np.nan)
-        self.OUT[:, 0, :m] = Y0
+        # + each sample's qdd, tau, K and P; a sample's qdd and K are NaN until the step that
+        # leaves it has given them (integrate.unfilled), and samples no member reaches are
+        # never read (count). No pass over the whole array here: the kernels' threads write
+        # it, from the start (sample 0) on, and its fresh memory costs them in parallel
+        self.OUT = np.empty((B, len(ks), m + 2 * self.n + 2))
+        if not self.sim.compiled:
+            self.OUT[:, 0, :m] = Y0
+            self.OUT[:, 0, m:] = np.nan
         self.Y = Y0.copy()
         self.LOCK = np.zeros((B, self.n))
         self.K = np.zeros(B, dtype=np.int64)
@@ -618,7 +623,9 @@ class FixedRun(Runner):
     def store(self, b: int, k: int) -> None:
         r = self.sample_index(k)
         if r is not None:
-            self.OUT[b, r, : self.Y.shape[1]] = self.Y[b]
+            m = self.Y.shape[1]
+            self.OUT[b, r, :m] = self.Y[b]
+            self.OUT[b, r, m:] = np.nan  # until a step leaves it (integrate.unfilled)
             self.count[b] = r + 1
 
     def finish(self, b: int) -> None:
@@ -634,6 +641,8 @@ class FixedRun(Runner):
                 for b in live:
                     if self.results[b].status == COMPLETED:
                         self.budget(b, self.time(int(self.K[b])))
+                    if int(self.K[b]) == 0:  # the start, which no kernel may have written
+                        self.store(b, 0)
                     self.finish(b)
                 return
             base = min(int(self.K[b]) for b in live)

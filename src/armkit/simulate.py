@@ -354,9 +354,10 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
     def run_and_sample(i: Array) -> tuple[Array, Array]:
         return (i // k, i % k) if whole else (rows[i, 0], rows[i, 1])
 
-    LOCK = np.zeros((N, n))
+    LOCK = None  # the held joints at each row, when some run has events
     for b in range(B):
         if members[b].events:
+            LOCK = np.zeros((N, n)) if LOCK is None else LOCK
             sel = np.flatnonzero(run_and_sample(np.arange(N))[0] == b)
             LOCK[sel] = _locks_at(T[run_and_sample(sel)[1]], members[b].events, n)
     if width > m:
@@ -366,7 +367,8 @@ def _assemble(robot, sim, T, OUT, count, members, Y0, batch, method, dt, rtol, a
         QDD, TAU = np.empty((len(Yv), n)), np.empty((len(Yv), n))
         todo = np.arange(len(Yv))
     if len(todo):
-        QDD[todo], TAU[todo] = sim.sample(T[run_and_sample(todo)[1]], Yv[todo], LOCK[todo])
+        held = np.zeros((len(todo), n)) if LOCK is None else LOCK[todo]
+        QDD[todo], TAU[todo] = sim.sample(T[run_and_sample(todo)[1]], Yv[todo], held)
     if width == m + 2 * n + 2:  # the kernel gave K and P at its samples; the others here
         K, P = Wv[:, m + 2 * n], Wv[:, m + 2 * n + 1]
         rest = np.flatnonzero(np.isnan(K))

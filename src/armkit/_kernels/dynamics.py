@@ -169,7 +169,7 @@ def matrix_shapes(model, Q, QD, out):
 def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
     """``tau[t] = D qdd + C qd + g + friction + J^T F`` at row b of Q, QD, QDD, F (see the
     module docstring); QDD may be zeros (the bias of forward dynamics). Leaves S and M as
-    ``chain_at_point`` makes them."""
+    ``chain_at_point`` makes them, and returns P, the point they are taken about."""
     n = S.shape[0]
     qd, qdd, f = row(QD, b), row(QDD, b), row(F, b)
     T_n, P = chain_at_point(model, Q, b, S, M, frames)
@@ -189,6 +189,7 @@ def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
             + model[1 + i, ARMATURE] * QDD[qdd, i]
             + joint_friction(model, i, QD[qd, i])
         )
+    return P
 
 
 @jit(nogil=True)
@@ -240,19 +241,20 @@ def forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rh
     """``out[b] = qdd = D^-1 (tau - C qd - g - friction - J^T F)`` at row b: the bias by
     Newton-Euler with ``qdd = 0`` (``zero``, a row of zeros), D from the same walk by
     composite inertias (``D``: a batch of one), then a Cholesky solve (``L`` its factor,
-    ``bias`` a row, ``rhs`` n numbers: scratch). False, and ``out[b]`` left as it was, when
-    D is not positive definite."""
+    ``bias`` a row, ``rhs`` n numbers: scratch). Returns ``(solved, P)``: False, and
+    ``out[b]`` left as it was, when D is not positive definite; P is the point the walk's S
+    and M are about (``walk_energies`` takes them)."""
     n = S.shape[0]
     first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-    newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
+    P = newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
     composite_inertia(model, S, M, D, first)
     if not cholesky(D[0], n, L):
-        return False
+        return False, P
     t = row(TAU, b)
     for i in range(n):
         rhs[i] = TAU[t, i] - bias[0, i]
     cholesky_solve(L, n, rhs, out[b])
-    return True
+    return True, P
 
 
 @jit(inline="always")
@@ -399,6 +401,31 @@ def kinetic_energy(model, Q, QD, out):
     return 0
 
 
+@jit(inline="always")
+def walk_energies(model, QD, b, D, M, P):
+    """``(K, P)`` at row b of QD from a walk's mass matrix ``D`` (a batch of one) and link
+    inertias ``M`` about the point P (``forward_row``'s): ``K = 1/2 qd^T D qd`` (the
+    armature is in D's diagonal) and ``P = -g^T sum_i m_i c_i = -g^T (m P + sum_i h_i)``,
+    with ``h_i = m_i (c_i - P)`` the first moments in M and m the arm's mass. The same
+    numbers as ``kinetic_energy`` and ``potential_energy`` up to rounding."""
+    n = M.shape[0]
+    r = row(QD, b)
+    K = 0.0
+    for i in range(n):
+        Dqd = 0.0
+        for j in range(n):
+            Dqd += D[0, i, j] * QD[r, j]
+        K += QD[r, i] * Dqd
+    m, hx, hy, hz = 0.0, 0.0, 0.0, 0.0
+    for i in range(n):
+        m += M[i, 0]
+        hx += M[i, 1]
+        hy += M[i, 2]
+        hz += M[i, 3]
+    g = vec3(model, 0, GRAVITY)
+    return 0.5 * K, -(g[0] * (m * P[0] + hx) + g[1] * (m * P[1] + hy) + g[2] * (m * P[2] + hz))
+
+
 @jit
 def quadratic(model, j, w):
     """``w^T I w`` for link j's inertia tensor I (about its centre of mass, its frame's
@@ -522,7 +549,7 @@ def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
             gather(TAU, b, tau)
             gather(F, b, f)
             if forward_row(model, q_lanes, qd_l, tau_l, f_l, first, qdd_l, S, M, frames,
-                           D_l, L_l, zero_l, bias_l, rhs_l):  # fmt: skip
+                           D_l, L_l, zero_l, bias_l, rhs_l)[0]:  # fmt: skip
                 scatter_rows(qdd, b, out)
                 continue
         hi = min(b + LANES, N)

@@ -171,15 +171,16 @@ def forward_dynamics_work(X, n):
 @jit
 def work_arrays(X, n):
     """Scratch of one run on rows like X (a plain array, or a LaneArray for runs in lanes:
-    ``lanes.empty_for``): ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, tau0)``, the
+    ``lanes.empty_for``): ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, start, at)``, the
     forward-dynamics kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no
-    end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,) and
-    the torque of a step's first stage ``tau0`` (n,)."""
+    end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,),
+    what a step's first stage leaves for its sample ``start`` (n + 2,: the torque, K and
+    P; ``keep_start``) and the point its walk was about ``at`` (3,)."""
     return (
         forward_dynamics_work(X, n), empty_for(X, (1, n)), empty_for(X, (1, n)),
         empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
         zeros_for(X, (1, 6)), empty_for(X, (7, 2 * n + 2)), zeros_for(X, (n,)),
-        zeros_for(X, (n,)),
+        zeros_for(X, (n + 2,)), zeros_for(X, (3,)),
     )  # fmt: skip
 
 
@@ -227,7 +228,7 @@ def rates(plant, src, t, y, lock, dy, work):
     """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring). Returns OK, or SINGULAR
     when D (with the held joints held) is not positive definite."""
     model, friction, speed, rubbing = plant
-    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam, _ = work
+    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam, _, at = work
     n = Q.shape[1]
     held = False
     for j in range(n):
@@ -256,10 +257,12 @@ def rates(plant, src, t, y, lock, dy, work):
     if not held:
         S, M, frames, D, L, zero, bias, rhs = fd_work
         first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-        if not dynamics.forward_row(
+        solved, P = dynamics.forward_row(
             model, Q, QD, NET, F, first, QDD, S, M, frames, D, L, zero, bias, rhs
-        ):
+        )
+        if not solved:
             return SINGULAR
+        at[0], at[1], at[2] = P
     for j in range(n):
         dy[j] = QD[0, j]
         dy[n + j] = QDD[0, j]
@@ -307,7 +310,7 @@ def step(plant, src, method, tab, t, h, y, lock, out, work):
         status = rates(plant, src, t, y, lock, k[0], work)
         if status != OK:
             return status
-        keep_torque(work)
+        keep_start(plant[0], work)
         if method == DORMAND_PRINCE:
             return dormand_prince(plant, src, tab, t, h, y, out, lock, work)
         for i in range(m):
@@ -327,7 +330,7 @@ def step(plant, src, method, tab, t, h, y, lock, out, work):
         if status != OK:
             return status
         if s == 0:
-            keep_torque(work)
+            keep_start(plant[0], work)
     for i in range(m):
         out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
     return OK
@@ -343,11 +346,17 @@ def any_held(lock):
 
 
 @jit(inline="always")
-def keep_torque(work):
-    """``tau0 = TAU``: the torque at the start of the step (the sample's, for the output)."""
-    TAU, tau0 = work[3], work[10]
-    for j in range(tau0.shape[0]):
-        tau0[j] = TAU[0, j]
+def keep_start(model, work):
+    """What a step's first stage leaves for the sample at its start: ``start = (tau, K,
+    P)``, the stage's torque and, from its walk, the energies (``dynamics.walk_energies``;
+    meaningless when a joint is held: the walk did not run, and ``run`` does not take
+    them then)."""
+    fd, QD, TAU, start, at = work[0], work[2], work[3], work[10], work[11]
+    n = QD.shape[1]
+    for j in range(n):
+        start[j] = TAU[0, j]
+    P = (at[0], at[1], at[2])
+    start[n], start[n + 1] = dynamics.walk_energies(model, QD, np.int64(0), fd[3], fd[1], P)
 
 
 @jit
@@ -389,11 +398,13 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
         INFO):  # fmt: skip
     """Advance every member b (rows of Y, LOCK, K, OUT, INFO) from step ``K[b]`` (state
     ``Y[b]``) to step ``until`` of the time grid ``grid = (h, duration, steps)`` (step k at
-    ``t_k = k h``, the last at ``duration``), writing the state after each step k with
-    ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k), :2n + 2]`` (and, when
+    ``t_k = k h``, the last at ``duration``), writing the start (at step 0) and the state
+    after each step k with ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k),
+    :2n + 2]`` (and, when
     OUT has 2n more columns, the sample's qdd and tau after them, from the first stage of
-    the step that leaves it: a sample no step leaves keeps what was there; with two more,
-    the sample's K and P, ``sample_energies``). A member stops early
+    the step that leaves it; with two more, the sample's K and P from the same stage, unless
+    a joint is held: NaN then). A sample's first qdd and its K are NaN until that step has
+    run (``unfilled``: the caller fills the samples no step leaves). A member stops early
     at a step whose status is not OK (its state and K stay before that step), or after
     letting a held joint go (RELEASED, before the step), and records ``INFO[b] = (status,
     step, joint)``. Returns -1 for arrays that do not fit, else 0."""
@@ -407,16 +418,21 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
     wide = OUT.shape[2] >= m + 2 * n  # room for each sample's qdd and tau
     energies = OUT.shape[2] == m + 2 * n + 2  # and its K and P
     work = work_arrays(Y, n)
+    start = work[10]
     y_next = np.empty(m)
-    rows, e = np.empty((2, 1, n)), np.empty((2, 1, 1))
     for b in range(B):
         y, lock = Y[b], LOCK[b]
         INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
         k = int(K[b])
+        if k == 0:  # the start is sample 0
+            for i in range(m):
+                OUT[b, 0, i] = y[i]
+            unfilled(OUT, b, 0, m, n)
         while k < until:
             t = k * h
             t_next = duration if k + 1 >= steps else (k + 1) * h
-            if any_held(lock):
+            held = any_held(lock)
+            if held:
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
                     INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
@@ -426,7 +442,10 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
                 r = k // stride
                 for j in range(n):
                     OUT[b, r, m + j] = work[8][0, n + j]
-                    OUT[b, r, m + n + j] = work[10][j]
+                    OUT[b, r, m + n + j] = start[j]
+                if energies:  # and K, P (from the walk, which a held joint skips)
+                    OUT[b, r, m + 2 * n] = np.nan if held else start[n]
+                    OUT[b, r, m + 2 * n + 1] = np.nan if held else start[n + 1]
             joint = -1
             if status == OK:
                 status, joint = check_state(y_next, n, lock, limits, mode, max_speed)
@@ -440,11 +459,19 @@ def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK,
                 r = k // stride if k % stride == 0 else k // stride + 1
                 for i in range(m):
                     OUT[b, r, i] = y[i]
-                if energies:
-                    sample_energies(plant[0], y, rows, e)
-                    OUT[b, r, m + 2 * n], OUT[b, r, m + 2 * n + 1] = e[0, 0, 0], e[1, 0, 0]
+                unfilled(OUT, b, r, m, n)
         K[b] = k
     return 0
+
+
+@jit(inline="always")
+def unfilled(OUT, b, r, m, n):
+    """Mark sample r of member b as waiting for the step that leaves it: NaN in its first
+    qdd and its K, where OUT has them (``run``)."""
+    if OUT.shape[2] >= m + 2 * n:
+        OUT[b, r, m] = np.nan
+    if OUT.shape[2] == m + 2 * n + 2:
+        OUT[b, r, m + 2 * n] = np.nan
 
 
 @jit(inline="always")
@@ -452,18 +479,6 @@ def out_fits(OUT, m, n):
     """A run's samples ``OUT (B, k, w)`` hold the state (``w = m``), and qdd and tau (``m +
     2n``), and K and P (``m + 2n + 2``)."""
     return OUT.shape[2] == m or OUT.shape[2] == m + 2 * n or OUT.shape[2] == m + 2 * n + 2
-
-
-@jit
-def sample_energies(model, y, rows, e):
-    """``e[0, 0, 0] = K`` and ``e[1, 0, 0] = P`` at the state y, through ``rows`` (2, 1, n)
-    for its q and qd (a float run, or a block of them in lanes)."""
-    n = rows.shape[2]
-    for j in range(n):
-        rows[0, 0, j] = y[j]
-        rows[1, 0, j] = y[n + j]
-    dynamics.kinetic_energy(model, rows[0], rows[1], e[0])
-    dynamics.potential_energy(model, rows[0], e[1])
 
 
 @jit(nogil=True)
@@ -490,8 +505,7 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
     y, y_next, one = np.empty((m, LANES)), np.empty((m, LANES)), np.empty(m)
     y_l, y_next_l = lane_array(y), lane_array(y_next)
     work = work_arrays(y_l, n)
-    rows, e = empty_for(y_l, (2, 1, n)), empty_for(y_l, (2, 1, 1))
-    stages, tau0 = work[8].data, work[10].data  # (7, m, LANES), (n, LANES)
+    stages, start = work[8].data, work[10].data  # (7, m, LANES), (n + 2, LANES)
     free = np.zeros(n)  # no joint held
     # the source without its model (a table or PD needs none): what needs it is not compiled
     lane_src = (src[0], src[1], src[2], src[3], src[4], src[5], src[6], None, src[8])
@@ -505,6 +519,11 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
             for lane in range(LANES):
                 y[i, lane] = Y[b + lane, i]
         k = int(K[b])
+        if k == 0:  # the start is sample 0
+            for lane in range(LANES):
+                for i in range(m):
+                    OUT[b + lane, 0, i] = y[i, lane]
+                unfilled(OUT, b + lane, 0, m, n)
         while k < until:
             t = k * h
             t_next = duration if k + 1 >= steps else (k + 1) * h
@@ -517,12 +536,15 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
                 fine = fine and check_state(one, n, free, limits, mode, max_speed)[0] == OK
             if not fine:
                 break
-            for lane in range(LANES):
-                if wide and k % stride == 0:  # the sample at step k: qdd, tau
-                    r = k // stride
+            if wide and k % stride == 0:  # the sample at step k: qdd, tau (and K, P)
+                r = k // stride
+                for lane in range(LANES):
                     for j in range(n):
                         OUT[b + lane, r, m + j] = stages[0, n + j, lane]
-                        OUT[b + lane, r, m + n + j] = tau0[j, lane]
+                        OUT[b + lane, r, m + n + j] = start[j, lane]
+                    if energies:
+                        OUT[b + lane, r, m + 2 * n] = start[n, lane]
+                        OUT[b + lane, r, m + 2 * n + 1] = start[n + 1, lane]
             for i in range(m):
                 for lane in range(LANES):
                     y[i, lane] = y_next[i, lane]
@@ -532,11 +554,7 @@ def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y
                 for lane in range(LANES):
                     for i in range(m):
                         OUT[b + lane, r, i] = y[i, lane]
-                if energies:
-                    sample_energies(plant[0], y_l, rows, e)
-                    for lane in range(LANES):
-                        OUT[b + lane, r, m + 2 * n] = e.data[0, 0, 0, lane]
-                        OUT[b + lane, r, m + 2 * n + 1] = e.data[1, 0, 0, lane]
+                    unfilled(OUT, b + lane, r, m, n)
         for lane in range(LANES):
             for i in range(m):
                 Y[b + lane, i] = y[i, lane]
