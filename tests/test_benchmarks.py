@@ -196,3 +196,38 @@ def test_the_symbolic_benchmarks_sympy_models_are_the_same_arms(name: str) -> No
     bench.mechanics_check(robot, LM.mass_matrix, LM.forcing, q_l, qd_l)
     with pytest.raises(SystemExit, match="disagrees"):  # and the check can fail
         bench.mechanics_check(robot, 2 * M, sp.zeros(robot.n, 1), q, u)
+
+
+def test_the_cpp_benchmarks_model_file_is_the_same_robot(tmp_path, monkeypatch) -> None:
+    """benchmarks/pinocchio_cpp.py hands its C++ RK4 the robot as a text file: read back the
+    way the C++ program reads it (joint kinds, placements, inertias, armature, gravity), it
+    gives armkit's forward dynamics, on a chain with prismatic joints, base and tool."""
+    import pinocchio as pin
+
+    import pinocchio_cpp as bench
+
+    monkeypatch.setattr(bench, "BUILD", tmp_path)
+    robot = random_chain(8, n=7, convention="modified")
+    assert "prismatic" in robot.joint_types
+    q0 = robot.random_q(1, seed=2)[0]
+    words = bench.model_file(robot, q0, 1e-3, 10, 3).read_text().split()
+    n = int(words[0])
+    head = [float(w) for w in words[1 : 7 + 2 * n]]
+    assert n == robot.n and np.allclose(head[:3], robot.gravity) and head[3:6] == [1e-3, 10, 3]
+    np.testing.assert_array_equal(head[6 : 6 + n], q0)
+    model, parent, armature = pin.Model(), 0, []
+    rows = np.array(words[7 + 2 * n :], dtype=float).reshape(n, 27)
+    for j, r in enumerate(rows):
+        joint = pin.JointModelRZ() if r[0] == 0 else pin.JointModelPZ()
+        placement = pin.SE3(r[1:10].reshape(3, 3), r[10:13])
+        parent = model.addJoint(parent, joint, placement, f"joint{j + 1}")
+        inertia = pin.Inertia(r[13], r[14:17], r[17:26].reshape(3, 3))
+        model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())  # as the C++ default
+        armature.append(r[26])
+    model.armature = np.array(armature)
+    model.gravity = pin.Motion(np.array(head[:3]), np.zeros(3))
+    data = model.createData()
+    for q, qd in zip(robot.random_q(3, seed=4), robot.random_q(3, seed=5), strict=True):
+        tau = np.linspace(-1, 1, n)
+        qdd = armkit.forward_dynamics(robot, q, qd, tau, friction=False)
+        np.testing.assert_allclose(pin.aba(model, data, q, qd, tau), qdd, rtol=1e-9, atol=1e-9)
