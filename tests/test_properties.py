@@ -16,8 +16,10 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import armkit
+from armkit._kernels import dynamics as dyn
 from conftest import random_chain
 from test_chains import general_chain
 
@@ -138,3 +140,29 @@ def test_forward_dynamics_inverts_inverse_dynamics(robot, data):
     back = armkit.forward_dynamics(robot, q, qd, tau)
     cond = np.linalg.cond(armkit.mass_matrix(robot, q))
     np.testing.assert_allclose(back, qdd, atol=1e-12 * cond * scale_of(qdd, tau))
+
+
+@njit(cache=True)
+def _walk_energies(model, q, qd):
+    """``dynamics.walk_energies`` after ``forward_row``'s walk, as the integrators take it."""
+    n = q.shape[1]
+    S, M, frames = dyn.scratch_apart(q, n)
+    D, L, zero, bias, rhs = dyn.forward_scratch(q, n)
+    out, tau, F = np.empty((1, n)), np.zeros((1, n)), np.zeros((1, 6))
+    first = np.int64(0)
+    _, P = dyn.forward_row(model, q, qd, tau, F, first, out, S, M, frames, D, L, zero, bias, rhs)
+    return dyn.walk_energies(model, qd, first, D, M, P)
+
+
+@given(robot=robots(), data=st.data())
+def test_the_walks_energies_are_k_and_p(robot, data):
+    """What the integrators take from a forward-dynamics walk, ``K = 1/2 qd^T D qd`` and
+    ``P = -g^T (m p + sum_i h_i)`` (the first moments of the link inertias about the walk's
+    point p), is the kinetic and potential energy, near-singular states included."""
+    q, qd, _ = data.draw(states(robot))
+    K, P = _walk_energies(robot.packed, q[None].copy(), qd[None].copy())
+    K_ref, P_ref = armkit.kinetic_energy(robot, q, qd), armkit.potential_energy(robot, q)
+    assert abs(K - K_ref) <= 1e-12 * scale_of(K_ref)
+    reach = 1.0 + np.abs(armkit.fk_all(robot, q)[..., :3, 3]).max()  # centres of mass: nearby
+    weight = robot.masses.sum() * np.linalg.norm(robot.gravity) * reach
+    assert abs(P - P_ref) <= 1e-12 * scale_of(P_ref, weight)
