@@ -11,8 +11,9 @@
   ``--fdyn-friction`` runs it).
 
 Every result is checked before it is timed (the final states agree). Rounds alternate the
-libraries so that the shared machine's load falls on both; medians over the rounds, and
-the range of the ratios. Writes benchmarks/results/simulate.json.
+libraries so that the shared machine's load falls on both; in a round each job is called
+as many times as take 50 ms (once, for the calls that take longer) and timed per call;
+medians over the rounds, and the range of the ratios. Writes benchmarks/results/simulate.json.
 
     .venv/bin/python benchmarks/simulate.py [--rounds 5] [--fdyn-friction]
 """
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import time
@@ -32,6 +34,7 @@ import armkit
 
 Q_NOMINAL = np.array([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0])
 RESULTS = Path(__file__).parent / "results" / "simulate.json"
+MIN_ROUND = 0.05  # s: a job's calls in one round
 
 
 def pinocchio_rk4(robot: armkit.Robot):
@@ -131,15 +134,20 @@ def main() -> None:
                                                progress=False),
     }  # fmt: skip
     per = {"armkit_rk4_10s": 10.0, "armkit_batch": 256.0}  # per second, per trajectory
+    # each job is called enough times in a round to take MIN_ROUND (as timeit does): one
+    # call of a fraction of a millisecond, timed alone, mostly measures what ran before it
+    calls = {key: max(1, math.ceil(MIN_ROUND / job(0)[0])) for key, job in jobs.items()}
     rows: dict[str, list[float]] = {k: [] for k in jobs}
     for r in range(args.rounds):
         for key, job in jobs.items():
-            rows[key].append(job(r)[0] / per.get(key, 1.0))
+            spent = sum(job(r)[0] for _ in range(calls[key])) / calls[key]
+            rows[key].append(spent / per.get(key, 1.0))
         print(f"round {r + 1}/{args.rounds} done", flush=True)
     med = {k: float(np.median(v)) for k, v in rows.items()}
     out = {
         "machine": f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}",
         "rounds": args.rounds,
+        "calls_per_round": calls,
         "median_seconds": med,
         "ratios": {
             "pin_loop_over_armkit_rk4": ratio_range(rows["pin_rk4"], rows["armkit_rk4"]),
