@@ -200,6 +200,18 @@ def test_progress_bar_for_long_runs(monkeypatch):
         assert shown or stream.getvalue() == ""
 
 
+def test_the_last_sample_is_at_the_duration_exactly():
+    """The compiled RK45's last step ends at the duration itself, as scipy's does (``t + (T -
+    t)`` can round past T: 0.02 became 0.020000000000000004), and so does every method's
+    last sample, for durations that are not sums of the steps."""
+    for duration in (0.02, 0.1, 1 / 3, 0.7):
+        for method, extra in (("RK45", {}), ("DOP853", {}), ("rk4", {"dt": 0.003}),
+                              ("semi-implicit-euler", {"dt": 0.007})):  # fmt: skip
+            tr = armkit.simulate(ROBOT, Q0, duration=duration, method=method,
+                                 joint_limits="ignore", **extra)  # fmt: skip
+            assert tr.t[-1] == duration and np.all(np.diff(tr.t) > 0), (duration, method)
+
+
 # ----------------------------------------------------------------------------- fuzzing
 values = st.one_of(
     st.none(), st.floats(allow_nan=True, allow_infinity=True), st.integers(-3, 3),

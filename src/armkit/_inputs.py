@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ._memory import empty
 from .errors import InputError, ModelError, brief
 from .model import Robot
 from .transforms import transform
@@ -363,7 +364,7 @@ def output(out: Any, shape: tuple[int, ...], what: str, *inputs: np.ndarray) -> 
     shares no memory with the inputs (a kernel reads its inputs while it writes). Nothing
     is written before these checks pass."""
     if out is None:
-        return np.empty(shape)
+        return empty(shape)  # np.empty; a large one on memory an earlier result released
     if not isinstance(out, np.ndarray):
         raise InputError(
             f"{what}: out must be a numpy array of shape {shape} (float64); "

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from ._dispatch import call, kernels
 from ._inputs import as_float_array, check_robot, require_masses
+from ._memory import empty
 from ._packed import with_changes
 from .controllers import Controller
 from .errors import InputError, brief
@@ -599,7 +600,7 @@ class FixedRun(Runner):
         # leaves it has given them (integrate.unfilled), and samples no member reaches are
         # never read (count). No pass over the whole array here: the kernels' threads write
         # it, from the start (sample 0) on, and its fresh memory costs them in parallel
-        self.OUT = np.empty((B, len(ks), m + 2 * self.n + 2))
+        self.OUT = empty((B, len(ks), m + 2 * self.n + 2))
         if not self.sim.compiled:
             self.OUT[:, 0, :m] = Y0
             self.OUT[:, 0, m:] = np.nan

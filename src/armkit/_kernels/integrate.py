@@ -680,7 +680,7 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
             h_abs = max(h_abs, min_step)
             accepted, rejected = False, False
             status = OK
-            h = 0.0
+            h, t_new = 0.0, t
             while not accepted:
                 if h_abs < min_step:
                     status = TOO_SMALL
@@ -717,10 +717,12 @@ def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STAT
                 status, joint = check_state(y_new, n, lock, limits, mode, max_speed)
             if status != OK:
                 INFO[b, 0], INFO[b, 2] = status, joint
-                STATE[b, 2] = t + h
+                STATE[b, 2] = t_new
                 break
-            # samples in (t, t + h]: scipy's quartic dense output, Q = K^T P
-            t_end = t + h
+            # samples in (t, t_new]: scipy's quartic dense output, Q = K^T P. The step ends
+            # at t_new itself (the duration for the last one), as scipy's does, not at t + h,
+            # which can round past it
+            t_end = t_new
             if T.shape[0] == 0:
                 r = int(NEXT[b])
                 if r >= cap:

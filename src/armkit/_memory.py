@@ -1,0 +1,87 @@
+"""Large results in memory that was used before.
+
+A batch's result (D for 100,000 configurations of a 7-joint arm: 39 MB; a simulation of
+256 runs: 57 MB) is a new array. glibc serves an allocation of more than 32 MB (its
+largest reuse threshold) from a new mapping and unmaps it when it is freed, so every such
+result is fresh memory: the kernel faults in and zeroes every page as the kernels first
+write it, and on a VM that hands freed memory back to its host (Firecracker's free page
+reporting, this machine) the host must back it again, which costs more than computing
+the result (docs/dev/performance.md, "Fresh memory").
+
+``empty(shape)`` keeps the memory of such results for the next one: it is ``np.empty``
+for anything under ``MIN_BYTES``; above, it takes a buffer of the same size that an
+earlier result released, or a new one, and returns a float64 array on it. The buffer goes
+back to the pool when that array and every view of it are gone (``weakref.finalize`` on
+the array the views share), so a result in use is never handed out again. At most
+``ARMKIT_KEEP_MB`` megabytes (default 256; 0 turns the pool off) of released buffers are
+kept; beyond that they are freed as before.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+import weakref
+
+import numpy as np
+
+MIN_BYTES = 32 * 2**20  # below this, glibc reuses freed memory itself
+DEFAULT_KEEP_MB = 256
+
+_lock = threading.RLock()  # (a finalizer may run while this thread holds it)
+_free: dict[int, list[np.ndarray]] = {}  # nbytes -> released buffers of that size
+_kept = 0  # bytes in _free
+
+
+def keep_limit() -> int:
+    """Bytes of released buffers the pool may hold (``ARMKIT_KEEP_MB``)."""
+    try:
+        mb = float(os.environ.get("ARMKIT_KEEP_MB", DEFAULT_KEEP_MB))
+    except ValueError:
+        mb = DEFAULT_KEEP_MB
+    return int(max(mb, 0.0) * 2**20)
+
+
+def empty(shape: tuple[int, ...]) -> np.ndarray:
+    """``np.empty(shape)`` (float64, C order), on recycled memory when it is large."""
+    global _kept
+    count = math.prod(shape)
+    nbytes = 8 * count
+    limit = keep_limit()
+    if nbytes < MIN_BYTES or limit == 0:
+        return np.empty(shape)
+    with _lock:
+        spare = _free.get(nbytes)
+        buffer = spare.pop() if spare else None
+        if buffer is not None:
+            _kept -= nbytes
+    if buffer is None:
+        buffer = np.empty(nbytes, dtype=np.uint8)
+    # an array on a memoryview: numpy's views of it keep it (not the buffer) as their base,
+    # so it lives exactly as long as the result and its views
+    shared = np.frombuffer(memoryview(buffer), dtype=np.float64, count=count)
+    done = weakref.finalize(shared, _release, buffer)
+    done.atexit = False
+    return shared.reshape(shape)
+
+
+def _release(buffer: np.ndarray) -> None:
+    global _kept
+    with _lock:
+        if _kept + buffer.nbytes <= keep_limit():
+            _free.setdefault(buffer.nbytes, []).append(buffer)
+            _kept += buffer.nbytes
+
+
+def kept() -> int:
+    """Bytes of released buffers held now."""
+    return _kept
+
+
+def clear() -> None:
+    """Free every released buffer the pool holds."""
+    global _kept
+    with _lock:
+        _free.clear()
+        _kept = 0
