@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import gc
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -136,3 +137,31 @@ def test_a_simulation_on_recycled_memory_keeps_each_result():
     three = armkit.simulate(robot, Q0, **opts)
     np.testing.assert_array_equal(three.q, q)
     np.testing.assert_array_equal(three.energy, energy)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "words"),
+    [
+        ("ARMKIT_KEEP_MB", "lots", "a number of megabytes >= 0"),
+        ("ARMKIT_KEEP_MB", "-3", "a number of megabytes >= 0"),
+        ("ARMKIT_KEEP_MB", "nan", "a number of megabytes >= 0"),
+        ("ARMKIT_THREADS", "0", "a whole number of threads >= 1"),
+        ("ARMKIT_THREADS", "2.5", "a whole number of threads >= 1"),
+    ],
+)
+def test_a_setting_that_is_not_a_number_is_named_and_left_out(monkeypatch, name, value, words):
+    from armkit import _batch, _env
+
+    monkeypatch.setenv(name, value)
+    monkeypatch.setattr(_env, "_told", set())
+    read = _memory.keep_limit if name == "ARMKIT_KEEP_MB" else _batch.threads
+    monkeypatch.delenv(name)
+    default = read()
+    monkeypatch.setenv(name, value)
+    with pytest.warns(RuntimeWarning, match=f"{name}='{value}' is left out.*{words}"):
+        assert read() == default
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert read() == default  # said once
+    monkeypatch.setenv(name, "3")
+    assert read() == (3 * 2**20 if name == "ARMKIT_KEEP_MB" else 3)

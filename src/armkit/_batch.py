@@ -30,6 +30,8 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+from ._env import setting
+
 CHUNK_SECONDS = 0.02  # a chunk's work: short enough to stop within it, long enough to amortise
 FIRST_ROWS = 32  # the timed first chunk
 PROGRESS_AFTER = 2.0  # seconds of estimated work before a progress bar shows
@@ -45,8 +47,8 @@ Work = Callable[[int, int], int]
 def threads() -> int:
     """How many threads a batch uses: ``ARMKIT_THREADS`` if set, else the CPUs this process
     may run on."""
-    env = os.environ.get("ARMKIT_THREADS", "")
-    if env.strip().isdigit() and int(env) > 0:
+    env = setting("ARMKIT_THREADS", "a whole number of threads >= 1", integer=True, minimum=1)
+    if env is not None:
         return int(env)
     try:
         return max(1, len(os.sched_getaffinity(0)))

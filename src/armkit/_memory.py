@@ -20,11 +20,12 @@ kept; beyond that they are freed as before.
 from __future__ import annotations
 
 import math
-import os
 import threading
 import weakref
 
 import numpy as np
+
+from ._env import setting
 
 MIN_BYTES = 32 * 2**20  # below this, glibc reuses freed memory itself
 DEFAULT_KEEP_MB = 256
@@ -36,11 +37,8 @@ _kept = 0  # bytes in _free
 
 def keep_limit() -> int:
     """Bytes of released buffers the pool may hold (``ARMKIT_KEEP_MB``)."""
-    try:
-        mb = float(os.environ.get("ARMKIT_KEEP_MB", DEFAULT_KEEP_MB))
-    except ValueError:
-        mb = DEFAULT_KEEP_MB
-    return int(max(mb, 0.0) * 2**20)
+    mb = setting("ARMKIT_KEEP_MB", "a number of megabytes >= 0", integer=False, minimum=0.0)
+    return int((DEFAULT_KEEP_MB if mb is None else mb) * 2**20)
 
 
 def empty(shape: tuple[int, ...]) -> np.ndarray:
