@@ -58,13 +58,27 @@ def test_a_released_result_is_reused_and_one_in_use_is_not():
     assert address(d) == where  # free once its last view went
 
 
-def test_the_pool_keeps_at_most_its_limit_and_can_be_off(monkeypatch):
+def test_the_pool_keeps_at_most_its_limit_the_newest_first_and_can_be_off(monkeypatch):
     nbytes = 8 * int(np.prod(BIG))
-    monkeypatch.setenv("ARMKIT_KEEP_MB", str(1.5 * nbytes / 2**20))  # room for one
-    arrays = [_memory.empty(BIG) for _ in range(3)]
-    del arrays
+    other = (BIG[0] + 1, 7, 7)
+    monkeypatch.setenv("ARMKIT_KEEP_MB", str(2.5 * nbytes / 2**20))  # room for two
+    a, b, c = (_memory.empty(BIG) for _ in range(3))
+    second, third = address(b), address(c)
+    del a, b, c  # released in this order: the first is freed when the third comes back
     gc.collect()
-    assert _memory.kept() == nbytes
+    assert _memory.kept() == 2 * nbytes
+    x = _memory.empty(BIG)
+    y = _memory.empty(BIG)
+    assert (address(x), address(y)) == (third, second)  # the most recent of its size first
+    assert _memory.kept() == 0
+    del x, y  # third, then second: second is now the most recent
+    odd = _memory.empty(other)  # another size: new memory
+    del odd  # released, it pushes out the oldest (third)
+    gc.collect()
+    assert _memory.kept() == nbytes + 8 * int(np.prod(other))
+    z = _memory.empty(BIG)
+    assert address(z) == second and _memory.kept() == 8 * int(np.prod(other))
+    del z
     monkeypatch.setenv("ARMKIT_KEEP_MB", "0")
     _memory.clear()
     a = _memory.empty(BIG)

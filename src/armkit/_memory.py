@@ -14,7 +14,7 @@ earlier result released, or a new one, and returns a float64 array on it. The bu
 back to the pool when that array and every view of it are gone (``weakref.finalize`` on
 the array the views share), so a result in use is never handed out again. At most
 ``ARMKIT_KEEP_MB`` megabytes (default 256; 0 turns the pool off) of released buffers are
-kept; beyond that they are freed as before.
+kept, the most recently released; beyond that the oldest are freed as before.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ MIN_BYTES = 32 * 2**20  # below this, glibc reuses freed memory itself
 DEFAULT_KEEP_MB = 256
 
 _lock = threading.RLock()  # (a finalizer may run while this thread holds it)
-_free: dict[int, list[np.ndarray]] = {}  # nbytes -> released buffers of that size
+_free: list[np.ndarray] = []  # released buffers, the most recently released last
 _kept = 0  # bytes in _free
 
 
@@ -49,11 +49,13 @@ def empty(shape: tuple[int, ...]) -> np.ndarray:
     limit = keep_limit()
     if nbytes < MIN_BYTES or limit == 0:
         return np.empty(shape)
+    buffer = None
     with _lock:
-        spare = _free.get(nbytes)
-        buffer = spare.pop() if spare else None
-        if buffer is not None:
-            _kept -= nbytes
+        for i in range(len(_free) - 1, -1, -1):  # the most recent of this size
+            if _free[i].nbytes == nbytes:
+                buffer = _free.pop(i)
+                _kept -= nbytes
+                break
     if buffer is None:
         buffer = np.empty(nbytes, dtype=np.uint8)
     # an array on a memoryview: numpy's views of it keep it (not the buffer) as their base,
@@ -65,11 +67,17 @@ def empty(shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _release(buffer: np.ndarray) -> None:
+    """Keep a buffer for the next result of its size; past the limit, the buffers released
+    longest ago are freed first (a size no longer asked for does not stay)."""
     global _kept
     with _lock:
-        if _kept + buffer.nbytes <= keep_limit():
-            _free.setdefault(buffer.nbytes, []).append(buffer)
-            _kept += buffer.nbytes
+        limit = keep_limit()
+        if buffer.nbytes > limit:
+            return
+        _free.append(buffer)
+        _kept += buffer.nbytes
+        while _kept > limit:
+            _kept -= _free.pop(0).nbytes
 
 
 def kept() -> int:
