@@ -232,3 +232,37 @@ def test_batched_equals_looped_for_drawn_chains(kind, seed, n, shape):
         }
         for key, value in looped.items():
             np.testing.assert_array_equal(batched[key][idx], value, err_msg=key)
+
+
+@pytest.mark.parametrize("n", [46, 120])
+def test_long_chains_whose_scratch_is_past_the_stack_limit(n):
+    """The kernels keep their scratch in their stack frame up to armkit._kernels.stack's
+    STACK_MAX numbers and on the heap beyond: a 46-joint chain has its walk's scratch in
+    the frame and forward dynamics' matrices on the heap, a 120-joint chain both on the
+    heap. Single calls agree with Pinocchio and equal the batch."""
+    robot = random_chain(3, n=n, convention="standard")
+    pm = to_pinocchio(robot)
+    Q = robot.random_q(2, seed=1)
+    qd, tau = np.linspace(-0.5, 0.5, n), np.linspace(-1.0, 1.0, n)
+    for q in Q:
+        D = armkit.mass_matrix(robot, q)
+        Dp = pin.crba(pm.model, pm.data, q)
+        Dp = np.triu(Dp) + np.triu(Dp, 1).T
+        np.testing.assert_allclose(D, Dp, rtol=0, atol=1e-9 * np.abs(Dp).max())
+        tau_p = pin.rnea(pm.model, pm.data, q, qd, tau)
+        tau_a = armkit.inverse_dynamics(robot, q, qd, tau, friction=False)
+        np.testing.assert_allclose(tau_a, tau_p, rtol=0, atol=1e-9 * np.abs(tau_p).max())
+        qdd_p = pin.aba(pm.model, pm.data, q, qd, tau)
+        qdd = armkit.forward_dynamics(robot, q, qd, tau, friction=False)
+        np.testing.assert_allclose(qdd, qdd_p, rtol=0, atol=1e-7 * np.abs(qdd_p).max())
+        C = armkit.coriolis_matrix(robot, q, qd)
+        np.testing.assert_allclose(
+            C @ qd,
+            tau_p - armkit.inverse_dynamics(robot, q, np.zeros(n), tau, friction=False),
+            rtol=0,
+            atol=1e-8 * np.abs(tau_p).max(),
+        )
+    np.testing.assert_array_equal(armkit.mass_matrix(robot, Q)[1], armkit.mass_matrix(robot, Q[1]))
+    np.testing.assert_array_equal(
+        armkit.forward_dynamics(robot, Q, qd, tau)[0], armkit.forward_dynamics(robot, Q[0], qd, tau)
+    )

@@ -21,6 +21,7 @@ import armkit
 from armkit._kernels import dynamics as dyn
 from armkit._kernels.lanes import LANES, lane_array, sign
 from armkit._kernels.spatial import TRIG_LIMIT, cos_sin
+from armkit._kernels.stack import frame_empty, frame_zeros
 from conftest import random_chain
 from test_chains import general_chain
 
@@ -272,3 +273,22 @@ def test_the_api_uses_blocks_for_a_batch_and_equals_a_loop():
 
     assert dynamics_kernel("mass_matrix", LANES) is dyn.mass_matrix_blocks
     assert dynamics_kernel("mass_matrix", LANES - 1) is dyn.mass_matrix
+
+
+@njit
+def _frame_sums(n):
+    small, zeros = frame_empty((2, n, 3)), frame_zeros((n,))
+    big = frame_empty((n, 5000))  # past STACK_MAX: on the heap
+    for i in range(2):
+        for j in range(n):
+            for k in range(3):
+                small[i, j, k] = i * 100 + j * 10 + k
+    big[:, :] = 1.5
+    return small.sum(), zeros.sum(), big.sum(), small.strides, big.shape
+
+
+def test_frame_arrays_hold_what_is_written_on_the_stack_and_the_heap():
+    s, z, b, strides, shape = _frame_sums(4)
+    assert s == sum(i * 100 + j * 10 + k for i in range(2) for j in range(4) for k in range(3))
+    assert z == 0.0 and b == 1.5 * 4 * 5000 and shape == (4, 5000)
+    assert strides == (4 * 3 * 8, 3 * 8, 8)  # C order, as np.empty

@@ -49,12 +49,13 @@ from .compile import jit
 from .lanes import (
     LANES,
     empty_for,
+    frame_for,
+    frame_zeros_for,
     gather,
     lane_array,
     scatter_matrices,
     scatter_rows,
     sign,
-    zeros_for,
 )
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
@@ -93,9 +94,9 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 @jit(inline="always")
 def scratch(X, n):
     """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
-    frames (12), in one allocation (a kernel's single call pays for each), for a step on
-    the rows X (``lanes.empty_for``)."""
-    work = empty_for(X, (3, n, 12))
+    frames (12), in the kernel's stack frame (``lanes.frame_for``: no allocation for a
+    single call to pay), for a step on the rows X. Only at a kernel's top."""
+    work = frame_for(X, (3, n, 12))
     return work[0], work[1], work[2]
 
 
@@ -259,9 +260,10 @@ def forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rh
 
 @jit(inline="always")
 def forward_scratch(X, n):
-    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X, in two allocations."""
-    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
-    vecs = zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one) and the right-hand side
+    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X, in the kernel's frame
+    as ``scratch``. Only at a kernel's top."""
+    mats = frame_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    vecs = frame_zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one), the right side
     return mats[0], mats[1, 0], vecs[0], vecs[1], vecs[2, 0]
 
 
@@ -332,7 +334,7 @@ def coriolis_matrix(model, Q, QD, out):
     if n < 0:
         return BAD_SHAPE
     S, M, frames = scratch(Q, n)
-    twists = empty_for(Q, (2, n, 6))  # each link's twist and momentum, in one allocation
+    twists = frame_for(Q, (2, n, 6))  # each link's twist and momentum, in the frame too
     V, h = twists[0], twists[1]
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)

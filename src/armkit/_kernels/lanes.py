@@ -46,6 +46,7 @@ from numba.extending import (
 )
 
 from .compile import jit
+from .stack import frame_empty, frame_zeros
 
 LANES = 8  # doubles per vector: one AVX-512 register, two AVX2 ones
 
@@ -454,6 +455,32 @@ def _zeros_for(X, shape):
     if isinstance(X, LaneArrayType):
         return lambda X, shape: lane_array(np.zeros(shape + (LANES,)))
     return lambda X, shape: np.zeros(shape)
+
+
+def frame_for(X, shape):
+    """``empty_for``, in the calling kernel's stack frame for plain rows X
+    (``stack.frame_empty``: only where a kernel makes its scratch, at its top)."""
+    return np.empty(shape)
+
+
+def frame_zeros_for(X, shape):
+    """``zeros_for``, as ``frame_for``."""
+    return np.zeros(shape)
+
+
+# inline="always": the frame is the kernel's only if the code lands in it
+@overload(frame_for, inline="always")
+def _frame_for(X, shape):
+    if isinstance(X, LaneArrayType):
+        return lambda X, shape: lane_array(np.empty(shape + (LANES,)))
+    return lambda X, shape: frame_empty(shape)
+
+
+@overload(frame_zeros_for, inline="always")
+def _frame_zeros_for(X, shape):
+    if isinstance(X, LaneArrayType):
+        return lambda X, shape: lane_array(np.zeros(shape + (LANES,)))
+    return lambda X, shape: frame_zeros(shape)
 
 
 # ------------------------------------------------------- moving rows in and out of lanes
