@@ -85,6 +85,7 @@ from .spatial import (
     vec6,
     z_axis,
 )
+from .stack import frame_empty
 
 SINGULAR_ROW = 1  # forward dynamics: the status is 1 + the first row whose D is singular
 ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -94,9 +95,9 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 @jit(inline="always")
 def scratch(X, n):
     """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
-    frames (12), in the kernel's stack frame (``lanes.frame_for``: no allocation for a
-    single call to pay), for a step on the rows X. Only at a kernel's top."""
-    work = frame_for(X, (3, n, 12))
+    frames (12), in the kernel's stack frame (``stack.frame_empty``: no allocation for a
+    single call to pay), for a step on the plain rows X. Only at a kernel's top."""
+    work = frame_empty((3, n, 12))
     return work[0], work[1], work[2]
 
 
@@ -334,7 +335,7 @@ def coriolis_matrix(model, Q, QD, out):
     if n < 0:
         return BAD_SHAPE
     S, M, frames = scratch(Q, n)
-    twists = frame_for(Q, (2, n, 6))  # each link's twist and momentum, in the frame too
+    twists = empty_for(Q, (2, n, 6))  # each link's twist and momentum, in one allocation
     V, h = twists[0], twists[1]
     for b in range(N):
         chain_at_point(model, Q, b, S, M, frames)

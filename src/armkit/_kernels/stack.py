@@ -56,13 +56,30 @@ def _frame_array(typingctx, shape):
     return array(shape), codegen
 
 
+@intrinsic
+def _fits(typingctx, shape):
+    """Whether an array of ``shape`` has at most STACK_MAX numbers (no loop in the inlined
+    code: numba's inliner warns about a loop's variables)."""
+    if not isinstance(shape, types.UniTuple) or not isinstance(shape.dtype, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        intp = context.get_value_type(types.intp)
+        count = context.get_constant(types.intp, 1)
+        for i in range(shape.count):
+            d = builder.extract_value(args[0], i)
+            d = builder.sext(d, intp) if shape.dtype.bitwidth < 64 else d
+            count = builder.mul(count, d)
+        limit = context.get_constant(types.intp, STACK_MAX)
+        return builder.icmp_signed("<=", count, limit)
+
+    return types.boolean(shape), codegen
+
+
 @jit(inline="always")
 def frame_empty(shape):
     """``np.empty(shape)`` (float64), in the calling kernel's frame when it is small."""
-    count = 1
-    for d in shape:
-        count *= d
-    if count <= STACK_MAX:
+    if _fits(shape):
         return _frame_array(shape)
     return np.empty(shape)
 
