@@ -292,3 +292,23 @@ def test_frame_arrays_hold_what_is_written_on_the_stack_and_the_heap():
     assert s == sum(i * 100 + j * 10 + k for i in range(2) for j in range(4) for k in range(3))
     assert z == 0.0 and b == 1.5 * 4 * 5000 and shape == (4, 5000)
     assert strides == (4 * 3 * 8, 3 * 8, 8)  # C order, as np.empty
+
+
+def test_a_first_compile_of_the_frame_scratch_kernels_warns_of_nothing(tmp_path):
+    """Compiling, with an empty cache, the kernels that keep scratch in their frame (one
+    call and a batch in lanes) gives no warning: numba's inliner warns about a variable
+    out of scope when the same inlined overload is used twice in one kernel."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, armkit\n"
+        "r = armkit.load('puma560'); q = r.random_q(9, seed=0); z = np.ones(6)\n"
+        "armkit.mass_matrix(r, q[0]); armkit.coriolis_matrix(r, q[0], z)\n"
+        "armkit.forward_dynamics(r, q[0], z, z); armkit.forward_dynamics(r, q, z, z)\n"
+    )
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-W", "error", "-c", code], env=env,
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "Warning" not in proc.stderr, proc.stderr[-2000:]
