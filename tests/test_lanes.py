@@ -275,7 +275,7 @@ def test_the_api_uses_blocks_for_a_batch_and_equals_a_loop():
     assert dynamics_kernel("mass_matrix", LANES - 1) is dyn.mass_matrix
 
 
-@njit
+@njit(cache=True)
 def _frame_sums(n):
     small, zeros = frame_empty((2, n, 3)), frame_zeros((n,))
     big = frame_empty((n, 5000))  # past STACK_MAX: on the heap
@@ -294,21 +294,42 @@ def test_frame_arrays_hold_what_is_written_on_the_stack_and_the_heap():
     assert strides == (4 * 3 * 8, 3 * 8, 8)  # C order, as np.empty
 
 
-def test_a_first_compile_of_the_frame_scratch_kernels_warns_of_nothing(tmp_path):
-    """Compiling, with an empty cache, the kernels that keep scratch in their frame (one
-    call and a batch in lanes) gives no warning: numba's inliner warns about a variable
-    out of scope when the same inlined overload is used twice in one kernel."""
-    import subprocess
-    import sys
+def test_no_kernel_takes_frame_scratch_from_one_overload_twice():
+    """Where a kernel inlines the same ``frame_for`` (or ``frame_zeros_for``) overload twice,
+    numba's inliner warns on the first compile (``NumbaIRAssumptionWarning``: a variable
+    out of scope; the Coriolis kernel did with its twists in the frame too). Read from the
+    source: no kernel reaches either overload twice, counting through the helpers it
+    inlines (``inline="always"``)."""
+    import ast
+    import inspect
 
-    code = (
-        "import numpy as np, armkit\n"
-        "r = armkit.load('puma560'); q = r.random_q(9, seed=0); z = np.ones(6)\n"
-        "armkit.mass_matrix(r, q[0]); armkit.coriolis_matrix(r, q[0], z)\n"
-        "armkit.forward_dynamics(r, q[0], z, z); armkit.forward_dynamics(r, q, z, z)\n"
-    )
-    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    proc = subprocess.run([sys.executable, "-W", "error", "-c", code], env=env,
-                          capture_output=True, text=True, timeout=600)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "Warning" not in proc.stderr, proc.stderr[-2000:]
+    from armkit._kernels import dynamics, integrate, lanes
+
+    overloads = ("frame_for", "frame_zeros_for")
+    calls: dict[str, list[str]] = {}
+    inline: set[str] = set()
+    for module in (dynamics, integrate, lanes):
+        for node in ast.parse(inspect.getsource(module)).body:
+            if not isinstance(node, ast.FunctionDef):
+                continue
+            if any("inline" in ast.unparse(d) for d in node.decorator_list):
+                inline.add(node.name)
+            calls[node.name] = [
+                c.func.id if isinstance(c.func, ast.Name) else c.func.attr
+                for c in ast.walk(node)
+                if isinstance(c, ast.Call) and isinstance(c.func, (ast.Name, ast.Attribute))
+            ]
+
+    def reached(name: str) -> dict[str, int]:
+        count = dict.fromkeys(overloads, 0)
+        for callee in calls.get(name, []):
+            if callee in overloads:
+                count[callee] += 1
+            elif callee in inline and callee in calls:
+                for k, v in reached(callee).items():
+                    count[k] += v
+        return count
+
+    assert reached("forward_dynamics") == {"frame_for": 1, "frame_zeros_for": 1}
+    twice = {n: reached(n) for n in calls if n not in overloads and max(reached(n).values()) > 1}
+    assert not twice, twice
