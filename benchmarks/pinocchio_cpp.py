@@ -53,9 +53,6 @@ def prefix() -> Path:
     for parent in Path(pinocchio.__file__).resolve().parents:
         if parent.name == "cmeel.prefix":
             return parent
-    candidate = Path(pinocchio.__file__).resolve().parents[4]
-    if (candidate / "include" / "pinocchio").is_dir():
-        return candidate
     sys.exit("pinocchio_cpp: cannot find the pin wheel's cmeel.prefix (include/pinocchio)")
 
 

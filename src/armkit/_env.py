@@ -21,7 +21,7 @@ def setting(name: str, expected: str, *, integer: bool, minimum: float) -> float
         value = int(text) if integer else float(text)
     except ValueError:
         value = None
-    if value is None or not value >= minimum or value != value or value == float("inf"):
+    if value is None or not minimum <= value < float("inf"):  # (NaN fails both)
         if (name, text) not in _told:
             _told.add((name, text))
             warnings.warn(

@@ -471,15 +471,15 @@ def frame_zeros_for(X, shape):
 # inline="always": the frame is the kernel's only if the code lands in it
 @overload(frame_for, inline="always")
 def _frame_for(X, shape):
-    if isinstance(X, LaneArrayType):
-        return lambda X, shape: lane_array(np.empty(shape + (LANES,)))
+    if isinstance(X, LaneArrayType):  # lanes: the heap, as empty_for
+        return lambda X, shape: empty_for(X, shape)
     return lambda X, shape: frame_empty(shape)
 
 
 @overload(frame_zeros_for, inline="always")
 def _frame_zeros_for(X, shape):
     if isinstance(X, LaneArrayType):
-        return lambda X, shape: lane_array(np.zeros(shape + (LANES,)))
+        return lambda X, shape: zeros_for(X, shape)
     return lambda X, shape: frame_zeros(shape)
 
 

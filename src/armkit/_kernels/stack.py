@@ -25,22 +25,32 @@ from .compile import jit
 STACK_MAX = 4096  # float64 numbers (32 KB) a kernel may put in its frame
 
 
+def _extents(context, builder, value, shape):
+    """The dimensions of the tuple ``value`` (numba type ``shape``) as intp, and their
+    product."""
+    intp = context.get_value_type(types.intp)
+    dims = [builder.extract_value(value, i) for i in range(shape.count)]
+    if shape.dtype.bitwidth < 64:
+        dims = [builder.sext(d, intp) for d in dims]
+    count = context.get_constant(types.intp, 1)
+    for d in dims:
+        count = builder.mul(count, d)
+    return dims, count
+
+
+def _int_shape(shape) -> bool:
+    return isinstance(shape, types.UniTuple) and isinstance(shape.dtype, types.Integer)
+
+
 @intrinsic
 def _frame_array(typingctx, shape):
     """A C-ordered float64 array of ``shape`` (a tuple of ints) in the caller's frame."""
-    if not isinstance(shape, types.UniTuple) or not isinstance(shape.dtype, types.Integer):
+    if not _int_shape(shape):
         return None
-    ndim = shape.count
-    array = types.Array(types.float64, ndim, "C")
+    array = types.Array(types.float64, shape.count, "C")
 
     def codegen(context, builder, signature, args):
-        intp = context.get_value_type(types.intp)
-        dims = [builder.sext(builder.extract_value(args[0], i), intp)
-                if shape.dtype.bitwidth < 64 else builder.extract_value(args[0], i)
-                for i in range(ndim)]  # fmt: skip
-        count = dims[0]
-        for d in dims[1:]:
-            count = builder.mul(count, d)
+        dims, count = _extents(context, builder, args[0], shape)
         data = builder.alloca(context.get_value_type(types.float64), size=count)
         itemsize = context.get_constant(types.intp, 8)
         strides, step = [], itemsize
@@ -60,18 +70,12 @@ def _frame_array(typingctx, shape):
 def _fits(typingctx, shape):
     """Whether an array of ``shape`` has at most STACK_MAX numbers (no loop in the inlined
     code: numba's inliner warns about a loop's variables)."""
-    if not isinstance(shape, types.UniTuple) or not isinstance(shape.dtype, types.Integer):
+    if not _int_shape(shape):
         return None
 
     def codegen(context, builder, signature, args):
-        intp = context.get_value_type(types.intp)
-        count = context.get_constant(types.intp, 1)
-        for i in range(shape.count):
-            d = builder.extract_value(args[0], i)
-            d = builder.sext(d, intp) if shape.dtype.bitwidth < 64 else d
-            count = builder.mul(count, d)
-        limit = context.get_constant(types.intp, STACK_MAX)
-        return builder.icmp_signed("<=", count, limit)
+        _, count = _extents(context, builder, args[0], shape)
+        return builder.icmp_signed("<=", count, context.get_constant(types.intp, STACK_MAX))
 
     return types.boolean(shape), codegen
 
