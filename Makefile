@@ -35,8 +35,14 @@ $(DEV): $(BUILD) | $(PY)
 demo: $(RUNTIME)
 	$(VENV)/bin/armkit demo
 
+# The browser test (tests/test_view_browser.py) drives Debian's Chromium: installed here
+# where it is missing and apt-get can (root); elsewhere that test fails with the command.
 test: $(DEV)
-	$(PY) -m pytest -q -n auto
+	@[ -x /usr/bin/chromium ] || [ "$$(id -u)" != 0 ] || ! command -v apt-get >/dev/null \
+	  || { echo "make test: installing Debian's chromium for the browser test"; \
+	       apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+	       >/dev/null; } || echo "make test: could not install chromium (apt-get install -y chromium)"
+	$(PY) -m pytest -q -n auto --dist loadgroup
 
 bench: $(DEV)
 	$(call install,-e '.[dev,bench]')

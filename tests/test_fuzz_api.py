@@ -724,6 +724,9 @@ def _plot_specs() -> dict[str, Spec]:
 #: Public names that are not functions to call, and why.
 NOT_CALLED = {
     "robots": "a module: names() and path() are fuzzed through load",
+    "view": "each call serves a page: fuzzed in tests/test_view_fuzz.py, which closes them",
+    "teach": "the same as view (tests/test_view_fuzz.py)",
+    "Viewer": "made by view (tests/test_view_fuzz.py)",
     "ArmkitError": "exceptions",
     "ChainError": "exceptions",
     "FileFormatError": "exceptions",

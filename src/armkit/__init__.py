@@ -107,6 +107,7 @@ from .velocity import (
     right_pinv,
     solve_velocity,
 )
+from .viewer import Viewer, teach, view
 
 __version__ = "0.1.0"
 
@@ -147,6 +148,7 @@ __all__ = [
     "Trajectory",
     "UrdfChain",
     "VelocitySolution",
+    "Viewer",
     "Wrench",
     "WrenchSolution",
     "analytic_jacobian",
@@ -196,5 +198,7 @@ __all__ = [
     "singular_values",
     "singularity",
     "solve_velocity",
+    "teach",
+    "view",
     "wrench_from_torques",
 ]

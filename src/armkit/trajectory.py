@@ -209,6 +209,12 @@ class Trajectory:
         options.setdefault("robot", self.robot)
         return plot.timeseries(tr, fields=("q", "qd", "tau", "energy"), **options)
 
+    def view(self, **options: Any) -> Any:
+        """Play the run in the browser (:func:`armkit.view`; needs ``armkit[view]``)."""
+        from .viewer import view
+
+        return view(self, **options)
+
     def _columns(self) -> tuple[list[str], list[Array]]:
         n = self.q.shape[-1]
         names = ["t"]

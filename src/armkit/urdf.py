@@ -3,7 +3,9 @@
 ``armkit.save`` call them for ``.urdf`` files).
 
 What is read, from the ``<link>`` and ``<joint>`` elements (everything else, meshes,
-visuals, collisions, materials, transmissions and plugins, is skipped unread):
+visuals, collisions, materials, transmissions and plugins, is skipped unread, except the
+visuals and their materials when :func:`read_urdf` is asked for them, ``visuals=True``,
+for a picture of the robot: :class:`Visual`):
 
 - joints ``revolute``, ``continuous`` (a revolute joint without position limits) and
   ``prismatic``, with any ``origin`` (``xyz``, ``rpy``: ``Rz(yaw) Ry(pitch) Rx(roll)``)
@@ -52,7 +54,7 @@ import math
 import os
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +78,7 @@ __all__ = [
     "MAX_PARTS",
     "Lumped",
     "UrdfChain",
+    "Visual",
     "dumps_urdf",
     "is_urdf",
     "load_urdf",
@@ -106,6 +109,15 @@ _KEEP = {
     "inertial": {"origin", "mass", "inertia"},
     "joint": {"origin", "parent", "child", "axis", "limit", "dynamics", "mimic", "armkit:armature"},
 }
+#: With ``visuals=True``: also each link's visuals, their materials and the named ones.
+_KEEP_VISUALS = {
+    **_KEEP,
+    "robot": _KEEP["robot"] | {"material"},
+    "link": _KEEP["link"] | {"visual"},
+    "visual": {"origin", "geometry", "material"},
+    "geometry": {"mesh", "box", "cylinder", "sphere"},
+    "material": {"color"},
+}
 _TEXT = {"armkit:description", "armkit:source"}
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
@@ -128,6 +140,35 @@ class Lumped:
     locked: tuple[str, ...] = ()
 
 
+@dataclass(frozen=True, eq=False)
+class Visual:
+    """A ``<visual>`` of a URDF link, placed on the chain (:func:`read_urdf` with
+    ``visuals=True``).
+
+    Attributes:
+        link: the URDF link it belongs to.
+        frame: the frame {k} it moves with, 0..n (0: frame {0}, fixed to the world).
+        T_frame_visual: its placement in frame {k}, ``(4, 4)``: the link's placement there
+            (fixed joints and locked ones between) times the visual's ``origin``.
+        shape: ``"mesh"``, ``"box"``, ``"cylinder"`` (along its z axis) or ``"sphere"``.
+        size: the box's edges ``(x, y, z)``; the cylinder's ``(radius, length)``; the
+            sphere's ``(radius,)``; the mesh's ``scale`` ``(sx, sy, sz)``.
+        filename: the mesh's ``filename`` as the file writes it (``package://...``, a
+            relative or absolute path), None for the other shapes. Nothing is read from it.
+        rgba: the material's colour, 4 numbers in [0, 1], or None.
+        line: the ``<visual>``'s line in the file.
+    """
+
+    link: str
+    frame: int
+    T_frame_visual: np.ndarray
+    shape: str
+    size: tuple[float, ...]
+    filename: str | None
+    rgba: tuple[float, float, float, float] | None
+    line: int
+
+
 @dataclass(frozen=True)
 class UrdfChain:
     """A robot read from a URDF file, and how its tree became a chain.
@@ -141,6 +182,7 @@ class UrdfChain:
         leaves: the leaf links below the base (the candidates for ``tip``).
         lumped: the URDF links merged into a chain link (fixed joints, or off the chain).
         outside: links not below the base, left out of the model.
+        visuals: the visuals of the links below the base (``visuals=True``; else empty).
     """
 
     robot: Robot
@@ -151,6 +193,7 @@ class UrdfChain:
     leaves: tuple[str, ...]
     lumped: tuple[Lumped, ...]
     outside: tuple[str, ...]
+    visuals: tuple[Visual, ...] = field(default=(), compare=False, repr=False)
 
     def explain(self) -> list[str]:
         """The reading in words, one line each (``armkit info`` prints them)."""
@@ -214,7 +257,7 @@ class _TooMany(Exception):
     pass
 
 
-def _parse_xml(data: bytes | str, source: str) -> _El:
+def _parse_xml(data: bytes | str, source: str, keep: dict[str, set[str]] = _KEEP) -> _El:
     """The kept elements of the document, parsed by expat with defusedxml's guards (no
     DOCTYPE, so no entity of any kind; no external reference) and limits on size.
 
@@ -269,7 +312,7 @@ def _parse_xml(data: bytes | str, source: str) -> _El:
             root.append(el)
         else:
             parent = stack[-1]
-            if parent is not None and name in _KEEP.get(parent.tag, ()):
+            if parent is not None and name in keep.get(parent.tag, ()):
                 if parent is root[0] and name in ("link", "joint"):
                     count[1] += 1
                     if count[1] > MAX_PARTS:
@@ -579,6 +622,7 @@ def read_urdf(
     tip: str | None = None,
     base: str | None = None,
     strict: bool = False,
+    visuals: bool = False,
 ) -> UrdfChain:
     """The chain of a URDF document (its text or bytes) and how it was read.
 
@@ -591,6 +635,8 @@ def read_urdf(
         strict: refuse an inertia no real body has (principal moments that break the
             triangle inequality) instead of warning about it
             (:class:`~armkit.PhysicallyImplausibleWarning`).
+        visuals: also read the links' ``<visual>`` elements (:attr:`UrdfChain.visuals`);
+            a malformed one is then an error like any other.
 
     Raises:
         FileFormatError: the document cannot be read or is not a robot armkit can model
@@ -604,8 +650,9 @@ def read_urdf(
     for what, v in (("tip", tip), ("base", base)):
         if v is not None and not isinstance(v, str):
             raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
-    if not isinstance(strict, (bool, np.bool_)):
-        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    for what, v in (("strict", strict), ("visuals", visuals)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise InputError(f"{what} must be True or False; got {brief(v)}")
     source = source if isinstance(source, str) else brief(source)
     if len(source) > 200:  # every message starts with it
         source = source[:97] + "..." + source[-100:]
@@ -615,12 +662,14 @@ def read_urdf(
             "are not read"
         )
     with implausible_inertia("error" if strict else "warn"):
-        return _read(data, source, tip, base)
+        return _read(data, source, tip, base, bool(visuals))
 
 
-def _read(data: bytes | str, source: str, tip: str | None, base: str | None) -> UrdfChain:
+def _read(
+    data: bytes | str, source: str, tip: str | None, base: str | None, visuals: bool = False
+) -> UrdfChain:
     c = _Ctx(source)
-    root = _parse_xml(data, source)
+    root = _parse_xml(data, source, _KEEP_VISUALS if visuals else _KEEP)
     if root.tag != "robot":
         raise c.error(root, f"the root element is <{root.tag}>; a URDF file's is <robot>")
     name = root.attrs.get("name", "").strip() or (
@@ -740,7 +789,7 @@ def _read(data: bytes | str, source: str, tip: str | None, base: str | None) -> 
             f"{source}: no moving joint between {brief(base_name)} and {brief(tip)}; nothing to "
             "model"
         )
-    return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves)
+    return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves, visuals)
 
 
 def _below(top: str, children: dict[str, list[_Joint]]) -> set[str]:
@@ -765,6 +814,7 @@ def _assemble(
     path: list[_Joint],
     chain: list[_Joint],
     leaves: tuple[str, ...],
+    visuals: bool = False,
 ) -> UrdfChain:
     n = len(chain)
     number = {j.name: i for i, j in enumerate(chain, start=1)}
@@ -852,7 +902,72 @@ def _assemble(
         leaves=leaves,
         lumped=tuple(lumped),
         outside=outside,
+        visuals=_visuals(c, root, where, T_world_0) if visuals else (),
     )
+
+
+def _visuals(
+    c: _Ctx, root: _El, where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]], T_world_0: Any
+) -> tuple[Visual, ...]:
+    """The visuals of the links in ``where`` (link -> its frame k and ``T_k_link``; for
+    k = 0 the placement is in the base link's frame, the world, and is moved into {0})."""
+    named = {}
+    for m in root.all("material"):
+        rgba = _rgba(c, m)
+        if rgba is not None:
+            named[m.attrs.get("name", "")] = rgba
+    T_0_world = np.linalg.inv(T_world_0)
+    out = []
+    for el in root.all("link"):
+        link = el.attrs.get("name", "")
+        if link not in where:
+            continue
+        k, T_k_link, _ = where[link]
+        if k == 0:
+            T_k_link = T_0_world @ T_k_link
+        for v in el.all("visual"):
+            what = f"link {brief(link)}: visual"
+            g = c.one(v, "geometry", what)
+            shapes = [] if g is None else g.children
+            if len(shapes) != 1:
+                raise c.error(
+                    g or v, f"{what}: <geometry> needs one of <mesh>, <box>, <cylinder>, <sphere>"
+                )
+            shape = shapes[0]
+            filename = None
+            if shape.tag == "box":
+                size = tuple(c.vector(shape, "size", what + " box", (0, 0, 0)).tolist())
+            elif shape.tag == "cylinder":
+                size = (c.number(shape, "radius", what), c.number(shape, "length", what))
+            elif shape.tag == "sphere":
+                size = (c.number(shape, "radius", what),)
+            else:
+                filename = shape.attrs.get("filename", "").strip()
+                if not filename:
+                    raise c.error(shape, f"{what}: <mesh> needs a filename")
+                size = tuple(c.vector(shape, "scale", what + " mesh", (1, 1, 1)).tolist())
+            if not all(x >= 0 for x in size):
+                raise c.error(shape, f"{what}: the {shape.tag}'s sizes must be >= 0; got {size}")
+            m = c.one(v, "material", what)
+            rgba = None if m is None else _rgba(c, m)
+            if m is not None and rgba is None:
+                rgba = named.get(m.attrs.get("name", ""))
+            out.append(Visual(link, k, T_k_link @ c.origin(v, what), shape.tag, size, filename,
+                              rgba, v.line))  # fmt: skip
+    return tuple(out)
+
+
+def _rgba(c: _Ctx, material: _El) -> tuple[float, float, float, float] | None:
+    """A material's ``<color rgba="r g b a">`` (each in [0, 1]), or None without one."""
+    color = c.one(material, "color", "material")
+    if color is None or "rgba" not in color.attrs:
+        return None
+    parts = color.attrs["rgba"].split()
+    values = [c._number(color, p, "rgba", "material color") for p in parts[:5]]
+    if len(values) != 4 or not all(0 <= x <= 1 for x in values):
+        raise c.error(color, f"material color: rgba must be 4 numbers in [0, 1]; got "
+                             f"{brief(color.attrs['rgba'][:60])}")  # fmt: skip
+    return (values[0], values[1], values[2], values[3])
 
 
 def _explain_text(
@@ -958,10 +1073,11 @@ def read_urdf_file(
     tip: str | None = None,
     base: str | None = None,
     strict: bool = False,
+    visuals: bool = False,
 ) -> UrdfChain:
     """:func:`read_urdf` of a file."""
     data, source = _read_bytes(path)
-    return read_urdf(data, source, tip=tip, base=base, strict=strict)
+    return read_urdf(data, source, tip=tip, base=base, strict=strict, visuals=visuals)
 
 
 def is_urdf(path: str | os.PathLike[str]) -> bool:

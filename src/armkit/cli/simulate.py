@@ -24,6 +24,7 @@ from ._common import (
     robot_arg,
     vector_arg,
 )
+from .view import add_serving, serve
 
 CONTROLLERS = ("pd", "pd-gravity", "computed-torque")
 METHODS = ("RK45", "DOP853", "RK23", "Radau", "BDF", "LSODA", "rk4", "semi-implicit-euler")
@@ -81,6 +82,8 @@ def register(sub: Any) -> None:
         ".gif/.mp4 an animation of the arm",
     )
     add_output(p)
+    p.add_argument("--view", action="store_true", help="then play it in the browser (armkit view)")
+    add_serving(p)
     p.set_defaults(func=cmd_simulate)
 
 
@@ -245,6 +248,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if out is not None:
         lines.append(f"{out[0]} written to {out[1]}")
     emit(args, data, "\n".join(lines))
+    if args.view:
+        serve(tr, args)
     return 0 if tr.status[0] in ("completed", "joint limit") else 1
 
 
