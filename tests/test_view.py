@@ -71,22 +71,26 @@ def test_the_scene_is_posed_by_fk(puma):
     robot = puma.robot
     F = armkit.fk_all(robot, Q)
     for k in range(robot.n + 1):
-        for name in (f"/armkit/links/{k}", f"/armkit/frames/{k}"):
-            h = node(puma, name)
-            assert np.allclose(h.position, F[k, :3, 3], rtol=0, atol=1e-12), name
-            assert np.allclose(rotation(h.wxyz), F[k, :3, :3], rtol=0, atol=1e-12), name
-    ee = node(puma, "/armkit/frames/ee")
-    T = armkit.fk(robot, Q)
-    assert np.allclose(ee.position, T[:3, 3], rtol=0, atol=1e-12)
-    assert np.allclose(rotation(ee.wxyz), T[:3, :3], rtol=0, atol=1e-12)
+        h = node(puma, f"/armkit/links/{k}")
+        assert np.allclose(h.position, F[k, :3, 3], rtol=0, atol=1e-12), k
+        assert np.allclose(rotation(h.wxyz), F[k, :3, :3], rtol=0, atol=1e-12), k
+        frame = node(puma, f"/armkit/links/{k}/frame")  # frame {k} rides on link k
+        assert np.array_equal(frame.position, np.zeros(3)) and frame.wxyz[0] == 1
+    ee = node(puma, f"/armkit/links/{robot.n}/ee")  # the tool frame, on link n
+    T_n = node(puma, f"/armkit/links/{robot.n}")
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = rotation(T_n.wxyz), T_n.position
+    E = np.eye(4)
+    E[:3, :3], E[:3, 3] = rotation(ee.wxyz), ee.position
+    assert np.allclose(T @ E, armkit.fk(robot, Q), rtol=0, atol=1e-12)
 
 
 def test_setting_q_moves_the_scene_and_the_readouts(puma):
     q = Q + 0.1
     puma.q = q
     assert np.array_equal(puma.q, q)
-    T = armkit.fk(puma.robot, q)
-    assert np.allclose(node(puma, "/armkit/frames/ee").position, T[:3, 3], rtol=0, atol=1e-12)
+    F = armkit.fk_all(puma.robot, q)
+    assert np.allclose(node(puma, "/armkit/links/6").position, F[6, :3, 3], rtol=0, atol=1e-12)
     r = puma.readouts()
     J = armkit.jacobian(puma.robot, q)
     assert r.det == pytest.approx(np.linalg.det(J), rel=1e-12)
@@ -124,9 +128,10 @@ def test_show_toggles_the_nodes(puma):
     reach = np.linalg.norm(cloud.points - armkit.fk_all(puma.robot, Q)[0, :3, 3], axis=1)
     assert reach.max() < 1.0  # the PUMA 560 reaches 0.86 m from its shoulder
     puma.show(frames=False)
-    assert not node(puma, "/armkit/frames/3").visible
+    assert not node(puma, "/armkit/links/3/frame").visible
+    assert not node(puma, "/armkit/links/6/ee").visible
     puma.show(frames=True, jacobian=False, workspace=False)
-    assert node(puma, "/armkit/frames/3").visible and not lin.visible
+    assert node(puma, "/armkit/links/3/frame").visible and not lin.visible
     with pytest.raises(armkit.InputError, match="not one of"):
         puma.show(bogus=True)
     with pytest.raises(armkit.InputError, match="no meshes"):
@@ -186,7 +191,7 @@ def test_it_listens_on_loopback_unless_told_and_warns_then():
             warn_if_exposed(host)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no warning before the error
-        with pytest.raises(armkit.InputError, match="cannot listen on no-such-host.invalid"):
+        with pytest.raises(armkit.InputError, match=r"cannot listen on no-such-host\.invalid"):
             armkit.view("planar-2r", host="no-such-host.invalid")
 
 

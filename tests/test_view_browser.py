@@ -70,7 +70,9 @@ def open_page(browser, viewer):
     page = browser.new_page(viewport={"width": WIDTH, "height": HEIGHT})
     page.goto(viewer.url)
     page.wait_for_function(
-        "() => window.__viserMutable && window.__viserMutable.nodeRefFromName['/armkit/frames/ee']",
+        "() => window.__viserMutable"
+        " && window.__viserMutable.nodeRefFromName['/armkit/links/0/frame']"
+        " && document.querySelector('[data-armkit=\"sigma_min\"]')",  # the scene, then the panel
         timeout=120_000,
         polling=100,
     )
@@ -144,6 +146,25 @@ def wait_for(condition, what: str, timeout: float = 30.0):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+def visible_in_page(page, names: list[str], on: bool) -> None:
+    """Wait until the page has shown (or hidden) each of ``names``."""
+    wait_for(
+        lambda: page.evaluate(
+            "([names, on]) => names.every(n => window.__viserMutable.nodeRefFromName[n]"
+            " && window.__viserMutable.nodeRefFromName[n].visible === on)",
+            [names, on],
+        ),
+        f"{names[0]}... to be {'shown' if on else 'hidden'}",
+    )
+
+
+def at_q(page, v) -> None:
+    """Wait until the page's arm is at ``v.q``."""
+    T = armkit.fk_all(v.robot, v.q)[-1]
+    name = f"/armkit/links/{v.robot.n}"
+    wait_for(lambda: np.allclose(pose_in_page(page, name), T, atol=1e-9), "the arm at q")
+
+
 def screenshot(page) -> np.ndarray:
     from PIL import Image
 
@@ -174,10 +195,10 @@ def test_the_page_connects_and_holds_a_node_per_link_and_frame(puma):
     names = names_in_page(page)
     n = v.robot.n
     links = sorted(int(m[1]) for m in (re.fullmatch(r"/armkit/links/(\d+)", s) for s in names) if m)
-    frames = [s for s in names if re.fullmatch(r"/armkit/frames/(\d+|ee)", s)]
+    frames = [s for s in names if re.fullmatch(r"/armkit/links/\d+/(frame|ee)", s)]
     assert links == list(range(n + 1))  # links 0 (the base) .. n
     assert sorted(frames) == sorted(
-        [f"/armkit/frames/{k}" for k in range(n + 1)] + ["/armkit/frames/ee"]
+        [f"/armkit/links/{k}/frame" for k in range(n + 1)] + [f"/armkit/links/{n}/ee"]
     )
     assert (
         page.evaluate("window.__viserMutable.nodeRefFromName['/armkit/links/3'].children.length")
@@ -206,10 +227,10 @@ def test_a_slider_moved_on_the_page_moves_the_arm_to_fk(puma):
     assert np.array_equal(v.q[[0, 2, 3, 4, 5]], before[[0, 2, 3, 4, 5]])
     T = armkit.fk(v.robot, v.q)
     wait_for(
-        lambda: np.allclose(pose_in_page(page, "/armkit/frames/ee"), T, rtol=0, atol=1e-9),
+        lambda: np.allclose(pose_in_page(page, "/armkit/links/6/ee"), T, rtol=0, atol=1e-9),
         "the page's end-effector frame at fk(q)",
     )
-    assert np.max(np.abs(pose_in_page(page, "/armkit/frames/ee") - T)) <= 1e-9
+    assert np.max(np.abs(pose_in_page(page, "/armkit/links/6/ee") - T)) <= 1e-9
     F = armkit.fk_all(v.robot, v.q)
     for k in range(v.robot.n + 1):
         assert np.allclose(pose_in_page(page, f"/armkit/links/{k}"), F[k], rtol=0, atol=1e-9)
@@ -234,14 +255,13 @@ def test_the_numbers_on_the_page_are_armkits(puma):
             f"T_world_ee[{i}][{j}]": armkit.fk(v.robot, q)[i, j] for i in range(4) for j in range(4)
         },
     }
-    got = wait_for(
-        lambda: (
-            lambda N: (
-                N if N.get("det", (None,))[0] == pytest.approx(want["det"], rel=1e-12) else None
-            )
-        )(numbers_in_page(page)),
-        "the page's readouts at q",
-    )
+
+    def shown() -> bool:  # every number of this q and this wrench arrived
+        N = numbers_in_page(page)
+        return all(k in N and abs(N[k][0] - x) <= 1e-12 * abs(x) + 1e-15 for k, x in want.items())
+
+    wait_for(shown, "the page's readouts at q")
+    got = numbers_in_page(page)
     for name, value in want.items():
         full, text = got[name]
         assert full == pytest.approx(value, rel=1e-12, abs=1e-15), name
@@ -255,15 +275,19 @@ def test_a_screenshot_shows_the_arm_where_its_links_project(puma):
     v, page = puma
     v.q = Q
     v.show(frames=False)
+    visible_in_page(page, [f"/armkit/links/{k}/frame" for k in range(v.robot.n + 1)], False)
+    at_q(page, v)
     links = [v.server.scene.get_handle_by_name(f"/armkit/links/{k}") for k in range(v.robot.n + 1)]
     try:
         shown = screenshot(page)
         for h in links:
             h.visible = False
+        visible_in_page(page, [h.name for h in links], False)
         empty = screenshot(page)  # the same page without the arm: its background
     finally:
         for h in links:
             h.visible = True
+    visible_in_page(page, [h.name for h in links], True)
     # points on the arm: the middle of each bar and joint of its stick figure
     F = armkit.fk_all(v.robot, Q)
     points = np.array(
@@ -288,12 +312,15 @@ def test_a_screenshot_shows_the_arm_where_its_links_project(puma):
     slider.focus()
     page.keyboard.press("Home")
     wait_for(lambda: v.q[2] == pytest.approx(v.robot.qlim[2, 0], abs=1e-9), "q3 to its lower limit")
+    at_q(page, v)
     moved = screenshot(page)
     assert (np.abs(moved - shown).max(axis=2) > 40).sum() > 200
     v.show(frames=True)
     if os.environ.get("ARMKIT_VIEW_SCREENSHOT"):  # the README's picture
         v.q = Q
         v.show(jacobian=True, velocity_ellipsoid=True)
+        page.evaluate("document.activeElement.blur()")  # no slider's tooltip
+        page.mouse.move(5, HEIGHT - 5)
         page.wait_for_timeout(800)
         page.screenshot(path=os.environ["ARMKIT_VIEW_SCREENSHOT"])
         v.show(jacobian=False, velocity_ellipsoid=False)
@@ -378,6 +405,7 @@ def test_a_urdf_page_draws_its_meshes(browser):
         shown = screenshot(page)
         for h in meshes:
             h.visible = False
+        visible_in_page(page, [h.name for h in meshes], False)
         empty = screenshot(page)
         F = armkit.fk_all(v.robot, v.q)
         centres = []

@@ -14,7 +14,6 @@ from .._inputs import as_float_array, joint_array
 from ..errors import InputError, brief
 from ..ik import ik
 from ..model import Robot
-from ..plot.geometry import scene as arm_scene
 from ..trajectory import Trajectory
 from ..urdf import UrdfChain
 from . import server as servers
@@ -60,14 +59,14 @@ class Viewer:
         self._closed = threading.Event()
         self._q = q.copy()
         self._wrench = np.zeros(6)
-        self._ik_failed = False
-        size = arm_scene(robot, q).size()
+        self._dragging = False
+        r = readouts(robot, self._q, self._wrench)
+        size = arm_size(robot, r)
         stick = stick_parts(robot, size)
         meshes = visual_parts(visuals, urdf_dir or Path("."), size) if visuals else []
         self.parts = stick + meshes
         """The pieces of the arm's picture (:class:`~armkit.viewer.meshes.Part`): the stick
         figure's, then the URDF's meshes."""
-        r = readouts(robot, self._q, self._wrench)
         scales = choose_scales(robot, r, size)
         self.server = servers.start(host, port, label=f"armkit: {robot.name}")
         try:
@@ -230,13 +229,17 @@ class Viewer:
         with self._lock:
             self._target.visible = on
             if on:
+                self._place_target(self.readouts())
                 self._panel.status.content = (
                     "<div style='font-size:0.8em'>drag the handle: armkit.ik solves for "
                     f"{'the pose' if self.robot.n >= 6 else 'the position'} as it moves</div>"
                 )
 
     def _page_drag(self, event: Any) -> None:
-        if self.closed or event.phase == "start":  # (at the start it is on the arm)
+        if self.closed:
+            return
+        if event.phase == "start":  # (at the start it is on the arm: nothing to solve)
+            self._dragging = True
             return
         R_wxyz, p = np.asarray(event.target.wxyz, float), np.asarray(event.target.position, float)
         if not (np.all(np.isfinite(R_wxyz)) and np.all(np.isfinite(p))):
@@ -250,20 +253,19 @@ class Viewer:
         with self._lock:
             res = ik(self.robot, T, q0=self._q, rows=rows, restarts=0)
             if res.success:
-                self._ik_failed = False
                 self._panel.status.content = (
                     f"<div data-armkit='ik' style='font-size:0.8em'>IK solved in "
                     f"{res.iterations} steps (error {res.error:.1e})</div>"
                 )
                 self.set_q(res.q)
             else:
-                self._ik_failed = True
                 self._panel.status.content = (
                     "<div data-armkit='ik' style='font-size:0.8em;color:#b00'>IK failed: no "
                     f"configuration reaches that pose (error {res.error:.2g}); the arm stays "
                     "where it was</div>"
                 )
             if event.phase == "end":  # the handle back on the end effector
+                self._dragging = False
                 self._place_target(self.readouts())
 
     # ---------------------------------------------------------------- internals
@@ -275,8 +277,9 @@ class Viewer:
                 self._place_target(r)
 
     def _place_target(self, r: Readouts) -> None:
-        if self._target.visible and not self._ik_failed:
-            return  # being dragged, or resting on the end effector already
+        """The IK handle on the end effector (shown, and not being dragged)."""
+        if not self._target.visible or self._dragging:
+            return
         self._target.wxyz = wxyz(r.T_world_ee[:3, :3])
         self._target.position = r.T_world_ee[:3, 3]
 
@@ -299,10 +302,24 @@ class Viewer:
         centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
         size = max(size, 1.2 * float(np.max(np.linalg.norm(points - centre, axis=1))))
         cam = self.server.initial_camera
-        cam.look_at = tuple(centre)
-        cam.position = tuple(centre + size * np.array([0.8, -1.0, 0.55]))
+        eye = centre + size * np.array([0.95, -1.2, 0.65])
+        right = np.cross(centre - eye, [0.0, 0.0, 1.0])
+        shift = 0.3 * size * right / np.linalg.norm(right)  # the arm left of the panel
+        cam.position = tuple(eye + shift)
+        cam.look_at = tuple(centre + shift)
         cam.fov = np.radians(50.0)
         cam.up = (0.0, 0.0, 1.0)
+
+
+def arm_size(robot: Robot, r: Readouts) -> float:
+    """A length scale of the arm at ``r`` (m): the bars of its stick figure end to end
+    (``Robot.joint_placements``' offsets and the tool), at least 1 mm."""
+    pre, post = robot.joint_placements
+    bars = (
+        np.linalg.norm(pre[:, :3, 3], axis=1).sum() + np.linalg.norm(post[:, :3, 3], axis=1).sum()
+    )
+    bars += np.linalg.norm(robot.tool[:3, 3]) + np.linalg.norm(r.frames[0, :3, 3])
+    return float(max(bars, 1e-3))
 
 
 def _default_q(robot: Robot) -> Array:

@@ -113,9 +113,10 @@ def visual_parts(visuals: tuple[Visual, ...], urdf_dir: Path, size: float) -> li
         what = f"{v.link}/{i}"
         mesh = None
         if v.shape == "box":
-            mesh = trimesh.creation.box(extents=v.size)
+            mesh = trimesh.Trimesh(*box(v.size), process=False)
         elif v.shape == "cylinder":
-            mesh = trimesh.creation.cylinder(radius=v.size[0], height=v.size[1], sections=32)
+            ends = np.array([[0, 0, -0.5 * v.size[1]], [0, 0, 0.5 * v.size[1]]])
+            mesh = trimesh.Trimesh(*cylinder(v.size[0], *ends, sections=32), process=False)
         elif v.shape == "sphere":
             mesh = trimesh.creation.icosphere(subdivisions=2, radius=v.size[0])
         else:
@@ -138,12 +139,43 @@ def visual_parts(visuals: tuple[Visual, ...], urdf_dir: Path, size: float) -> li
                     ViewerWarning,
                     stacklevel=4,
                 )
-                mesh = trimesh.creation.box(extents=(size / 20,) * 3)
+                mesh = trimesh.Trimesh(*box((size / 20,) * 3), process=False)
                 what += " (box: mesh missing)"
         color, opacity = _color(v, mesh if v.shape == "mesh" else None)
         V, F = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64)
         parts.append(Part(v.frame, v.T_frame_visual, V, F, color, opacity, what))
     return parts
+
+
+def cylinder(radius: float, a: Array, b: Array, sections: int = 16) -> tuple[Array, NDArray]:
+    """``(vertices, faces)`` of a closed cylinder of ``radius`` from point ``a`` to ``b``
+    (numpy: the stick figure needs no trimesh, whose import is a second of the start)."""
+    axis = b - a
+    z = axis / np.linalg.norm(axis)
+    x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    t = np.linspace(0, 2 * np.pi, sections, endpoint=False)
+    ring = radius * (np.cos(t)[:, None] * x + np.sin(t)[:, None] * y)  # (k, 3)
+    V = np.concatenate([a + ring, b + ring, [a, b]])
+    k = np.arange(sections)
+    j = (k + 1) % sections
+    bottom, top = 2 * sections, 2 * sections + 1
+    F = np.concatenate([
+        np.c_[k, j, sections + k], np.c_[j, sections + j, sections + k],  # the side
+        np.c_[np.full(sections, bottom), j, k],  # the caps, facing out
+        np.c_[np.full(sections, top), sections + k, sections + j],
+    ])  # fmt: skip
+    return V, F
+
+
+def box(extents: Any) -> tuple[Array, NDArray]:
+    """``(vertices, faces)`` of a box of ``extents`` centred at the origin."""
+    half = 0.5 * np.asarray(extents, dtype=float)
+    V = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    F = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])  # fmt: skip
+    return V, F
 
 
 def stick_parts(robot: Robot, size: float) -> list[Part]:
@@ -155,46 +187,31 @@ def stick_parts(robot: Robot, size: float) -> list[Part]:
     bar from the end of joint i's travel to o_i (``post_i``: first along the joint axis,
     then the rest, as a DH table's ``d`` then ``a``) is fixed in frame {i}. A prismatic
     joint's travel between them changes with q (:func:`travel_pose`)."""
-    import trimesh
-
     r = size / 60
     pre, post = robot.joint_placements
     parts: list[Part] = []
+    origin = np.zeros(3)
 
-    def bar(k: int, a: Array, b: Array, what: str) -> None:
+    def bar(k: int, a: Array, b: Array, what: str, radius: float = r, color: Any = LINK_COLOR):
         if np.linalg.norm(b - a) > 1e-9:
-            m = trimesh.creation.cylinder(radius=r, segment=np.stack([a, b]), sections=16)
-            parts.append(Part(k, np.eye(4), np.asarray(m.vertices), np.asarray(m.faces),
-                              LINK_COLOR, 1.0, what))  # fmt: skip
+            parts.append(Part(k, np.eye(4), *cylinder(radius, a, b), color, 1.0, what))
 
-    if not np.allclose(robot.base, np.eye(4)):  # a pedestal: world origin to o_0
-        parts.append(_pedestal(robot, r))
+    if not np.allclose(robot.base, np.eye(4)):  # a pedestal: the world origin to o_0
+        bar(0, np.linalg.inv(robot.base)[:3, 3], origin, "pedestal", 2 * r, GREY)
     for i in range(robot.n):
-        bar(i, np.zeros(3), pre[i][:3, 3], f"bar {i}-{i + 1}a")
+        bar(i, origin, pre[i][:3, 3], f"bar {i}-{i + 1}a")
         if robot.joint_types[i] == "prismatic":
-            m = trimesh.creation.box(extents=(3 * r, 3 * r, 3 * r))
+            V, F = box((3 * r, 3 * r, 3 * r))
         else:
-            m = trimesh.creation.cylinder(radius=2 * r, height=6 * r, sections=24)
-        parts.append(Part(i, pre[i].copy(), np.asarray(m.vertices), np.asarray(m.faces),
-                          JOINT_COLOR, 1.0, f"joint {i + 1}"))  # fmt: skip
+            V, F = cylinder(2 * r, np.array([0, 0, -3 * r]), np.array([0, 0, 3 * r]), 24)
+        parts.append(Part(i, pre[i].copy(), V, F, JOINT_COLOR, 1.0, f"joint {i + 1}"))
         # in frame {i+1}: the end of the travel is inv(post) @ 0; the bar runs to o_{i+1}
         inv = np.linalg.inv(post[i])
-        t = post[i][:3, 3]
-        start = inv[:3, 3]
-        corner = (inv @ np.array([0.0, 0.0, t[2], 1.0]))[:3]
+        start, corner = inv[:3, 3], (inv @ np.array([0.0, 0.0, post[i][2, 3], 1.0]))[:3]
         bar(i + 1, start, corner, f"bar {i}-{i + 1}b")
-        bar(i + 1, corner, np.zeros(3), f"bar {i}-{i + 1}c")
-    bar(robot.n, np.zeros(3), robot.tool[:3, 3], "tool")
+        bar(i + 1, corner, origin, f"bar {i}-{i + 1}c")
+    bar(robot.n, origin, robot.tool[:3, 3], "tool")
     return parts
-
-
-def _pedestal(robot: Robot, r: float) -> Part:
-    import trimesh
-
-    # in frame {0}: the world origin is inv(base) @ 0
-    a = np.linalg.inv(robot.base)[:3, 3]
-    m = trimesh.creation.cylinder(radius=2 * r, segment=np.stack([a, np.zeros(3)]), sections=24)
-    return Part(0, np.eye(4), np.asarray(m.vertices), np.asarray(m.faces), GREY, 1.0, "pedestal")
 
 
 def travel_pose(T_world_prev: Array, pre: Array, q: float) -> tuple[Array, float]:
@@ -206,9 +223,7 @@ def travel_pose(T_world_prev: Array, pre: Array, q: float) -> tuple[Array, float
     return T, abs(q)
 
 
-def trimesh_cylinder(radius: float) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
+def unit_bar(radius: float) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
     """``(vertices, faces)`` of a cylinder along z from -1/2 to 1/2."""
-    import trimesh
-
-    m = trimesh.creation.cylinder(radius=radius, height=1.0, sections=16)
-    return np.asarray(m.vertices, dtype=np.float32), np.asarray(m.faces, dtype=np.uint32)
+    V, F = cylinder(radius, np.array([0.0, 0.0, -0.5]), np.array([0.0, 0.0, 0.5]))
+    return V.astype(np.float32), F.astype(np.uint32)

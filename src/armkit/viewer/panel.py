@@ -92,6 +92,7 @@ class Panel:
                 s = gui.add_slider(self._label(i), *self._range(i), step=self._step(i),
                                    initial_value=self._shown(i, q[i]),
                                    hint=self._hint(i))  # fmt: skip
+                s.precision = self._precision(i)
                 s.on_update(self._slider_moved)
                 self.sliders.append(s)
             self.zero = gui.add_button("q = 0")
@@ -149,6 +150,10 @@ class Panel:
             return 0.1 if self.degrees else 0.001
         return float(self.limits[i, 1] - self.limits[i, 0]) / 1000
 
+    def _precision(self, i: int) -> int:
+        """Decimals shown: 0.1 degree, 0.001 rad, or the step of a prismatic joint."""
+        return max(0, -math.floor(math.log10(self._step(i) * (1 + 1e-9))))
+
     def _label(self, i: int) -> str:
         return f"q{i + 1} ({self._unit(i)})"
 
@@ -169,7 +174,7 @@ class Panel:
             s.min, s.max, s.step = min(lo, s.min), max(hi, s.max), self._step(i)
             s.value = self._shown(i, q[i])
             s.min, s.max = lo, hi
-            s.label, s.hint = self._label(i), self._hint(i)
+            s.label, s.hint, s.precision = self._label(i), self._hint(i), self._precision(i)
 
     # ----------------------------------------------------------------- from the page
     def _slider_moved(self, event: Any) -> None:

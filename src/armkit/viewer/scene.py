@@ -4,10 +4,11 @@
 Nodes (names are the browser test's handles on them):
 
 - ``/armkit/links/k`` (k = 0..n): at ``T_world_k``; under it the link's meshes (the URDF's
-  visuals, ``.../mesh/j``) or its stick figure (``.../stick/j``), fixed in frame {k}.
+  visuals, ``.../mesh/j``) or its stick figure (``.../stick/j``), fixed in frame {k}, and
+  frame {k} itself, ``.../frame``: x/y/z axes in red/green/blue, labelled ``{k}``; under
+  link n also the tool frame ``.../ee`` (at ``Robot.tool``). A move poses the n + 1 link
+  nodes and nothing under them.
 - ``/armkit/travel/i``: the travel of prismatic joint i, posed and stretched per move.
-- ``/armkit/frames/k`` (k = 0..n) and ``/armkit/frames/ee`` (the tool frame): x/y/z axes
-  in red/green/blue, labelled ``{k}``.
 - ``/armkit/jacobian/linear`` and ``/angular``: the columns of ``J_v`` and ``J_omega`` as
   arrows from the end effector (column i is the end effector's velocity when joint i
   alone moves at unit speed, notes §3).
@@ -32,7 +33,7 @@ from numpy.typing import NDArray
 from ..kinematics import fk
 from ..model import Robot
 from ..singularity import manipulability
-from .meshes import LINK_COLOR, Part, travel_pose, trimesh_cylinder
+from .meshes import LINK_COLOR, Part, travel_pose, unit_bar
 from .readouts import Readouts
 
 Array = NDArray[np.float64]
@@ -47,9 +48,12 @@ FORCE_COLOR = (230, 97, 1)
 TOGGLES = ("frames", "jacobian", "velocity_ellipsoid", "force_ellipsoid", "workspace", "meshes")
 
 
-def power_of_ten(x: float) -> float:
-    """``10**k`` nearest to ``x`` on a log scale (a scale a reader can take in)."""
-    return 10.0 ** round(math.log10(x)) if x > 0 and math.isfinite(x) else 1.0
+def round_scale(x: float) -> float:
+    """``x`` rounded down to 1, 2 or 5 times a power of ten (a scale a reader takes in)."""
+    if not (x > 0 and math.isfinite(x)):
+        return 1.0
+    ten = 10.0 ** math.floor(math.log10(x))
+    return ten * max(m for m in (1, 2, 5) if m * ten <= x * (1 + 1e-12))
 
 
 @dataclass(frozen=True)
@@ -66,10 +70,10 @@ class Scales:
 
 def choose_scales(robot: Robot, r: Readouts, size: float) -> Scales:
     s = r.report.linear.singular_values if r.report.linear is not None else r.report.singular_values
-    v = power_of_ten(0.3 * size / max(float(s[0]), 1e-12))
+    v = round_scale(0.3 * size / max(float(s[0]), 1e-12))
     finite = r.force.radii[np.isfinite(r.force.radii)]
-    f = power_of_ten(0.3 * size / float(finite.max())) if finite.size else 1.0
-    return Scales(size=size, velocity=v, angular=power_of_ten(0.25 * size), force=f)
+    f = round_scale(0.3 * size / float(finite.max())) if finite.size else 1.0
+    return Scales(size=size, velocity=v, angular=round_scale(0.25 * size), force=f)
 
 
 def wxyz(R: Array) -> Array:
@@ -107,18 +111,20 @@ class Scene:
             for h in self.stick:
                 h.visible = False
         self.prismatic = [i for i, t in enumerate(robot.joint_types) if t == "prismatic"]
-        bar = trimesh_cylinder(size / 60)  # along z, 1 long: stretched to the travel
+        bar = unit_bar(size / 60)  # along z, 1 long: stretched to the travel
         self.travel = {
             i: sc.add_mesh_simple(f"/armkit/travel/{i + 1}", *bar, color=LINK_COLOR)
             for i in self.prismatic
         }
         axes = dict(axes_length=0.12 * size, axes_radius=0.006 * size, origin_radius=0.01 * size)
-        self.frames = [sc.add_frame(f"/armkit/frames/{k}", **axes) for k in range(n + 1)]
-        self.ee = sc.add_frame("/armkit/frames/ee", axes_length=0.18 * size,
-                               axes_radius=0.008 * size, origin_radius=0.014 * size)  # fmt: skip
+        self.frames = [sc.add_frame(f"/armkit/links/{k}/frame", **axes) for k in range(n + 1)]
+        T = robot.tool
+        self.ee = sc.add_frame(f"/armkit/links/{n}/ee", axes_length=0.18 * size,
+                               axes_radius=0.008 * size, origin_radius=0.014 * size,
+                               wxyz=wxyz(T[:3, :3]), position=T[:3, 3])  # fmt: skip
         for k in range(n + 1):
-            sc.add_label(f"/armkit/frames/{k}/label", f"{{{k}}}", font_screen_scale=0.7)
-        sc.add_label("/armkit/frames/ee/label", "ee", font_screen_scale=0.7)
+            sc.add_label(f"/armkit/links/{k}/frame/label", f"{{{k}}}", font_screen_scale=0.7)
+        sc.add_label(f"/armkit/links/{n}/ee/label", "ee", font_screen_scale=0.7)
         head = 0.04 * size
         arrows = dict(shaft_radius=0.006 * size, head_radius=0.015 * size, head_length=head)
         zero = np.zeros((n, 2, 3))
@@ -153,15 +159,10 @@ class Scene:
         """Pose every node for ``r``."""
         n = self.robot.n
         F = r.frames
-        Q = wxyz(np.concatenate([F[:, :3, :3], r.T_world_ee[None, :3, :3]]))
-        for k in range(n + 1):
+        Q = wxyz(F[:, :3, :3])
+        for k in range(n + 1):  # the frames, meshes and sticks ride on these
             self.links[k].wxyz = Q[k]
             self.links[k].position = F[k, :3, 3]
-            if self.shown["frames"]:
-                self.frames[k].wxyz = Q[k]
-                self.frames[k].position = F[k, :3, 3]
-        self.ee.wxyz = Q[-1]
-        self.ee.position = r.T_world_ee[:3, 3]
         pre, _ = self.robot.joint_placements
         for i in self.prismatic:
             T, length = travel_pose(F[i], pre[i], float(r.q[i]))
