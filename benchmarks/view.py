@@ -89,8 +89,10 @@ def trajectory() -> dict[str, float]:
 
 
 def start_to_page(starts: int) -> dict[str, float]:
+    """``armkit view puma560`` to its page fetched, interleaved with ``armkit fk puma560``
+    (the floor: any command's first kernel call; on a loaded machine both stretch)."""
     armkit_cmd = str(Path(sys.executable).with_name("armkit"))
-    times = []
+    view_s, fk_s = [], []
     for _ in range(starts):
         t0 = time.perf_counter()
         cmd = [armkit_cmd, "view", "puma560", "--port", "0"]
@@ -98,10 +100,15 @@ def start_to_page(starts: int) -> dict[str, float]:
         url = proc.stdout.readline().strip()
         with urllib.request.urlopen(url, timeout=30) as page:
             page.read()
-        times.append(time.perf_counter() - t0)
+        view_s.append(time.perf_counter() - t0)
         proc.terminate()
         proc.wait(timeout=30)
-    return {"median_s": statistics.median(times), "best_s": min(times)}
+        t0 = time.perf_counter()
+        subprocess.run([armkit_cmd, "fk", "puma560", "--q=0,0,0,0,0,0"], check=True,
+                       stdout=subprocess.DEVNULL)  # fmt: skip
+        fk_s.append(time.perf_counter() - t0)
+    return {"median_s": statistics.median(view_s), "best_s": min(view_s),
+            "fk_median_s": statistics.median(fk_s), "fk_best_s": min(fk_s)}  # fmt: skip
 
 
 def main() -> None:
@@ -120,8 +127,10 @@ def main() -> None:
         [f"10 s trajectory ({play['samples']} samples) at speed 1",
          f"{play['wall_s']:.2f} s, {play['frames']} frames, {play['ms_per_frame']:.1f} ms each",
          "10 s, 600 frames"],
-        ["armkit view puma560 to a served page (median)", f"{start['median_s']:.2f} s",
-         "<= 2 s"],
+        ["armkit view puma560 to a served page (median, best)",
+         f"{start['median_s']:.2f} s, {start['best_s']:.2f} s", "<= 2 s"],
+        ["  armkit fk puma560 beside it (median, best)",
+         f"{start['fk_median_s']:.2f} s, {start['fk_best_s']:.2f} s", ""],
     ]  # fmt: skip
     print("\n".join(text_table(["what", "measured", "goal"], rows)))
     path = write("view", {"meta": environment("benchmarks/view.py"), "slider": move,

@@ -241,3 +241,20 @@ def test_a_trajectory_plays_its_samples():
     batch = armkit.simulate(robot, [[0.5, 0.2], [0.1, 0.1]], duration=0.1, dt=0.01, method="rk4")
     with pytest.raises(armkit.InputError, match="view one of them"):
         batch.view()
+
+
+def test_sliders_in_degrees_or_radians_and_metres(puma):
+    panel = puma._panel
+    assert [s.label for s in panel.sliders[:2]] == ["q1 (deg)", "q2 (deg)"]
+    assert panel.sliders[1].value == pytest.approx(np.degrees(Q[1]))
+    lo, hi = np.degrees(puma.robot.qlim[1])
+    assert (panel.sliders[1].min, panel.sliders[1].max) == pytest.approx((lo, hi))
+    panel.units.value = "radians"  # as the page's menu does
+    assert panel.sliders[1].label == "q2 (rad)" and panel.sliders[1].value == pytest.approx(Q[1])
+    assert panel.sliders[1].max == pytest.approx(puma.robot.qlim[1, 1])
+    assert np.array_equal(puma.q, Q)
+    panel.units.value = "degrees"
+    with armkit.view("stanford", port=0, degrees=False) as v:  # joint 3 is prismatic
+        labels = [s.label for s in v._panel.sliders]
+        assert labels[:3] == ["q1 (rad)", "q2 (rad)", "q3 (m)"]
+        assert v._panel.sliders[2].value == v.q[2]

@@ -61,11 +61,13 @@ def test_armkit_view_prints_the_url_first_and_stops_on_ctrl_c():
 
 
 def test_armkit_view_of_a_urdf_and_simulate_view():
-    proc, lines = start("view", str(DATA / "double_pendulum_continuous.urdf"), "--port", "0")
-    assert lines[0].startswith("http://127.0.0.1:")
+    urdf = str(DATA / "double_pendulum_continuous.urdf")
+    proc, lines = start("view", urdf, "--host", "localhost", "--port", "0")
+    assert lines[0].startswith("http://localhost:")
     code, err = stop(proc)
     assert code == 0 and "base_link.stl' not found" in err  # the warning, one line
     assert "armkit: warning (ViewerWarning): link 'base_link'" in err
+    assert "listens on" not in err  # localhost: no warning about the network
     proc, lines = start(
         "simulate", "planar-2r", "--q0", "0.5,0.2", "--duration", "0.5", "--view", "--port", "0"
     )
@@ -90,10 +92,3 @@ def test_mistakes_are_one_line():
     )
     proc = run("view", "puma560", "--host", "no-such-host.invalid", "--port", "0", check=False)
     assert_user_error(proc, "cannot listen on no-such-host.invalid")
-
-
-def test_a_loopback_host_needs_no_warning():
-    proc, lines = start("view", "planar-2r", "--host", "localhost", "--port", "0")
-    assert lines[0].startswith("http://localhost:")
-    code, err = stop(proc)
-    assert code == 0 and "warning" not in err
