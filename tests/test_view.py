@@ -258,3 +258,12 @@ def test_sliders_in_degrees_or_radians_and_metres(puma):
         labels = [s.label for s in v._panel.sliders]
         assert labels[:3] == ["q1 (rad)", "q2 (rad)", "q3 (m)"]
         assert v._panel.sliders[2].value == v.q[2]
+
+
+def test_the_zero_button_moves_the_sliders_too(puma):
+    puma._panel.zero._impl.value = True  # a click, as viser hands it on
+    puma._panel._zero(None)
+    q = np.clip(np.zeros(6), *puma.robot.qlim.T)
+    assert np.array_equal(puma.q, q)
+    assert [s.value for s in puma._panel.sliders] == pytest.approx(np.degrees(q))
+    puma.q = Q

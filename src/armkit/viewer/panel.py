@@ -96,7 +96,7 @@ class Panel:
                 s.on_update(self._slider_moved)
                 self.sliders.append(s)
             self.zero = gui.add_button("q = 0")
-            self.zero.on_click(lambda _: on_q(np.clip(np.zeros(robot.n), *self.limits.T)))
+            self.zero.on_click(self._zero)
         self.units.on_update(self._units_changed)
         with gui.add_folder("Show"):
             self.toggles = {}
@@ -195,6 +195,11 @@ class Panel:
         q = self.q.copy()  # the others as they are (not through degrees and back)
         q[i] = value
         self.q = q
+        self.on_q(q)
+
+    def _zero(self, event: Any) -> None:
+        q = np.clip(np.zeros(self.robot.n), *self.limits.T)  # 0, or the nearer limit
+        self.set_q(q)  # the sliders follow
         self.on_q(q)
 
     def _wrench_changed(self, event: Any) -> None:
