@@ -261,13 +261,13 @@ MEASURE = textwrap.dedent(
         with open("/proc/self/clear_refs", "w") as f:
             f.write("5")  # the peak resident size starts again from the present one
         rss0 = kib("VmRSS")
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         try:
             robot = armkit.load(path)
             outcome, msg = "loaded", f"{robot.n} links"
         except armkit.ArmkitError as e:
             outcome, msg = type(e).__name__, str(e)
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         out[path] = {"outcome": outcome, "message": msg, "seconds": dt, "kib": kib("VmHWM") - rss0}
     print(json.dumps(out))
     """
@@ -275,8 +275,9 @@ MEASURE = textwrap.dedent(
 
 
 def measure(*paths: Path) -> dict[str, dict]:
-    """Load each file in one fresh process: outcome, message, seconds and the growth of the
-    peak resident size (KiB) while it loaded."""
+    """Load each file in one fresh process: outcome, message, seconds (the process's CPU
+    time: the work a load costs, whatever else the machine runs) and the growth of the peak
+    resident size (KiB) while it loaded."""
     proc = subprocess.run(
         [sys.executable, "-c", MEASURE, *map(str, paths)],
         capture_output=True,
