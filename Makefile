@@ -36,7 +36,7 @@ demo: $(RUNTIME)
 	$(VENV)/bin/armkit demo
 
 test: $(DEV)
-	$(PY) -m pytest -q -n auto
+	$(PY) -m pytest -q -n auto --dist loadgroup
 
 bench: $(DEV)
 	$(call install,-e '.[dev,bench]')

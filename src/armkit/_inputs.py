@@ -25,6 +25,7 @@ import numpy as np
 from ._memory import empty
 from .errors import InputError, ModelError, brief
 from .model import Robot
+from .scale.hook import refuse_dask
 from .transforms import transform
 
 
@@ -103,6 +104,7 @@ def as_float_array(x: Any, name: str) -> np.ndarray:
         x = np.ma.getdata(x)
     if type(x) is np.ndarray and x.dtype == np.float64:
         return x
+    refuse_dask(x, name)  # (the batched functions map a dask array before they get here)
     if isinstance(x, (bool, np.bool_)):
         raise InputError(f"{name} must be numeric; got {x!r} (a boolean, not a number)")
     try:

@@ -63,6 +63,7 @@ from ._inputs import (
 from ._packed import link_inertial, with_changes
 from .errors import InputError, SingularityError, brief
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 from .statics import Wrench, wrench_vectors
 
 __all__ = [
@@ -206,6 +207,8 @@ def kinetic_energy(
         K = _KINETIC(robot.packed, q, qd)
         if K is not None:
             return K
+    if dask_input(q, qd):
+        return over_blocks(kinetic_energy, locals())
     return _energy(robot, "kinetic_energy", q, qd, payload, armature)
 
 
@@ -217,6 +220,8 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
         P = _POTENTIAL(robot.packed, q)
         if P is not None:
             return P
+    if dask_input(q):
+        return over_blocks(potential_energy, locals())
     return _energy(robot, "potential_energy", q, None, payload)
 
 
@@ -224,6 +229,8 @@ def lagrangian(
     robot: Robot, q: ArrayLike, qd: ArrayLike, *, payload: Any = None, armature: bool = True
 ) -> Array:
     """``L(q, qd) = K(q, qd) - P(q)`` (J), shape ``(...)``."""
+    if dask_input(q, qd):
+        return over_blocks(lagrangian, locals())
     K = kinetic_energy(robot, q, qd, payload=payload, armature=armature)
     Q, bshape = joint_array(robot, q)
     P = potential_energy(robot, Q.reshape(*bshape, robot.n), payload=payload)
@@ -260,6 +267,8 @@ def mass_matrix(
         D = _MASS_MATRIX(robot.packed, q)
         if D is not None:
             return D
+    if dask_input(q):
+        return over_blocks(mass_matrix, locals())
     model = _model(robot, "mass_matrix", payload, True, armature)
     Q, bshape = joint_array(robot, q)
     n = robot.n
@@ -286,6 +295,8 @@ def christoffel(
         c = _CHRISTOFFEL(robot.packed, q)
         if c is not None:
             return c
+    if dask_input(q):
+        return over_blocks(christoffel, locals())
     model = _model(robot, "christoffel", payload)
     Q, bshape = joint_array(robot, q)
     n = robot.n
@@ -307,6 +318,8 @@ def coriolis_matrix(
         C = _CORIOLIS(robot.packed, q, qd)
         if C is not None:
             return C
+    if dask_input(q, qd):
+        return over_blocks(coriolis_matrix, locals())
     model = _model(robot, "coriolis_matrix", payload)
     (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
     n = robot.n
@@ -358,6 +371,8 @@ def inverse_dynamics(
             tau = _INVERSE(robot.packed, q, qd, qdd)
             if tau is not None:
                 return tau
+    if dask_input(q, qd, qdd, wrench):
+        return over_blocks(inverse_dynamics, locals())
     return _newton_euler(
         robot, "inverse_dynamics", q, qd, {"qdd": qdd}, wrench, applied, payload, friction,
         armature, out,
@@ -400,6 +415,8 @@ def forward_dynamics(
             qdd = _FORWARD(robot.packed, q, qd, tau)
             if qdd is not None:
                 return qdd
+    if dask_input(q, qd, tau, wrench):
+        return over_blocks(forward_dynamics, locals())
     return _newton_euler(
         robot, "forward_dynamics", q, qd, {"tau": tau}, wrench, applied, payload, friction,
         armature, out,

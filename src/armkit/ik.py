@@ -37,6 +37,7 @@ from ._inputs import (
 from ._packed import sub_chain, with_changes
 from .errors import InputError, brief
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 
 __all__ = ["IKResult", "ik", "pose_error"]
 
@@ -142,6 +143,8 @@ def ik(
         median of about 15, and more than 99.5% are solved (see the README). Ctrl-C stops
         a long solve within a fraction of a second.
     """
+    if dask_input(T_target, q0):
+        return over_blocks(ik, locals())
     check_robot(robot)
     max_iter = integer(max_iter, "max_iter", minimum=1, maximum=MAX_STEPS)
     restarts = integer(restarts, "restarts", minimum=0, maximum=MAX_STEPS)
@@ -282,6 +285,8 @@ def pose_error(T_target: ArrayLike, T: ArrayLike) -> Array:
     ``(..., 4, 4)`` pairs -> ``(..., 6)`` (metres; a rotation vector in radians, world
     axes). For a small error it is the twist that carries ``T`` to ``T_target`` in unit
     time."""
+    if dask_input(T_target, T):
+        return over_blocks(pose_error, locals())
     Td = rigid_transforms(T_target, "T_target")
     Tc = rigid_transforms(T, "T")
     try:

@@ -33,6 +33,7 @@ from ._inputs import (
 )
 from .errors import InputError, SingularityError, brief
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 from .transforms import rpy_from_matrix, vee, zyz_from_matrix
 
 __all__ = [
@@ -66,6 +67,8 @@ def fk(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
         T = _FK(robot.packed, q)  # one configuration (None for anything else)
         if T is not None:
             return T
+    if dask_input(q):
+        return over_blocks(fk, locals())
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     result = output(out, (*bshape, 4, 4), "fk", Q)
@@ -80,6 +83,8 @@ def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     Frame {i} is fixed to link i; the tool transform is not applied (``fk`` applies it).
     ``out``: as in :func:`fk`.
     """
+    if dask_input(q):
+        return over_blocks(fk_all, locals())
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     shape = (robot.n + 1, 4, 4)
@@ -135,6 +140,8 @@ def jacobian(
             J = _JACOBIAN(robot.packed, q)
             if J is not None:
                 return J
+    if dask_input(q):
+        return over_blocks(jacobian, locals())
     check_robot(robot)
     k, X = point_target(robot, link, point)
     axes = _axes(frame)
@@ -172,6 +179,8 @@ def jacobian_numeric(
     is between 1e-10 and 0.1: smaller, rounding errors win; larger, the differences stop
     being derivatives.
     """
+    if dask_input(q):
+        return over_blocks(jacobian_numeric, locals())
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     kk, X = point_target(robot, link, point)
@@ -308,6 +317,8 @@ def analytic_jacobian(
     (``|det B| < tol``: pitch = +-pi/2 for rpy, theta = 0 or pi for zyz) no analytic
     Jacobian exists and :class:`armkit.errors.SingularityError` says so.
     """
+    if dask_input(q):
+        return over_blocks(analytic_jacobian, locals())
     if not isinstance(representation, str) or representation not in ("rpy", "zyz"):
         raise InputError(f"representation must be 'rpy' or 'zyz'; got {brief(representation)}")
     tol = number(tol, "tol", minimum=0.0, below=1.0)

@@ -41,6 +41,7 @@ from ._simrun import AdaptiveRun, CompiledRK45, FixedRun, Member, Progress, Simu
 from .controllers import PD, ComputedTorque, PDGravity
 from .errors import InputError, brief
 from .model import Robot
+from .scale.hook import dask_input, simulate_blocks
 from .trajectory import (
     COMPLETED,
     FIXED,
@@ -143,6 +144,8 @@ def simulate(
             shape or a non-finite value (the message gives t).
         ModelError: a link without inertial parameters.
     """
+    if dask_input(q0, qd0, tau):  # runs on a Dask cluster (armkit.scale.simulation)
+        return simulate_blocks(locals())
     t_start = time.perf_counter()
     check_robot(robot)
     require_masses(robot, "simulate")

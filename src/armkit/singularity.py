@@ -40,6 +40,7 @@ from ._inputs import (
 from ._linalg import CONDITION_CAP, EPS, condition, power_of_two, rcond_value
 from .errors import InputError
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 
 __all__ = [
     "PathScan",
@@ -108,6 +109,8 @@ def singular_values(
     point: ArrayLike | None = None,
 ) -> Array:
     """Singular values of J, descending: ``(..., m, n)`` -> ``(..., min(m, n))``."""
+    if dask_input(source, q):
+        return over_blocks(singular_values, locals())
     J, _, _ = _matrix(source, q, rows, link, point)
     s, scale = _svd_values(J)
     with np.errstate(over="ignore"):
@@ -128,6 +131,8 @@ def manipulability(
     values, ``(...)``: the volume of the velocity ellipsoid (up to a constant), 0 exactly at
     a singularity. For a tall J (``m > n``, where ``det(J J^T)`` is always 0) it is
     ``sqrt(det(J^T J))``."""
+    if dask_input(source, q):
+        return over_blocks(manipulability, locals())
     J, _, _ = _matrix(source, q, rows, link, point)
     return _product(*_svd_values(J), "manipulability", J)
 
@@ -154,6 +159,8 @@ def condition_number(
 ) -> Array:
     """``s_max / s_min`` of J, ``(...)``; capped at ``1/eps`` (about 4.5e15), its value at
     and numerically at a singularity."""
+    if dask_input(source, q):
+        return over_blocks(condition_number, locals())
     J, _, _ = _matrix(source, q, rows, link, point)
     return condition(_svd_values(J)[0])
 
@@ -169,6 +176,8 @@ def is_singular(
 ) -> Any:
     """True where J has rank ``< min(m, n)``: singular values ``<= rcond * s_max`` count as
     zero (default ``rcond = max(m, n) * eps``). A bool, or a bool array ``(...)``."""
+    if dask_input(source, q):
+        return over_blocks(is_singular, locals())
     J, _, _ = _matrix(source, q, rows, link, point)
     s, _ = _svd_values(J)
     out = s[..., -1] <= rcond_value(rcond, *J.shape[-2:]) * s[..., 0]

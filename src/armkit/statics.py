@@ -42,6 +42,7 @@ from ._inputs import (
 from .errors import InputError, ModelError, brief
 from .kinematics import fk_all, jacobian
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 
 __all__ = [
     "Capacity",
@@ -277,6 +278,8 @@ def joint_torques(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
+    if dask_input(q, F):
+        return over_blocks(joint_torques, locals())
     check_robot(robot)
     if link is None and point is None and applied is False:
         tau = _JOINT_TORQUES(robot.packed, q, F)
@@ -307,6 +310,8 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     Raises:
         ModelError: a link has no inertial parameters.
     """
+    if dask_input(q):
+        return over_blocks(gravity_torques, locals())
     check_robot(robot)
     g = _GRAVITY(robot.packed, q)
     if g is not None:
@@ -333,6 +338,8 @@ def payload_torques(
     Returns:
         ``(..., n)``.
     """
+    if dask_input(q):
+        return over_blocks(payload_torques, locals())
     check_robot(robot)
     m = number(mass, "mass", minimum=0.0)
     with np.errstate(over="ignore"):
@@ -602,6 +609,8 @@ def wrench_from_torques(
             the others are held at zero.
         method, rcond: passed to :func:`armkit.solve_velocity`.
     """
+    if dask_input(q, tau):
+        return over_blocks(wrench_from_torques, locals())
     from .velocity import solve_velocity
 
     check_robot(robot)

@@ -271,6 +271,21 @@ class Trajectory:
         )  # fmt: skip
         return path
 
+    def to_zarr(self, path: str | Path) -> Path:
+        """Write to a new Zarr store, a block of runs at a time (``armkit[dask]``; see
+        :mod:`armkit.scale.stores`)."""
+        from .scale.stores import to_zarr
+
+        return to_zarr(self, path)
+
+    @classmethod
+    def from_zarr(cls, path: str | Path) -> Trajectory:
+        """A Trajectory written by :meth:`to_zarr`, its per-run arrays dask arrays read from
+        the store a chunk at a time."""
+        from .scale.stores import from_zarr
+
+        return from_zarr(path)
+
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
         """A Trajectory written by :meth:`save`."""

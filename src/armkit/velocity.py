@@ -48,6 +48,7 @@ from ._inputs import (
 from ._linalg import EPS, ILL_CONDITIONED, power_of_two, rcond_value
 from .errors import InputError, SingularityError, brief
 from .model import Robot
+from .scale.hook import dask_input, over_blocks
 
 __all__ = [
     "METHODS",
@@ -243,6 +244,8 @@ def solve_velocity(
         and J.shape[0] == xdot.shape[0] and J.size
     ):  # fmt: skip
         return _solve_one(J, xdot, "auto", -1.0, J.shape[0], J.shape[1], max(J.shape) * EPS)
+    if dask_input(J, xdot, z):
+        return over_blocks(solve_velocity, locals())
     Jm = matrix_stack(J, "J", finite=False)  # the kernel checks J, xdot and z are finite
     m, n = Jm.shape[-2:]
     xd = as_float_array(xdot, "xdot")
@@ -407,6 +410,8 @@ def left_pinv(J: ArrayLike) -> Array:
     it squares the condition number, so :func:`solve_velocity` does not use it. Raises
     :class:`~armkit.errors.SingularityError` where ``J^T J`` is singular.
     """
+    if dask_input(J):
+        return over_blocks(left_pinv, locals())
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
     if m < n:
@@ -428,6 +433,8 @@ def right_pinv(J: ArrayLike) -> Array:
     The formula as written; :class:`~armkit.errors.SingularityError` where ``J J^T`` is
     singular (dependent rows).
     """
+    if dask_input(J):
+        return over_blocks(right_pinv, locals())
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
     if m > n:
@@ -492,6 +499,8 @@ def null_space(J: ArrayLike, *, rcond: float | None = None) -> Array:
 def null_space_projector(J: ArrayLike, *, rcond: float | None = None) -> Array:
     """``I - J^+ J``, ``(..., m, n)`` -> ``(..., n, n)``: projects a joint velocity onto
     the motions that leave every row of ``J qdot`` unchanged."""
+    if dask_input(J):
+        return over_blocks(null_space_projector, locals())
     Jm = matrix_stack(J, "J")
     m, n = Jm.shape[-2:]
     _, s, Vt = _svd(_scaled(Jm)[0])
@@ -508,6 +517,8 @@ def joint_limit_gradient(robot: Robot, q: ArrayLike) -> Array:
     Moving along it (in the null space) pulls joints toward the middle of their ranges;
     joints without limits contribute 0.
     """
+    if dask_input(q):
+        return over_blocks(joint_limit_gradient, locals())
     check_robot(robot)
     Q, bshape = joint_array(robot, q)
     lim = robot.qlim
@@ -533,6 +544,8 @@ def manipulability_gradient(
     """Gradient of the manipulability ``w(q) = sqrt(det(J J^T))`` (of the selected rows) by
     central differences, ``(..., n)``. Moving along it (in the null space) steers away from
     singularities."""
+    if dask_input(q):
+        return over_blocks(manipulability_gradient, locals())
     from .kinematics import jacobian
     from .singularity import manipulability
 
@@ -591,6 +604,8 @@ def joint_velocity(
             ``gain * z`` is projected into the null space and added.
         gain: the step along the secondary objective.
     """
+    if dask_input(q, xdot):
+        return over_blocks(joint_velocity, locals())
     from .kinematics import jacobian
 
     check_robot(robot)

@@ -26,6 +26,7 @@ from ._common import UsageError
 COMMAND_MODULES = (
     "kinematics", "velocity", "statics", "dynamics", "simulate", "derive", "draw", "convert",
     "demo", "warm",
+    "sample",
 )  # fmt: skip
 #: Exit statuses (see the module docstring).
 OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130

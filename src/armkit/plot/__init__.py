@@ -13,6 +13,7 @@ own (``plt.subplots()``, then ``plt.show()``).
   ``Motion`` from ``armkit.resolved_rate``, a simulation's ``Trajectory``), or of a batch.
 - :func:`timeseries` -- q, qd, tau and energy over time (what ``Trajectory.plot()`` draws).
 - :func:`workspace` -- reachable points coloured by manipulability.
+- :func:`workspace_map` -- the density map of a sample in a Zarr store (``armkit sample``).
 - :func:`singularities` -- the smallest singular value and the condition number along a
   joint path, with the nearest singularity marked.
 - :func:`save`, :func:`output_path` -- save a figure / check an output name first.
@@ -41,6 +42,7 @@ _HOME = {
     "singularities": "charts",
     "timeseries": "charts",
     "workspace": "charts",
+    "workspace_map": "density",
 }
 
 __all__ = sorted(_HOME)

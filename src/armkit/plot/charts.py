@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,7 @@ from ..model import Robot
 from ..singularity import condition_number, manipulability, nearest_singularity, singular_values
 from . import checks
 from .artists import ArmArtists, new_figure
+from .density import workspace_map
 from .geometry import Array, scene
 from .picture import choose_plane, make_view, point_world
 
@@ -220,6 +222,8 @@ def workspace(
     Returns the Figure; the scatter's gid is ``"workspace"``, its colours the
     manipulability values (``scatter.get_array()``), in the order of the samples.
     """
+    if isinstance(robot, (str, Path)):  # a sample's Zarr store (armkit sample): its map
+        return workspace_map(robot, cmap=cmap, dpi=dpi, out=out)
     what = "armkit.plot.workspace"
     checks.check_robot(robot, what)
     samples = checks.check_count(samples, "samples", what, 1, 1_000_000)
