@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "kinematics", "velocity", "statics", "dynamics", "simulate", "derive", "draw", "convert",
     "demo", "warm",
     "view",
+    "sample",
 )  # fmt: skip
 #: Exit statuses (see the module docstring).
 OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130
