@@ -266,8 +266,9 @@ def test_the_numbers_on_the_page_are_armkits(puma):
         full, text = got[name]
         assert full == pytest.approx(value, rel=1e-12, abs=1e-15), name
         assert float(text) == pytest.approx(value, rel=1e-3, abs=1e-4), (name, text)
-    words = page.locator("pre[data-armkit='explain']").text_content()
-    assert words.strip() == armkit.singularity(v.robot, q).explain().strip()
+    explained = armkit.singularity(v.robot, q).explain().strip()
+    words = page.locator("pre[data-armkit='explain']")
+    wait_for(lambda: (words.text_content() or "").strip() == explained, "the page's explanation")
     v.wrench = np.zeros(6)
 
 
@@ -374,8 +375,10 @@ def test_the_end_effector_handle_solves_ik_or_says_it_cannot(puma):
     drag(far)
     wait_for(lambda: "IK failed" in v._panel.status.content, "IK to fail")
     assert np.array_equal(v.q, where)
-    text = page.locator("[data-armkit='ik']").text_content()
-    assert "the arm stays where it was" in text
+    # the server's text changed; the page shows it once its update message arrives
+    ik_text = page.locator("[data-armkit='ik']")
+    wait_for(lambda: "IK failed" in (ik_text.text_content() or ""), "the page's IK note")
+    assert "the arm stays where it was" in ik_text.text_content()
     v.show(ik=False)
 
 
