@@ -237,3 +237,118 @@ np.save(sys.stdout.buffer, np.concatenate([a.ravel() for a in out]))
                 armkit.inverse_dynamics(ROBOT, Q, QD, X),
                 armkit.forward_dynamics(ROBOT, Q, QD, X)]  # fmt: skip
     np.testing.assert_array_equal(got, np.concatenate([a.ravel() for a in expected]))
+
+
+def test_the_c_caller_reads_the_signature_numba_gives_a_cfunc():
+    """The C caller checks a cfunc's signature by numba's private ``CFunc._sig`` before it
+    calls its address: this fails when numba renames it or prints it otherwise (then the
+    C caller hands every call to the Python one, below, and single calls are slower)."""
+    from armkit import _fastcall
+    from armkit._kernels import entry
+
+    for name in _dispatch.TABLE:
+        assert str(entry.compiled(name)._sig) == _fastcall.SIGNATURE, name
+        kernel = _dispatch.fast[name]
+        assert kernel(ROBOT.packed, *INPUTS[name]) is not None
+        assert kernel.bound and not kernel.failed, name
+
+
+def test_a_failed_bind_hands_the_call_to_the_python_caller():
+    from armkit._fastcall import Kernel
+
+    from armkit._kernels import entry
+
+    class NotACfunc:  # what a numba that changed its CFunc would look like to the C caller
+        address = entry.compiled("fk").address
+
+    python = _dispatch.PythonKernel(lambda: entry.compiled("fk"), (-1,), (4, 4))
+    k = Kernel(lambda: NotACfunc(), (-1,), (4, 4), python)
+    with pytest.warns(RuntimeWarning, match="could not bind"):
+        T = k(ROBOT.packed, Q)
+    np.testing.assert_array_equal(T, armkit.fk(ROBOT, Q))
+    assert k.failed and not k.bound
+    np.testing.assert_array_equal(k(ROBOT.packed, Q), T)  # and every later call, no warning
+    alone = Kernel(lambda: NotACfunc(), (-1,), (4, 4))  # no fallback: the general path
+    with pytest.warns(RuntimeWarning):
+        assert alone(ROBOT.packed, Q) is None
+
+
+def test_threads_binding_at_once_keep_one_cfunc():
+    """Many threads make their first call of a fresh Kernel at once (the loader gives up
+    the GIL, as numba compiling does): every call gives the result, the Kernel is bound
+    once, and the cfunc the losers loaded is released (its reference count is back)."""
+    import sys
+    import time
+
+    from armkit._fastcall import Kernel
+
+    from armkit._kernels import entry
+
+    cf = entry.compiled("mass_matrix")
+    before = sys.getrefcount(cf)
+
+    def slow_loader():
+        time.sleep(0.05)  # every thread is in here before the first returns
+        return cf
+
+    k = Kernel(slow_loader, (-1,), (-1, -1))
+    results = [None] * 8
+
+    def first_call(i):
+        results[i] = k(ROBOT.packed, Q)
+
+    threads = [threading.Thread(target=first_call, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        np.testing.assert_array_equal(r, armkit.mass_matrix(ROBOT, Q))
+    assert sys.getrefcount(cf) == before + 1  # the Kernel's one reference
+    k = None  # the Kernel goes, and its reference with it
+    assert sys.getrefcount(cf) == before
+
+
+LEAKS = r"""
+import sys, time, tracemalloc
+import numpy as np
+import armkit
+from armkit import _dispatch
+r = armkit.load("panda")
+n = r.n
+rng = np.random.default_rng(0)
+q, qd, x, F = r.random_q(seed=1), rng.normal(size=n), rng.normal(size=n), rng.normal(size=6)
+args = {"fk": (q,), "jacobian": (q,), "mass_matrix": (q,), "christoffel": (q,),
+        "coriolis_matrix": (q, qd), "inverse_dynamics": (q, qd, x),
+        "forward_dynamics": (q, qd, x), "gravity_torques": (q,), "joint_torques": (q, F),
+        "kinetic_energy": (q, qd), "potential_energy": (q,)}
+calls = [(_dispatch.fast[name], (r.packed, *a)) for name, a in args.items()]
+rounds = int(sys.argv[1]) // len(calls)
+def run(k):
+    for _ in range(k):
+        for f, a in calls:
+            f(*a)
+run(1000)
+f64 = np.dtype(np.float64)
+refs = sys.getrefcount(f64)
+tracemalloc.start()
+t0 = time.perf_counter()
+before = tracemalloc.take_snapshot()
+run(rounds)
+after = tracemalloc.take_snapshot()
+grown = sum(s.size_diff for s in after.compare_to(before, "filename"))
+print(rounds * len(calls), grown, sys.getrefcount(f64) - refs, time.perf_counter() - t0)
+"""
+
+
+def test_a_million_calls_through_the_c_caller_leak_nothing():
+    """Every kernel through the C caller, 10^6 calls in all, under tracemalloc: the memory
+    the interpreter and numpy hold does not grow (by a result a call, it would: 10^6 of
+    them), nor does the float64 type's reference count (a leaked scalar type per energy
+    call would add one a call)."""
+    run = subprocess.run([sys.executable, "-c", LEAKS, "1000000"], capture_output=True,
+                         text=True, timeout=600, check=True)  # fmt: skip
+    calls, grown, refs, _ = run.stdout.split()
+    assert int(calls) >= 999_000
+    assert int(grown) < 64 * 1024, f"{grown} bytes more after {calls} calls"
+    assert int(refs) == 0, f"float64's reference count grew by {refs}"

@@ -988,3 +988,64 @@ def test_velocity_flags_do_not_depend_on_scale(k, j, seed, shape):
         sol.qdot, ref.qdot * (b / a), rtol=1e-9, atol=1e-12 * abs(b / a) + 1e-300
     )
     check_velocity_solution("solve_velocity", sol, a * J, b * x)
+
+
+# --------------------------------------------------- None and missing array arguments
+#: The public functions that take joint rates, accelerations, torques or a wrench, and
+#: their array arguments in order (after the robot).
+ARRAY_ARGS = {
+    "kinetic_energy": ("q", "qd"),
+    "lagrangian": ("q", "qd"),
+    "coriolis_matrix": ("q", "qd"),
+    "inverse_dynamics": ("q", "qd", "qdd"),
+    "forward_dynamics": ("q", "qd", "tau"),
+    "joint_torques": ("q", "F"),
+    "wrench_from_torques": ("q", "tau"),
+}
+
+
+def _valid_arrays(robot: armkit.Robot, names: tuple[str, ...], batch: tuple[int, ...]) -> list:
+    rng = np.random.default_rng(len(batch))
+    return [rng.uniform(-1, 1, (*batch, 6 if p == "F" else robot.n)) for p in names]
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    name=st.sampled_from(sorted(ARRAY_ARGS)),
+    which=st.integers(0, 2),
+    batch=st.sampled_from([(), (1,), (3,), (2, 1)]),
+    robot=st.sampled_from(["puma560", "panda"]),
+)
+def test_a_none_array_gets_the_error_of_every_path(name, which, batch, robot):
+    """None for any of the arrays, on one configuration (the fast path) or a batch: the
+    error every path gives (``qd must be numeric``), never a number computed without it
+    (``kinetic_energy(robot, q, None)`` was the potential energy)."""
+    r = ctx(robot).robot
+    names = ARRAY_ARGS[name]
+    args = _valid_arrays(r, names, batch)
+    p = names[which % len(names)]
+    args[which % len(names)] = None
+    with pytest.raises(armkit.InputError, match=rf"^{p} must be numeric"):
+        getattr(armkit, name)(r, *args)
+
+
+@pytest.mark.parametrize("name", sorted(ARRAY_ARGS))
+def test_a_missing_array_is_a_type_error(name):
+    """Fewer arrays than the function takes: Python's TypeError naming the missing one,
+    by position or by keyword, never a result."""
+    r = ctx("puma560").robot
+    names = ARRAY_ARGS[name]
+    args = _valid_arrays(r, names, ())
+    fn = getattr(armkit, name)
+    with pytest.raises(TypeError, match=names[-1]):
+        fn(r, *args[:-1])
+    with pytest.raises(TypeError, match=names[0]):
+        fn(r, **dict(zip(names[1:], args[1:], strict=True)))
+
+
+def test_wrench_none_is_no_wrench():
+    r = ctx("panda").robot
+    q, qd, x = _valid_arrays(r, ("q", "qd", "qdd"), (3,))
+    for fn in (armkit.inverse_dynamics, armkit.forward_dynamics):
+        np.testing.assert_array_equal(fn(r, q, qd, x, wrench=None), fn(r, q, qd, x))
+        np.testing.assert_array_equal(fn(r, q[0], qd[0], x[0], wrench=None), fn(r, q, qd, x)[0])

@@ -301,6 +301,12 @@ except ImportError:  # pragma: no cover - installed without a C compiler
     _Caller = PythonKernel
 COMPILED = _Caller is not PythonKernel
 
-fast: dict[str, Any] = {
-    name: _Caller(_loader(name), inputs, out) for name, (inputs, out) in TABLE.items()
-}
+
+def _single(name: str, inputs: tuple[int, ...], out: tuple[int, ...]) -> Any:
+    """The caller of entry ``name``: the C one, which hands every call to the Python one
+    if it cannot bind the cfunc (numba changed), or the Python one alone."""
+    python = PythonKernel(_loader(name), inputs, out)
+    return _Caller(_loader(name), inputs, out, python) if COMPILED else python
+
+
+fast: dict[str, Any] = {name: _single(name, *spec) for name, spec in TABLE.items()}

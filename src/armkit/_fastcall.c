@@ -3,10 +3,19 @@
 
    A Kernel is made from a table entry: a loader (a Python callable that returns the numba
    cfunc, compiled on first use), the lengths of its inputs and the shape of its result
-   (-1 stands for n, the robot's number of joints, -2 for n + 1). Calling it with the packed
-   robot and the inputs returns a new result, or None when an input is not what the entry
-   says (then the caller takes its general path, which says what is wrong), or when the
-   kernel refuses it or gives a non-finite result.
+   (-1 stands for n, the robot's number of joints, -2 for n + 1), and optionally a fallback
+   (a callable with the same contract: armkit._dispatch.PythonKernel). Calling it with the
+   packed robot and the inputs returns a new result, or None when an input is not what the
+   entry says (then the caller takes its general path, which says what is wrong), or when
+   the kernel refuses it or gives a non-finite result.
+
+   Binding (the first call) reads the cfunc's signature from numba's CFunc._sig, a private
+   attribute (tests/test_fast.py fails when numba changes it). When binding fails with an
+   Exception (the loader returns something else, the signature is not SIGNATURE, numba
+   changed), the Kernel warns once (RuntimeWarning) and hands this and every later call to
+   the fallback, or returns None without one: never an exception for a call that the
+   general path can answer. Two threads binding at once (the loader releases the GIL while
+   numba compiles) keep the first cfunc and release the second.
 
    Nothing a caller passes can crash the process: the only function pointer called is the
    address of a numba cfunc of exactly SIGNATURE (checked by its type and signature), every
@@ -38,6 +47,8 @@ typedef struct {
     kernel_t fn;
     PyObject *loader;
     PyObject *cfunc;
+    PyObject *fallback; /* called instead once binding has failed (may be NULL) */
+    int failed;         /* binding failed: every call goes to the fallback */
     int n_inputs;
     long in_len[MAX_INPUTS];
     int out_ndim;
@@ -45,6 +56,7 @@ typedef struct {
 } Kernel;
 
 static PyObject *cfunc_type = NULL; /* numba.core.ccallback.CFunc */
+static PyArray_Descr *float64 = NULL; /* the result type of a scalar (borrowed for life) */
 static double empty_slot[1] = {0.0};
 
 static int spec(PyObject *seq, long *dst, int max, int allow_n1, const char *what) {
@@ -72,12 +84,13 @@ static int spec(PyObject *seq, long *dst, int max, int allow_n1, const char *wha
 }
 
 static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
-    static char *names[] = {"loader", "inputs", "out", NULL};
-    PyObject *loader, *inputs, *out;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO", names, &loader, &inputs, &out))
+    static char *names[] = {"loader", "inputs", "out", "fallback", NULL};
+    PyObject *loader, *inputs, *out, *fallback = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|O", names, &loader, &inputs, &out,
+                                     &fallback))
         return NULL;
-    if (!PyCallable_Check(loader)) {
-        PyErr_SetString(PyExc_TypeError, "Kernel: loader must be callable");
+    if (!PyCallable_Check(loader) || (fallback != Py_None && !PyCallable_Check(fallback))) {
+        PyErr_SetString(PyExc_TypeError, "Kernel: loader and fallback must be callable");
         return NULL;
     }
     Kernel *self = (Kernel *)type->tp_alloc(type, 0);
@@ -90,12 +103,17 @@ static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) 
     }
     Py_INCREF(loader);
     self->loader = loader;
+    if (fallback != Py_None) {
+        Py_INCREF(fallback);
+        self->fallback = fallback;
+    }
     return (PyObject *)self;
 }
 
 static void Kernel_dealloc(Kernel *self) {
     Py_XDECREF(self->loader);
     Py_XDECREF(self->cfunc);
+    Py_XDECREF(self->fallback);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -137,9 +155,31 @@ static int bind(Kernel *self) {
         Py_DECREF(cf);
         return -1;
     }
+    if (self->fn != NULL) { /* another thread bound it while the loader ran */
+        Py_DECREF(cf);
+        return 0;
+    }
     self->cfunc = cf; /* keeps the compiled code alive */
     self->fn = (kernel_t)p;
     return 0;
+}
+
+/* bind, or on an Exception: warn once and mark the Kernel failed (0); -1 for anything
+   else (KeyboardInterrupt while numba compiles goes on). */
+static int bind_or_fail(Kernel *self) {
+    if (bind(self) == 0) return 0;
+    if (!PyErr_ExceptionMatches(PyExc_Exception)) return -1;
+    PyObject *type, *value, *tb;
+    PyErr_Fetch(&type, &value, &tb);
+    PyErr_NormalizeException(&type, &value, &tb);
+    self->failed = 1;
+    int warned = PyErr_WarnFormat(PyExc_RuntimeWarning, 1,
+                                  "armkit: the C caller could not bind a kernel (%S); single "
+                                  "calls take the Python caller instead", value);
+    Py_XDECREF(type);
+    Py_XDECREF(value);
+    Py_XDECREF(tb);
+    return warned < 0 ? -1 : 0; /* (warnings turned into errors raise) */
 }
 
 /* A float64, C-contiguous, aligned ndarray in the machine's byte order (exactly an
@@ -161,6 +201,10 @@ static int all_finite(const double *x, npy_intp k) {
 }
 
 static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
+    if (self->failed) {
+        if (self->fallback == NULL) Py_RETURN_NONE;
+        return PyObject_Call(self->fallback, args, kwds);
+    }
     if (kwds != NULL && PyDict_GET_SIZE(kwds) != 0) Py_RETURN_NONE;
     Py_ssize_t nargs = PyTuple_GET_SIZE(args);
     if (nargs != 1 + self->n_inputs) Py_RETURN_NONE;
@@ -180,7 +224,10 @@ static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
         in_rows[i] = 1;
         in_cols[i] = want;
     }
-    if (self->fn == NULL && bind(self) < 0) return NULL;
+    if (self->fn == NULL) {
+        if (bind_or_fail(self) < 0) return NULL;
+        if (self->failed) return Kernel_call(self, args, kwds);
+    }
     npy_intp dims[MAX_DIMS];
     npy_intp size = 1;
     for (int d = 0; d < self->out_ndim; d++) {
@@ -203,7 +250,7 @@ static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
         Py_XDECREF(out);
         Py_RETURN_NONE;
     }
-    if (out == NULL) return PyArray_Scalar(&scalar, PyArray_DescrFromType(NPY_DOUBLE), NULL);
+    if (out == NULL) return PyArray_Scalar(&scalar, float64, NULL); /* (borrows the type) */
     return out;
 }
 
@@ -211,8 +258,14 @@ static PyObject *Kernel_bound(Kernel *self, void *closure) {
     return PyBool_FromLong(self->fn != NULL);
 }
 
+static PyObject *Kernel_failed(Kernel *self, void *closure) {
+    return PyBool_FromLong(self->failed);
+}
+
 static PyGetSetDef Kernel_getset[] = {
     {"bound", (getter)Kernel_bound, NULL, "True once the cfunc is loaded", NULL},
+    {"failed", (getter)Kernel_failed, NULL, "True when binding failed (the fallback answers)",
+     NULL},
     {NULL, NULL, NULL, NULL, NULL},
 };
 
@@ -222,7 +275,8 @@ static PyTypeObject KernelType = {
     .tp_dealloc = (destructor)Kernel_dealloc,
     .tp_call = (ternaryfunc)Kernel_call,
     .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "Kernel(loader, inputs, out): a compiled kernel called on one configuration.",
+    .tp_doc = "Kernel(loader, inputs, out, fallback=None): a compiled kernel called on one "
+              "configuration.",
     .tp_new = Kernel_new,
     .tp_getset = Kernel_getset,
 };
@@ -231,6 +285,7 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fastcall", NULL, -1
 
 PyMODINIT_FUNC PyInit__fastcall(void) {
     import_array();
+    if (float64 == NULL && (float64 = PyArray_DescrFromType(NPY_DOUBLE)) == NULL) return NULL;
     if (PyType_Ready(&KernelType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;

@@ -176,21 +176,15 @@ def _joint_inputs(
 
 
 # ------------------------------------------------------------------------------ energies
-def _energy(
-    robot: Robot, what: str, q: Any, qd: Any, payload: Any = None, armature: bool = True
-) -> Array:
-    """K (when ``qd`` is given) or P, through the batch path; shape ``(...)``."""
+def _energy(robot: Robot, what: str, payload: Any, armature: bool, **arrays: Any) -> Array:
+    """The energy ``what`` (the kernel of that name: ``kinetic_energy`` of q and qd,
+    ``potential_energy`` of q) through the batch path; shape ``(...)``. Every array is
+    checked as every other path checks it (a missing qd is an error, not P)."""
     model = _model(robot, what, payload, True, armature)
-    dyn = kernels().dynamics
-    if qd is None:
-        Q, bshape = joint_array(robot, q)
-        out = np.empty((Q.shape[0], 1))
-        call(what, dyn.potential_energy, Q.shape[0], model, Q, out, names=("q",), batch=bshape)
-    else:
-        (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
-        out = np.empty((Q.shape[0], 1))
-        call(what, dyn.kinetic_energy, Q.shape[0], model, Q, QD, out, names=("q", "qd"),
-             batch=bshape)  # fmt: skip
+    flat, bshape, _ = _joint_inputs(robot, None, False, **arrays)
+    out = np.empty((flat[0].shape[0], 1))
+    call(what, getattr(kernels().dynamics, what), out.shape[0], model, *flat, out,
+         names=tuple(arrays), batch=bshape)  # fmt: skip
     return out.reshape(bshape)[()]
 
 
@@ -206,7 +200,7 @@ def kinetic_energy(
         K = _KINETIC(robot.packed, q, qd)
         if K is not None:
             return K
-    return _energy(robot, "kinetic_energy", q, qd, payload, armature)
+    return _energy(robot, "kinetic_energy", payload, armature, q=q, qd=qd)
 
 
 def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Array:
@@ -217,7 +211,7 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
         P = _POTENTIAL(robot.packed, q)
         if P is not None:
             return P
-    return _energy(robot, "potential_energy", q, None, payload)
+    return _energy(robot, "potential_energy", payload, True, q=q)
 
 
 def lagrangian(

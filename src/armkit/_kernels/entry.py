@@ -14,6 +14,7 @@ cached like every kernel.
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import numpy as np
@@ -127,13 +128,16 @@ def kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
 
 
 _compiled: dict[str, Any] = {}
+_lock = threading.Lock()
 
 
 def compiled(name: str) -> Any:
-    """The entry ``name`` compiled as a cfunc (cached on disk like every kernel)."""
-    if name not in _compiled:
-        _compiled[name] = cfunc(SIGNATURE, **OPTIONS)(globals()[name])
-    return _compiled[name]
+    """The entry ``name`` compiled as a cfunc (cached on disk like every kernel), once
+    however many threads ask at a time."""
+    with _lock:
+        if name not in _compiled:
+            _compiled[name] = cfunc(SIGNATURE, **OPTIONS)(globals()[name])
+        return _compiled[name]
 
 
 def potential_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
