@@ -21,7 +21,7 @@ N = ROBOT.n
 RNG = np.random.default_rng(3)
 Q, QD, X = ROBOT.random_q(seed=3), RNG.normal(size=N), RNG.normal(size=N)
 F = RNG.normal(size=6)
-INPUTS = {  # the inputs of each table entry
+INPUTS = {  # the inputs of each single-call entry
     "fk": (Q,),
     "jacobian": (Q,),
     "mass_matrix": (Q,),
@@ -46,11 +46,12 @@ def test_the_c_extension_is_built_and_every_entry_has_inputs():
     """armkit builds ``armkit._fastcall`` at install when a C compiler is there (CI has
     gcc); without it single calls still work, through a Python stand-in (below)."""
     assert _dispatch.COMPILED, "armkit._fastcall is missing: reinstall with a C compiler"
-    assert set(INPUTS) == set(_dispatch.TABLE)
     from armkit._kernels import entry
 
-    for name in _dispatch.TABLE:  # every entry has its C function, by the same name
-        assert callable(getattr(entry, name)), name
+    entry.compiled("fk")  # (every kernel module imported: each declares its entries)
+    assert set(INPUTS) == set(entry.ENTRIES)
+    for name, (_, inputs, _) in entry.ENTRIES.items():
+        assert [len(x) for x in INPUTS[name]] == [ROBOT.n if k == entry.N else k for k in inputs]
 
 
 @pytest.mark.parametrize("name", sorted(INPUTS))
@@ -58,7 +59,7 @@ def test_the_fast_path_equals_the_batch_path_bit_for_bit(name):
     fast = _dispatch.fast[name](ROBOT.packed, *INPUTS[name])
     assert fast is not None
     np.testing.assert_array_equal(fast, batch_of_one(name, INPUTS[name]))
-    stand_in = _dispatch.PythonKernel(lambda: _compiled(name), *_dispatch.TABLE[name])
+    stand_in = _dispatch.PythonKernel(lambda: _compiled(name))
     np.testing.assert_array_equal(stand_in(ROBOT.packed, *INPUTS[name]), fast)
 
 
@@ -114,8 +115,10 @@ def test_the_packed_robot_is_read_only():
 
 HOSTILE = r"""
 import numpy as np
+import warnings
+warnings.simplefilter("ignore")  # (each failed bind warns)
 from armkit._fastcall import Kernel
-from armkit._dispatch import fast, TABLE
+from armkit._dispatch import fast
 import armkit
 
 r = armkit.load("panda")
@@ -135,23 +138,24 @@ attempt(fast["fk"], np.zeros((1, 48)), np.zeros(0))
 attempt(fast["mass_matrix"], np.full((8, 48), np.nan), q)
 attempt(fast["mass_matrix"], np.full((8, 48), 1e308), q)
 attempt(fast["fk"], np.random.default_rng(0).normal(size=(8, 48)) * 1e3, q)
-# Kernel objects made wrongly: bad specs, a loader that returns something else
+# Kernels whose loader gives something else, or a spec that does not fit the cfunc
+from armkit._kernels import entry
+fk = entry.compiled("fk")[0]
 for spec in [((-1,), (4, 4, 4, 4, 4)), ((-3,), (4,)), ((-1, -1, -1, -1), (1,)), ((65,), (1,)),
              ("ab", (1,)), ((-1,), None)]:
-    attempt(Kernel, lambda: None, *spec)
-for loader in [lambda: 12345, lambda: "fk", lambda: fast]:
-    k = Kernel(loader, (-1,), (4, 4))
-    attempt(k, r.packed, q)
+    attempt(Kernel(lambda: (fk, *spec)), r.packed, q)
+for loader in [lambda: 12345, lambda: "fk", lambda: fast, lambda: (12345, (-1,), (4, 4)),
+               lambda: (fast, (-1,), (4, 4)), lambda: (fk, (-1,)), lambda: 1 / 0]:
+    attempt(Kernel(loader), r.packed, q)
+attempt(Kernel, lambda: None, 5)
 from numba import cfunc, types
 wrong = cfunc(types.int64(types.CPointer(types.float64), types.int64))(lambda p, n: 0)
-attempt(Kernel(lambda: wrong, (-1,), (4, 4)), r.packed, q)
-attempt(Kernel(lambda: 1 / 0, (-1,), (4, 4)), r.packed, q)
+attempt(Kernel(lambda: (wrong, (-1,), (4, 4))), r.packed, q)
 # a real kernel behind a spec that does not match it: the kernel refuses the sizes
-from armkit._kernels import entry
 for spec in [((-1,), (-1, -1, -1)), ((-1,), (2,)), ((6,), (4, 4)), ((-1, -1, -1), (1,))]:
-    attempt(Kernel(lambda: entry.compiled("fk"), *spec), r.packed, *([q] * len(spec[0])))
-attempt(Kernel(lambda: entry.compiled("inverse_dynamics"), (-1,), (-1,)), r.packed, q)
-attempt(Kernel(lambda: entry.compiled("christoffel"), (-1,), (2, 2)), r.packed, q)
+    attempt(Kernel(lambda: (fk, *spec)), r.packed, *([q] * len(spec[0])))
+attempt(Kernel(lambda: (entry.compiled("inverse_dynamics")[0], (-1,), (-1,))), r.packed, q)
+attempt(Kernel(lambda: (entry.compiled("christoffel")[0], (-1,), (2, 2))), r.packed, q)
 print("survived", len(results), results)
 """
 
@@ -246,8 +250,8 @@ def test_the_c_caller_reads_the_signature_numba_gives_a_cfunc():
     from armkit import _fastcall
     from armkit._kernels import entry
 
-    for name in _dispatch.TABLE:
-        assert str(entry.compiled(name)._sig) == _fastcall.SIGNATURE, name
+    for name in INPUTS:
+        assert str(entry.compiled(name)[0]._sig) == _fastcall.SIGNATURE, name
         kernel = _dispatch.fast[name]
         assert kernel(ROBOT.packed, *INPUTS[name]) is not None
         assert kernel.bound and not kernel.failed, name
@@ -259,16 +263,16 @@ def test_a_failed_bind_hands_the_call_to_the_python_caller():
     from armkit._kernels import entry
 
     class NotACfunc:  # what a numba that changed its CFunc would look like to the C caller
-        address = entry.compiled("fk").address
+        address = entry.compiled("fk")[0].address
 
-    python = _dispatch.PythonKernel(lambda: entry.compiled("fk"), (-1,), (4, 4))
-    k = Kernel(lambda: NotACfunc(), (-1,), (4, 4), python)
+    python = _dispatch.PythonKernel(lambda: entry.compiled("fk"))
+    k = Kernel(lambda: (NotACfunc(), (-1,), (4, 4)), python)
     with pytest.warns(RuntimeWarning, match="could not bind"):
         T = k(ROBOT.packed, Q)
     np.testing.assert_array_equal(T, armkit.fk(ROBOT, Q))
     assert k.failed and not k.bound
     np.testing.assert_array_equal(k(ROBOT.packed, Q), T)  # and every later call, no warning
-    alone = Kernel(lambda: NotACfunc(), (-1,), (4, 4))  # no fallback: the general path
+    alone = Kernel(lambda: (NotACfunc(), (-1,), (4, 4)))  # no fallback: the general path
     with pytest.warns(RuntimeWarning):
         assert alone(ROBOT.packed, Q) is None
 
@@ -284,14 +288,15 @@ def test_threads_binding_at_once_keep_one_cfunc():
 
     from armkit._kernels import entry
 
-    cf = entry.compiled("mass_matrix")
+    expected = armkit.mass_matrix(ROBOT, Q)  # (the API's own Kernel bound: its reference)
+    cf = entry.compiled("mass_matrix")[0]
     before = sys.getrefcount(cf)
 
     def slow_loader():
         time.sleep(0.05)  # every thread is in here before the first returns
-        return cf
+        return cf, (-1,), (-1, -1)
 
-    k = Kernel(slow_loader, (-1,), (-1, -1))
+    k = Kernel(slow_loader)
     results = [None] * 8
 
     def first_call(i):
@@ -303,7 +308,7 @@ def test_threads_binding_at_once_keep_one_cfunc():
     for t in threads:
         t.join()
     for r in results:
-        np.testing.assert_array_equal(r, armkit.mass_matrix(ROBOT, Q))
+        np.testing.assert_array_equal(r, expected)
     assert sys.getrefcount(cf) == before + 1  # the Kernel's one reference
     k = None  # the Kernel goes, and its reference with it
     assert sys.getrefcount(cf) == before

@@ -1,5 +1,6 @@
-"""The layers of DESIGN.md, checked on the source: model -> kernels -> API -> CLI, no private
-name imported from a sibling module, constants defined once, and ``import armkit`` light."""
+"""The layers of docs/dev/design.md, checked on the source: model -> kernels -> API -> CLI, no
+private name imported from a sibling module, the names at the kernel boundary defined once
+and no result column read by its number, and ``import armkit`` light."""
 
 from __future__ import annotations
 
@@ -50,9 +51,14 @@ def test_no_private_name_crosses_a_module_boundary():
     assert not bad, "\n".join(bad)
 
 
+#: What a kernel module may import besides the kernels: the packed layout, the names at the
+#: boundary and the shared numerics (none of them imports numba or an API module).
+BELOW_THE_KERNELS = {"armkit._packed", "armkit._boundary", "armkit._linalg"}
+
+
 def test_the_layers_point_one_way():
-    """Kernels import only kernels and the packed layout; nothing below the CLI imports the
-    CLI; the model imports no API module."""
+    """Kernels import only kernels and the modules below them; nothing below the CLI imports
+    the CLI; the model imports no API module."""
     api = {"kinematics", "dynamics", "statics", "velocity", "singularity", "ik", "motion"}
     bad = []
     for path in MODULES:
@@ -62,7 +68,7 @@ def test_the_layers_point_one_way():
                 continue
             parts = mod.split(".")
             if me.startswith("armkit._kernels") and not (
-                mod.startswith("armkit._kernels") or mod == "armkit._packed"
+                mod.startswith("armkit._kernels") or mod in BELOW_THE_KERNELS
             ):
                 bad.append(f"kernel module {me} imports {mod}")
             if not me.startswith("armkit.cli") and mod.startswith("armkit.cli"):
@@ -73,20 +79,47 @@ def test_the_layers_point_one_way():
 
 
 def test_layout_constants_are_defined_once():
-    """The packed layout's names (armkit._packed) are assigned nowhere else."""
-    from armkit import _packed
+    """The packed layout's names (armkit._packed) and the boundary's (armkit._boundary:
+    statuses, codes, result columns) are assigned nowhere else."""
+    from armkit import _boundary, _packed
 
-    names = {n for n in dir(_packed) if n.isupper()}
+    names = {n for m in (_packed, _boundary) for n in dir(m) if n.isupper()}
     bad = []
     for path in MODULES:
-        if path.name == "_packed.py":
+        if path.name in ("_packed.py", "_boundary.py"):
             continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Assign):
-                for t in node.targets:
-                    for e in ast.walk(t):
+                for t in node.targets:  # a name, or names unpacked (not an index: info[V_RANK])
+                    for e in t.elts if isinstance(t, ast.Tuple) else [t]:
                         if isinstance(e, ast.Name) and e.id in names:
                             bad.append(f"{module_name(path)} assigns {e.id}")
+    assert not bad, "\n".join(bad)
+
+
+def _column_number(index: ast.expr) -> bool:
+    """An index whose last part is a whole number: ``info[3]``, ``info[..., 3]``,
+    ``info[b, 2]``, ``info[3:4]``."""
+    last = index.elts[-1] if isinstance(index, ast.Tuple) else index
+    if isinstance(last, ast.Slice):
+        last = last.lower
+    return isinstance(last, ast.Constant) and isinstance(last.value, int)
+
+
+def test_no_result_column_is_read_or_written_by_its_number():
+    """A kernel's ``info`` rows (velocity solving, inverse kinematics) are indexed by the
+    names of armkit._boundary, in the kernels and in the API alike: ``info[..., V_RANK]``,
+    never ``info[..., 3]``."""
+    bad = []
+    for path in MODULES:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (
+                isinstance(node, ast.Subscript)
+                and isinstance(node.value, ast.Name)
+                and node.value.id == "info"
+                and _column_number(node.slice)
+            ):
+                bad.append(f"{module_name(path)}:{node.lineno}: {ast.unparse(node)}")
     assert not bad, "\n".join(bad)
 
 

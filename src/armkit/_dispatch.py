@@ -1,11 +1,12 @@
 """How the API reaches the compiled kernels: one fast path for single configurations, one
 batch path, and a word on stderr while a kernel compiles.
 
-- ``fast[name](robot.packed, q, ...)`` runs a kernel of :data:`TABLE` on one configuration
-  through the C caller ``armkit._fastcall.Kernel`` (compiled at install; a Python stand-in
-  with the same contract when it is missing): a new result, or None when an input is not
-  one float64 configuration of the right length, is not finite, or the result is not
-  finite. The API then takes its general path, which says what is wrong.
+- ``fast[name](robot.packed, q, ...)`` runs the single-call entry ``name`` (declared beside
+  its kernel: armkit._kernels.entry) on one configuration through the C caller
+  ``armkit._fastcall.Kernel`` (compiled at install; a Python stand-in with the same
+  contract when it is missing, or when the C caller cannot bind): a new result, or None
+  when an input is not one float64 configuration of the right length, is not finite, or
+  the result is not finite. The API then takes its general path, which says what is wrong.
 - ``kernels()`` is the compiled kernel modules (numba imported on first use), and
   ``run_batch(name, work, N)`` runs ``work(lo, hi)`` over a batch through the one batch
   driver (armkit._batch), announcing a first compile.
@@ -14,38 +15,39 @@ batch path, and a word on stderr while a kernel compiles.
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import importlib
 import os
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from . import _batch
+from ._boundary import BAD_SHAPE
 from ._inputs import all_finite, overflow_error, writable
 
-# name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
-# function of armkit._kernels.entry.
-TABLE: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
-    "fk": ((-1,), (4, 4)),
-    "jacobian": ((-1,), (6, -1)),
-    "mass_matrix": ((-1,), (-1, -1)),
-    "christoffel": ((-1,), (-1, -1, -1)),
-    "coriolis_matrix": ((-1, -1), (-1, -1)),
-    "inverse_dynamics": ((-1, -1, -1), (-1,)),
-    "forward_dynamics": ((-1, -1, -1), (-1,)),
-    "gravity_torques": ((-1,), (-1,)),
-    "joint_torques": ((-1, 6), (-1,)),
-    "kinetic_energy": ((-1, -1), ()),
-    "potential_energy": ((-1,), ()),
-}
 ANNOUNCE_AFTER = 2.0  # seconds of compiling before armkit says so
 TICK = 5.0  # then a line every this many seconds until it is done
 _compiled: set[str] = set()
 _lock = threading.Lock()
+
+
+_quiet: contextvars.ContextVar[bool] = contextvars.ContextVar("armkit_quiet", default=False)
+
+
+@contextlib.contextmanager
+def quiet() -> Iterator[None]:
+    """No word of compiling within the block (in this thread): ``armkit warm`` says what it
+    compiles itself. ``ARMKIT_QUIET`` set in the environment silences every call."""
+    token = _quiet.set(True)
+    try:
+        yield
+    finally:
+        _quiet.reset(token)
 
 
 @contextlib.contextmanager
@@ -53,7 +55,7 @@ def announce(what: str) -> Iterator[None]:
     """Say on stderr, once ``ANNOUNCE_AFTER`` seconds have passed, that ``what`` is being
     compiled (the first use after an install; numba caches the result on disk), then how
     long it has taken every ``TICK`` seconds, and when it is done."""
-    if what in _compiled or os.environ.get("ARMKIT_QUIET"):
+    if what in _compiled or _quiet.get() or os.environ.get("ARMKIT_QUIET"):
         yield
         return
     done = threading.Event()
@@ -84,21 +86,22 @@ def announce(what: str) -> Iterator[None]:
             _compiled.add(what)
 
 
-_modules: Any = None
+class _Kernels:
+    """The compiled kernel modules by name (``kernels().dynamics``), each imported, and
+    numba with it, on first use."""
+
+    def __getattr__(self, name: str) -> Any:
+        module = importlib.import_module(f"armkit._kernels.{name}")
+        setattr(self, name, module)
+        return module
+
+
+_KERNELS = _Kernels()
 
 
 def kernels() -> Any:
-    """The compiled kernel modules (``chain``, ``dynamics``, ``statics``, ``velocity``,
-    ``ik``, ``entry``), imported, and numba with them, on first use."""
-    global _modules
-    if _modules is None:
-        from ._kernels import chain, dynamics, entry, ik, lanes, statics, velocity
-
-        _modules = SimpleNamespace(
-            chain=chain, dynamics=dynamics, statics=statics, velocity=velocity, ik=ik,
-            entry=entry, lanes=lanes,
-        )  # fmt: skip
-    return _modules
+    """The compiled kernel modules (``kernels().chain``, ``.dynamics``, ...)."""
+    return _KERNELS
 
 
 def dynamics_kernel(name: str, N: int) -> Any:
@@ -223,7 +226,7 @@ def call(
         status, lo = work(0, 1), 0
     else:
         status, lo = run_batch(what, work, N, max_rows=max_rows, stop=stop)
-    if status == -1:
+    if status == BAD_SHAPE:
         raise RuntimeError(f"armkit bug: {what} got arrays that do not fit the robot")
     if status <= OVERFLOW:
         row = lo + OVERFLOW - status
@@ -245,18 +248,24 @@ def _loader(name: str) -> Callable[[], Any]:
 
 
 class PythonKernel:
-    """The C caller's contract in Python, for an install without a C compiler: the same
-    checks, then the cfunc through ctypes (slower by a microsecond or two)."""
+    """The C caller's contract in Python, for an install without a C compiler (and for the
+    C caller to hand calls to when it cannot bind): the same checks, then the cfunc through
+    ctypes (slower by a microsecond or two)."""
 
-    def __init__(self, loader: Callable[[], Any], inputs: tuple[int, ...], out: tuple[int, ...]):
-        self.loader, self.inputs, self.out = loader, inputs, out
+    def __init__(self, loader: Callable[[], Any]):
+        self.loader = loader
         self.fn: Any = None
+        self.inputs: tuple[int, ...] = ()
+        self.out: tuple[int, ...] = ()
 
     @property
     def bound(self) -> bool:
         return self.fn is not None
 
     def __call__(self, model: Any, *xs: Any) -> Any:
+        if self.fn is None:
+            cf, self.inputs, self.out = self.loader()
+            self.fn = cf.ctypes
         if len(xs) != len(self.inputs) or not _plain(model, 2) or model.shape[0] < 2:
             return None
         n = model.shape[0] - 1
@@ -264,8 +273,6 @@ class PythonKernel:
             length = n if want == -1 else want
             if not _plain(x, 1) or x.shape[0] != length or not np.isfinite(x).all():
                 return None
-        if self.fn is None:
-            self.fn = self.loader().ctypes
         shape = tuple(n if d == -1 else n + 1 if d == -2 else d for d in self.out)
         result = np.empty(shape)
         import ctypes
@@ -302,11 +309,15 @@ except ImportError:  # pragma: no cover - installed without a C compiler
 COMPILED = _Caller is not PythonKernel
 
 
-def _single(name: str, inputs: tuple[int, ...], out: tuple[int, ...]) -> Any:
-    """The caller of entry ``name``: the C one, which hands every call to the Python one
-    if it cannot bind the cfunc (numba changed), or the Python one alone."""
-    python = PythonKernel(_loader(name), inputs, out)
-    return _Caller(_loader(name), inputs, out, python) if COMPILED else python
+class _Singles(dict):
+    """``fast[name]``: the caller of the single-call entry ``name``
+    (armkit._kernels.entry), made on first use: the C one, which hands every call to the
+    Python one if it cannot bind the cfunc (numba changed), or the Python one alone."""
+
+    def __missing__(self, name: str) -> Any:
+        python = PythonKernel(_loader(name))
+        self[name] = _Caller(_loader(name), python) if COMPILED else python
+        return self[name]
 
 
-fast: dict[str, Any] = {name: _single(name, *spec) for name, spec in TABLE.items()}
+fast: dict[str, Any] = _Singles()

@@ -1,21 +1,22 @@
 /* armkit._fastcall: call a compiled kernel of armkit on one configuration, in one step from
    Python (see armkit/_dispatch.py).
 
-   A Kernel is made from a table entry: a loader (a Python callable that returns the numba
-   cfunc, compiled on first use), the lengths of its inputs and the shape of its result
-   (-1 stands for n, the robot's number of joints, -2 for n + 1), and optionally a fallback
-   (a callable with the same contract: armkit._dispatch.PythonKernel). Calling it with the
-   packed robot and the inputs returns a new result, or None when an input is not what the
-   entry says (then the caller takes its general path, which says what is wrong), or when
-   the kernel refuses it or gives a non-finite result.
+   A Kernel is made from a loader (a Python callable) and optionally a fallback (a callable
+   with the same contract: armkit._dispatch.PythonKernel). On its first call the Kernel
+   binds: the loader returns (cfunc, inputs, out), the numba cfunc (compiled on first use),
+   the lengths of its inputs and the shape of its result (-1 stands for n, the robot's
+   number of joints, -2 for n + 1): armkit._kernels.entry. Calling it with the packed robot
+   and the inputs returns a new result, or None when an input is not what the entry says
+   (then the caller takes its general path, which says what is wrong), or when the kernel
+   refuses it or gives a non-finite result.
 
-   Binding (the first call) reads the cfunc's signature from numba's CFunc._sig, a private
-   attribute (tests/test_fast.py fails when numba changes it). When binding fails with an
-   Exception (the loader returns something else, the signature is not SIGNATURE, numba
-   changed), the Kernel warns once (RuntimeWarning) and hands this and every later call to
-   the fallback, or returns None without one: never an exception for a call that the
-   general path can answer. Two threads binding at once (the loader releases the GIL while
-   numba compiles) keep the first cfunc and release the second.
+   Binding reads the cfunc's signature from numba's CFunc._sig, a private attribute
+   (tests/test_fast.py fails when numba changes it). When binding fails with an Exception
+   (the loader returns something else, the signature is not SIGNATURE, numba changed), the
+   Kernel warns once (RuntimeWarning) and hands this and every later call to the fallback,
+   or returns None without one: never an exception for a call that the general path can
+   answer. Two threads binding at once (the loader releases the GIL while numba compiles)
+   keep the first cfunc and release the second.
 
    Nothing a caller passes can crash the process: the only function pointer called is the
    address of a numba cfunc of exactly SIGNATURE (checked by its type and signature), every
@@ -84,10 +85,9 @@ static int spec(PyObject *seq, long *dst, int max, int allow_n1, const char *wha
 }
 
 static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
-    static char *names[] = {"loader", "inputs", "out", "fallback", NULL};
-    PyObject *loader, *inputs, *out, *fallback = Py_None;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|O", names, &loader, &inputs, &out,
-                                     &fallback))
+    static char *names[] = {"loader", "fallback", NULL};
+    PyObject *loader, *fallback = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "O|O", names, &loader, &fallback))
         return NULL;
     if (!PyCallable_Check(loader) || (fallback != Py_None && !PyCallable_Check(fallback))) {
         PyErr_SetString(PyExc_TypeError, "Kernel: loader and fallback must be callable");
@@ -95,12 +95,6 @@ static PyObject *Kernel_new(PyTypeObject *type, PyObject *args, PyObject *kwds) 
     }
     Kernel *self = (Kernel *)type->tp_alloc(type, 0);
     if (self == NULL) return NULL;
-    self->n_inputs = spec(inputs, self->in_len, MAX_INPUTS, 0, "Kernel inputs");
-    self->out_ndim = self->n_inputs < 0 ? -1 : spec(out, self->out_dims, MAX_DIMS, 1, "Kernel out");
-    if (self->n_inputs < 0 || self->out_ndim < 0) {
-        Py_DECREF(self);
-        return NULL;
-    }
     Py_INCREF(loader);
     self->loader = loader;
     if (fallback != Py_None) {
@@ -117,22 +111,19 @@ static void Kernel_dealloc(Kernel *self) {
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
-/* Get the cfunc from the loader and check it: its type is numba's CFunc and its signature
-   is SIGNATURE. 0 on success, -1 with an exception set. */
-static int bind(Kernel *self) {
+/* The address of cf if it is a numba CFunc of exactly SIGNATURE, else NULL with an
+   exception set. */
+static void *cfunc_address(PyObject *cf) {
     if (cfunc_type == NULL) {
         PyObject *mod = PyImport_ImportModule("numba.core.ccallback");
-        if (mod == NULL) return -1;
+        if (mod == NULL) return NULL;
         cfunc_type = PyObject_GetAttrString(mod, "CFunc");
         Py_DECREF(mod);
-        if (cfunc_type == NULL) return -1;
+        if (cfunc_type == NULL) return NULL;
     }
-    PyObject *cf = PyObject_CallNoArgs(self->loader);
-    if (cf == NULL) return -1;
     if ((PyObject *)Py_TYPE(cf) != cfunc_type) {
-        PyErr_SetString(PyExc_TypeError, "Kernel: the loader must return a numba cfunc");
-        Py_DECREF(cf);
-        return -1;
+        PyErr_SetString(PyExc_TypeError, "Kernel: the loader must give a numba cfunc");
+        return NULL;
     }
     PyObject *sig = PyObject_GetAttrString(cf, "_sig");
     PyObject *text = sig ? PyObject_Str(sig) : NULL;
@@ -143,24 +134,48 @@ static int bind(Kernel *self) {
             PyErr_Format(PyExc_TypeError, "Kernel: the cfunc's signature must be %s; got %s",
                          SIGNATURE, s ? s : "?");
         Py_XDECREF(text);
-        Py_DECREF(cf);
-        return -1;
+        return NULL;
     }
     Py_DECREF(text);
     PyObject *addr = PyObject_GetAttrString(cf, "address");
     void *p = addr ? PyLong_AsVoidPtr(addr) : NULL;
     Py_XDECREF(addr);
-    if (p == NULL) {
-        if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "Kernel: the cfunc has no address");
-        Py_DECREF(cf);
+    if (p == NULL && !PyErr_Occurred())
+        PyErr_SetString(PyExc_TypeError, "Kernel: the cfunc has no address");
+    return p;
+}
+
+/* Get (cfunc, inputs, out) from the loader and check it. 0 on success, -1 with an
+   exception set. The Kernel is changed only at the end, in one step under the GIL: a
+   thread that finds it bound by another meanwhile keeps the other's. */
+static int bind(Kernel *self) {
+    PyObject *got = PyObject_CallNoArgs(self->loader);
+    if (got == NULL) return -1;
+    if (!PyTuple_Check(got) || PyTuple_GET_SIZE(got) != 3) {
+        PyErr_SetString(PyExc_TypeError, "Kernel: the loader must give (cfunc, inputs, out)");
+        Py_DECREF(got);
         return -1;
     }
-    if (self->fn != NULL) { /* another thread bound it while the loader ran */
-        Py_DECREF(cf);
-        return 0;
+    long in_len[MAX_INPUTS], out_dims[MAX_DIMS];
+    PyObject *cf = PyTuple_GET_ITEM(got, 0);
+    int n_inputs = spec(PyTuple_GET_ITEM(got, 1), in_len, MAX_INPUTS, 0, "Kernel inputs");
+    int out_ndim = n_inputs < 0 ? -1 : spec(PyTuple_GET_ITEM(got, 2), out_dims, MAX_DIMS, 1,
+                                            "Kernel out");
+    void *p = out_ndim < 0 ? NULL : cfunc_address(cf);
+    if (p == NULL) {
+        Py_DECREF(got);
+        return -1;
     }
-    self->cfunc = cf; /* keeps the compiled code alive */
-    self->fn = (kernel_t)p;
+    if (self->fn == NULL) {
+        Py_INCREF(cf);
+        self->cfunc = cf; /* keeps the compiled code alive */
+        self->n_inputs = n_inputs;
+        memcpy(self->in_len, in_len, sizeof(in_len));
+        self->out_ndim = out_ndim;
+        memcpy(self->out_dims, out_dims, sizeof(out_dims));
+        self->fn = (kernel_t)p;
+    }
+    Py_DECREF(got);
     return 0;
 }
 
@@ -205,6 +220,10 @@ static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
         if (self->fallback == NULL) Py_RETURN_NONE;
         return PyObject_Call(self->fallback, args, kwds);
     }
+    if (self->fn == NULL) {
+        if (bind_or_fail(self) < 0) return NULL;
+        if (self->failed) return Kernel_call(self, args, kwds);
+    }
     if (kwds != NULL && PyDict_GET_SIZE(kwds) != 0) Py_RETURN_NONE;
     Py_ssize_t nargs = PyTuple_GET_SIZE(args);
     if (nargs != 1 + self->n_inputs) Py_RETURN_NONE;
@@ -223,10 +242,6 @@ static PyObject *Kernel_call(Kernel *self, PyObject *args, PyObject *kwds) {
         in[i] = (double *)PyArray_DATA(x);
         in_rows[i] = 1;
         in_cols[i] = want;
-    }
-    if (self->fn == NULL) {
-        if (bind_or_fail(self) < 0) return NULL;
-        if (self->failed) return Kernel_call(self, args, kwds);
     }
     npy_intp dims[MAX_DIMS];
     npy_intp size = 1;
@@ -275,8 +290,7 @@ static PyTypeObject KernelType = {
     .tp_dealloc = (destructor)Kernel_dealloc,
     .tp_call = (ternaryfunc)Kernel_call,
     .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "Kernel(loader, inputs, out, fallback=None): a compiled kernel called on one "
-              "configuration.",
+    .tp_doc = "Kernel(loader, fallback=None): a compiled kernel called on one configuration.",
     .tp_new = Kernel_new,
     .tp_getset = Kernel_getset,
 };

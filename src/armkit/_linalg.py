@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from .errors import InputError
 
 EPS = float(np.finfo(np.float64).eps)
+TINY, HUGE = float(np.finfo(np.float64).smallest_subnormal), 2.0**1023  # powers of two
 #: Condition numbers are reported up to this cap (1/eps, about 4.5e15): beyond it the
 #: smallest singular value is rounding noise and ``rank`` tells the truth.
 CONDITION_CAP = 1.0 / EPS
@@ -42,12 +43,13 @@ def rcond_value(rcond: float | None, m: int, n: int) -> float:
 
 
 def power_of_two(x: Any) -> Any:
-    """The power of two at or below each ``x > 0``, within a factor 2 (1 for 0): dividing a
-    matrix by it before an SVD keeps every square of an entry within float64's range, and is exact,
-    so that ordinary matrices give bit for bit the same answer as without it."""
-    x = np.asarray(x, dtype=float)
-    _, e = np.frexp(np.where(x > 0, x, 1.0))
-    return np.where(x > 0, np.ldexp(1.0, e - 1), 1.0)  # 2**(e-1) <= x < 2**e
+    """A power of two within a factor 2 of each ``x > 0`` (1 for ``x <= 0``): dividing a
+    matrix by it before an SVD keeps every square of an entry within float64's range, and is
+    exact, so that ordinary matrices give bit for bit the same answer as without it. For a
+    float or an array of them, and the same function in the kernels (numba compiles it:
+    ``_kernels/velocity.py``), so it is written in operations both know."""
+    positive = x > 0.0  # (a NaN is not: 1; an infinity gets the largest power of two)
+    return 2.0 ** np.floor(np.log2(np.fmin(np.fmax(x, TINY), HUGE))) * positive + (1 - positive)
 
 
 def condition(s: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -9,7 +9,6 @@ as many as there are CPUs: numba compiles one function at a time per process.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -153,12 +152,14 @@ def _worker(queue: Any) -> None:
 
 
 def _run(names: tuple[str, ...]) -> None:
-    os.environ.setdefault("ARMKIT_QUIET", "1")
-    for name in names:
-        t = time.perf_counter()
-        TASKS[name]()
-        if _progress is not None:
-            _progress.put((name, time.perf_counter() - t))
+    from ._dispatch import quiet
+
+    with quiet():  # warm says what it compiles itself (and leaves ARMKIT_QUIET as it was)
+        for name in names:
+            t = time.perf_counter()
+            TASKS[name]()
+            if _progress is not None:
+                _progress.put((name, time.perf_counter() - t))
 
 
 def warm(jobs: int | None = None, say: Callable[[str], None] | None = None) -> float:

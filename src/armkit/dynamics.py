@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._boundary import SINGULAR_ROW
 from ._dispatch import call, dynamics_kernel, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
@@ -426,7 +427,7 @@ def _newton_euler(
                        names=("q", "qd", third_name, "wrench"), batch=bshape,
                        divides="tau" in third)  # fmt: skip
     if status:  # the inputs were checked: only forward dynamics fails, where D is singular
-        _singular(robot, model, Q, row + status - 1, bshape)
+        _singular(robot, model, Q, row + status - SINGULAR_ROW, bshape)
     return result
 
 

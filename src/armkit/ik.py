@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _boundary as kb  # the kernels' statuses, codes and result columns
 from ._dispatch import call, kernels
 from ._inputs import (
     as_float_array,
@@ -187,7 +188,7 @@ def ik(
         Tb = np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4)  # (call() makes them
         Qb = np.broadcast_to(Q0, (*batch, k)).reshape(-1, k)  # writable and contiguous)
     Q = np.empty((N, k))
-    info = np.empty((N, 6))
+    info = np.empty((N, kb.IK_INFO))
     stop = np.zeros(1)
     # Time: a target takes at most (restarts + 1) * max_iter steps of about STEP_SECONDS * n.
     worst = (restarts + 1) * max_iter * STEP_SECONDS * k
@@ -197,27 +198,28 @@ def ik(
                       max_rows=max(1, int(CHUNK_WORST / worst)),
                       stop=stop if worst > CHUNK_WORST else None)  # fmt: skip
     if status:
-        b = lo + status // 10 - 1
-        raise _status_error(status % 10, Tb[b], Qb[min(b, Qb.shape[0] - 1)],
+        b = lo + status // kb.IK_ROW - 1
+        raise _status_error(status % kb.IK_ROW, Tb[b], Qb[min(b, Qb.shape[0] - 1)],
                             np.unravel_index(b, batch) if batch else ())  # fmt: skip
     if k < n:
         Q = np.concatenate([Q, np.broadcast_to(rest, (*batch, n - k)).reshape(N, n - k)], axis=1)
     if not batch:
-        i = info[0]
         return IKResult(
-            q=Q[0], success=bool(i[5]), error=float(i[0]), position_error=float(i[1]),
-            orientation_error=float(i[2]), iterations=int(i[3]), attempts=int(i[4]),
+            q=Q[0], success=bool(info[0, kb.IK_SUCCESS]), error=float(info[0, kb.IK_ERROR]),
+            position_error=float(info[0, kb.IK_POSITION_ERROR]),
+            orientation_error=float(info[0, kb.IK_ORIENTATION_ERROR]),
+            iterations=int(info[0, kb.IK_ITERATIONS]), attempts=int(info[0, kb.IK_ATTEMPTS]),
             rows=labels, tol=tol,
         )  # fmt: skip
-    info = info.reshape(*batch, 6)
+    info = info.reshape(*batch, kb.IK_INFO)
     return IKResult(
         q=Q.reshape(*batch, n),
-        success=info[..., 5] > 0,
-        error=info[..., 0].copy(),
-        position_error=info[..., 1].copy(),
-        orientation_error=info[..., 2].copy(),
-        iterations=info[..., 3].astype(np.int64),
-        attempts=info[..., 4].astype(np.int64),
+        success=info[..., kb.IK_SUCCESS] > 0,
+        error=info[..., kb.IK_ERROR].copy(),
+        position_error=info[..., kb.IK_POSITION_ERROR].copy(),
+        orientation_error=info[..., kb.IK_ORIENTATION_ERROR].copy(),
+        iterations=info[..., kb.IK_ITERATIONS].astype(np.int64),
+        attempts=info[..., kb.IK_ATTEMPTS].astype(np.int64),
         rows=labels,
         tol=tol,
     )
@@ -265,14 +267,14 @@ def _broadcast(T: Array, Q0: Array) -> tuple[int, ...]:
 
 def _status_error(status: int, T: Array, q0: Array, where: tuple) -> InputError:
     at = f"T_target[{', '.join(str(int(i)) for i in where)}]" if where else "T_target"
-    if status == 2:
+    if status == kb.IK_BAD_TARGET:
         if not np.all(np.isfinite(T)):
             return nonfinite_error(np.asarray(T), at)
         return InputError(
             f"{at} must be a rigid transform: orthonormal rotation with det +1 (to 1e-6) and "
             f"last row [0, 0, 0, 1]; got {show_matrix(T)}"
         )
-    if status == 3:  # stopped: Ctrl-C reached the waiting thread, which raises instead
+    if status == kb.IK_STOPPED:  # stopped: Ctrl-C reached the waiting thread, which raises instead
         raise KeyboardInterrupt
     return nonfinite_error(np.asarray(q0), "q0")
 

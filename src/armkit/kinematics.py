@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._boundary import AXES
 from ._dispatch import call, fast, kernels
 from ._inputs import (
     as_float_array,
@@ -90,14 +91,11 @@ def fk_all(robot: Robot, q: ArrayLike, *, out: Array | None = None) -> Array:
     return result
 
 
-_AXES = {"world": 0, "local": 1, "ee": 2}
-
-
 def _axes(frame: str) -> int:
-    if isinstance(frame, str) and frame in _AXES:
-        return _AXES[frame]
+    if isinstance(frame, str) and frame in AXES:
+        return AXES[frame]
     raise InputError(
-        f"frame must be one of {sorted(_AXES)} (the axes J is expressed in); got {brief(frame)}"
+        f"frame must be one of {sorted(AXES)} (the axes J is expressed in); got {brief(frame)}"
     )
 
 

@@ -291,7 +291,7 @@ def _signed(M: Array) -> Array:
 def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
     m, n = J.shape
     big = float(np.abs(J).max())
-    scale = math.ldexp(1.0, math.frexp(big)[1] - 1) if big > 0 else 1.0  # power_of_two
+    scale = float(power_of_two(big))
     U, s, Vt = np.linalg.svd(J / scale, full_matrices=True)  # no entry squared overflows
     k = min(m, n)
     values = s.tolist()

@@ -32,6 +32,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _boundary as kb  # the kernels' statuses, codes and result columns
 from ._dispatch import kernels, run_batch
 from ._inputs import (
     as_float_array,
@@ -189,8 +190,6 @@ class VelocitySolution:
         )
 
 
-_CODES = {"auto": -1, "inverse": 0, "left_pinv": 1, "right_pinv": 2, "svd": 3, "damped": 4}
-_NAMES = ("inverse", "left_pinv", "right_pinv", "svd", "damped")
 _NO_Z = np.empty(0)
 
 
@@ -286,7 +285,7 @@ def solve_velocity(
             ) from None
 
     kern = kernels().velocity
-    code = _CODES[method]
+    code = kb.METHOD_CODES[method]
     lam_in = -1.0 if damping is None else damping
     k = min(m, n)
     if not batch:  # one matrix: straight into the kernel
@@ -298,7 +297,12 @@ def solve_velocity(
         zb = np.empty((N, 0))
     else:
         zb = writable(np.broadcast_to(zz, (*batch, n)).reshape(N, n))
-    qd, qn, sv, info = np.empty((N, n)), np.empty((N, n)), np.empty((N, k)), np.empty((N, 7))
+    qd, qn, sv, info = (
+        np.empty((N, n)),
+        np.empty((N, n)),
+        np.empty((N, k)),
+        np.empty((N, kb.VELOCITY_INFO)),
+    )
     args = (code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL)
 
     def work(lo: int, hi: int) -> int:
@@ -307,19 +311,19 @@ def solve_velocity(
 
     status, _ = run_batch("solve_velocity", work, N)
     if status:
-        raise _nonfinite(status % 5, Jm, xd, zz)
-    if code in (0, 1, 2):
-        _check_case(method, m, n, info[:, 3].reshape(batch), batch)
-    info = info.reshape(*batch, 7)
+        raise _nonfinite(status % kb.VELOCITY_ROW, Jm, xd, zz)
+    if code in (kb.INVERSE, kb.LEFT, kb.RIGHT):
+        _check_case(method, m, n, info[:, kb.V_RANK].reshape(batch), batch)
+    info = info.reshape(*batch, kb.VELOCITY_INFO)
     return VelocitySolution(
         qdot=qd.reshape(*batch, n),
-        method=np.array(_NAMES)[info[..., 0].astype(np.int64)],
-        exact=info[..., 1] > 0,
-        residual=info[..., 2].copy(),
-        rank=info[..., 3].astype(np.int64),
-        condition=info[..., 4].copy(),
-        tolerance=info[..., 5].copy(),
-        damping=info[..., 6].copy(),
+        method=np.array(kb.METHOD_NAMES)[info[..., kb.V_METHOD].astype(np.int64)],
+        exact=info[..., kb.V_EXACT] > 0,
+        residual=info[..., kb.V_RESIDUAL].copy(),
+        rank=info[..., kb.V_RANK].astype(np.int64),
+        condition=info[..., kb.V_CONDITION].copy(),
+        tolerance=info[..., kb.V_TOLERANCE].copy(),
+        damping=info[..., kb.V_DAMPING].copy(),
         singular_values=sv.reshape(*batch, k),
         qdot_null=qn.reshape(*batch, n),
     )
@@ -338,35 +342,35 @@ def _solve_one(
 ) -> VelocitySolution:
     """One matrix, checked, straight into the kernel (which checks it is finite)."""
     k = min(m, n)
-    code = _CODES[method]
+    code = kb.METHOD_CODES[method]
     Jc = J if J.flags.c_contiguous and J.flags.writeable else np.array(J, order="C")
     xc = xd if xd.flags.c_contiguous and xd.flags.writeable else np.array(xd, order="C")
     zc = _NO_Z if zz is None else np.array(zz, order="C")
-    out = np.empty(2 * n + k + 7)  # qdot, its null-space part, singular values, info
+    out = np.empty(2 * n + k + kb.VELOCITY_INFO)  # qdot, its null-space part, singular values, info
     qd, qn, sv, info = out[:n], out[n : 2 * n], out[2 * n : 2 * n + k], out[2 * n + k :]
     bad = kernels().velocity.solve_into(
         Jc, xc, zc, code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL, qd, qn, sv, info
     )
     if bad:
         raise _nonfinite(bad, J, xd, zz)
-    if code in (0, 1, 2):
-        _check_case(method, m, n, info[3:4], ())
+    if code in (kb.INVERSE, kb.LEFT, kb.RIGHT):
+        _check_case(method, m, n, info[kb.V_RANK : kb.V_RANK + 1], ())
     return VelocitySolution(
         qdot=qd,
-        method=_NAMES[int(info[0])],
-        exact=bool(info[1]),
-        residual=float(info[2]),
-        rank=int(info[3]),
-        condition=float(info[4]),
-        tolerance=float(info[5]),
-        damping=float(info[6]),
+        method=kb.METHOD_NAMES[int(info[kb.V_METHOD])],
+        exact=bool(info[kb.V_EXACT]),
+        residual=float(info[kb.V_RESIDUAL]),
+        rank=int(info[kb.V_RANK]),
+        condition=float(info[kb.V_CONDITION]),
+        tolerance=float(info[kb.V_TOLERANCE]),
+        damping=float(info[kb.V_DAMPING]),
         singular_values=sv,
         qdot_null=qn,
     )
 
 
 def _nonfinite(status: int, J: Array, xdot: Array, z: Array | None) -> InputError:
-    if status == 4:
+    if status == kb.OUT_OF_RANGE:
         inputs = {"J": J, "xdot": xdot} if z is None else {"J": J, "xdot": xdot, "z": z}
         sizes = ", ".join(
             f"|{k}| from {np.abs(v).min():.3g} to {np.abs(v).max():.3g}" for k, v in inputs.items()
@@ -375,7 +379,7 @@ def _nonfinite(status: int, J: Array, xdot: Array, z: Array | None) -> InputErro
             f"solve_velocity: the answer is beyond float64's range (|qdot| or the residual "
             f"> 1.8e308) for these inputs ({sizes}); scale them"
         )
-    arr, name = {1: (J, "J"), 2: (xdot, "xdot"), 3: (z, "z")}[status]
+    arr, name = {kb.BAD_J: (J, "J"), kb.BAD_XDOT: (xdot, "xdot"), kb.BAD_Z: (z, "z")}[status]
     return nonfinite_error(arr, name)
 
 

@@ -14,6 +14,9 @@ before a kernel runs (by the API, or by the C caller).
 
 from __future__ import annotations
 
+import numpy as np
+
+from .._boundary import BAD_SHAPE, EE, END_EFFECTOR, WORLD
 from .._packed import (
     BASE,
     DH,
@@ -36,6 +39,7 @@ from .._packed import (
     WIDTH,
 )
 from .compile import jit
+from .entry import N, entry, matrices, packed, rows
 from .spatial import (
     compose,
     cos_sin,
@@ -51,11 +55,6 @@ from .spatial import (
     turn_about_z,
     z_axis,
 )
-
-BAD_SHAPE = -1
-# The axes a Jacobian is expressed in; the link number that means the end effector.
-WORLD, LOCAL, EE = 0, 1, 2
-END_EFFECTOR = -1
 
 
 @jit(inline="always")
@@ -254,3 +253,17 @@ def jacobian(model, Q, k, X, axes, out):
             put_column(J, i, 0, v)
             put_column(J, i, 3, w)
     return 0
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("fk", inputs=(N,), out=(4, 4))
+def one_fk(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return fk(packed(m, mr, mc), rows(a, ar, ac), matrices(o, orr, oc, 4, 4))
+
+
+@entry("jacobian", inputs=(N,), out=(6, N))
+def one_jacobian(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    model = packed(m, mr, mc)
+    J = matrices(o, orr, oc, 6, joints(model))
+    Q = rows(a, ar, ac)  # (also passed as the point, which END_EFFECTOR does not read)
+    return jacobian(model, Q, np.int64(END_EFFECTOR), Q, np.int64(WORLD), J)

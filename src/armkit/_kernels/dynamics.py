@@ -33,9 +33,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._boundary import BAD_SHAPE, SINGULAR_ROW
 from .._packed import ARMATURE, COM, COULOMB, GRAVITY, INERTIA, MASS, VISCOUS
 from .chain import (
-    BAD_SHAPE,
     base,
     dynamic_joints,
     enter_joint,
@@ -46,6 +46,7 @@ from .chain import (
     tool,
 )
 from .compile import jit
+from .entry import N, cubes, entry, matrices, packed, rows
 from .lanes import (
     LANES,
     empty_for,
@@ -87,7 +88,6 @@ from .spatial import (
 )
 from .stack import frame_empty
 
-SINGULAR_ROW = 1  # forward dynamics: the status is 1 + the first row whose D is singular
 ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -587,3 +587,45 @@ def coriolis_matrix_blocks(model, Q, QD, out):
         coriolis_at(S, M, qd_l, first, C_l, first, V_l, h_l)
         scatter_matrices(C, b, out)
     return coriolis_matrix(model, Q[full:], rows_from(QD, full), out[full:])
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("mass_matrix", inputs=(N,), out=(N, N))
+def one_mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    D = matrices(o, orr, oc, mr - 1, mr - 1)
+    return mass_matrix(packed(m, mr, mc), rows(a, ar, ac), D)
+
+
+@entry("christoffel", inputs=(N,), out=(N, N, N))
+def one_christoffel(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return christoffel(packed(m, mr, mc), rows(a, ar, ac), cubes(o, orr, oc, mr - 1))
+
+
+@entry("coriolis_matrix", inputs=(N, N), out=(N, N))
+def one_coriolis_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    C = matrices(o, orr, oc, mr - 1, mr - 1)
+    return coriolis_matrix(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), C)
+
+
+@entry("inverse_dynamics", inputs=(N, N, N), out=(N,))
+def one_inverse_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, QD, QDD = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    F = np.zeros((1, 6))
+    return inverse_dynamics(packed(m, mr, mc), Q, QD, QDD, F, rows(o, orr, oc))
+
+
+@entry("forward_dynamics", inputs=(N, N, N), out=(N,))
+def one_forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    F = np.zeros((1, 6))
+    return forward_dynamics(packed(m, mr, mc), Q, QD, TAU, F, rows(o, orr, oc))
+
+
+@entry("kinetic_energy", inputs=(N, N), out=())
+def one_kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return kinetic_energy(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), rows(o, orr, oc))
+
+
+@entry("potential_energy", inputs=(N,), out=())
+def one_potential_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return potential_energy(packed(m, mr, mc), rows(a, ar, ac), rows(o, orr, oc))

@@ -1,33 +1,75 @@
-"""The kernels as C functions, for single configurations called through ``armkit._fastcall``.
+"""One configuration from the C caller (``armkit._fastcall.Kernel``, ``armkit._dispatch.fast``).
 
-``armkit._dispatch.TABLE`` is the one list of them, with the lengths of each one's inputs
-and the shape of its result, from which the C caller's ``Kernel`` objects are made. Each
-function below takes every array as a pointer with
-its rows and columns (``SIGNATURE``, the same for all), views them with ``carray`` and calls
-the kernel, which checks every shape against the robot (a view is made only with the
-sizes the caller gave). Nothing here may raise: an exception in a cfunc is printed and
-the call returns 0, which would pass for success; so every size is checked before it is
-used, and the kernels are compiled with numpy's error model (a division by zero gives
-inf, not an exception). Each is compiled as a numba ``cfunc`` on first use (``cfunc``) and
-cached like every kernel.
+A kernel that answers single calls declares its entry beside it::
+
+    @entry("mass_matrix", inputs=(N,), out=(N, N))
+    def one_mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+        D = matrices(o, orr, oc, mr - 1, mr - 1)
+        return mass_matrix(packed(m, mr, mc), rows(a, ar, ac), D)
+
+a function of ``SIGNATURE``'s arguments: the packed robot, up to three inputs and the
+result, each a pointer with its rows and columns (``ar = 1`` row of ``ac`` numbers for an
+input; ``oc`` the result's numbers). ``inputs`` are the inputs' lengths and ``out`` the
+result's shape, ``N`` standing for the robot's n and ``N1`` for n + 1 (``()``: a number).
+The C caller gets ``(cfunc, inputs, out)`` from :func:`compiled` when it first calls the
+entry, checks every array against ``inputs`` and makes the result. The API asks for it by
+its name (``fast["mass_matrix"]``); nothing else lists the entries.
+
+Nothing here may raise: an exception in a cfunc is printed and the call returns 0, which
+would pass for success. So an entry views an array only with sizes that fit what the
+caller gave (``rows``; ``matrices`` and ``cubes``: an empty view otherwise, which the kernel
+refuses), and the kernels check every shape against the robot and are compiled with
+numpy's error model (a division by zero gives inf, not an exception).
 """
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 import threading
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
-import numpy as np
-from numba import carray, cfunc, types
+from numba import carray, types
 from numba.core.imputils import impl_ret_borrowed
 from numba.extending import intrinsic
 
-from . import chain, dynamics, statics
-from .chain import BAD_SHAPE, END_EFFECTOR, WORLD
-from .compile import OPTIONS, jit
+from .compile import cfunc, jit
 
 _P, _I = types.CPointer(types.float64), types.int64
 SIGNATURE = _I(_P, _I, _I, _P, _I, _I, _P, _I, _I, _P, _I, _I, _P, _I, _I)
+N, N1 = -1, -2  # the robot's n and n + 1, in an entry's input lengths and result shape
+
+ENTRIES: dict[str, tuple[Callable, tuple[int, ...], tuple[int, ...]]] = {}
+
+
+def entry(name: str, *, inputs: tuple[int, ...], out: tuple[int, ...]) -> Callable:
+    """Declare the function below as the single-call entry ``name`` (see the module
+    docstring)."""
+
+    def declare(fn: Callable) -> Callable:
+        ENTRIES[name] = (fn, inputs, out)
+        return fn
+
+    return declare
+
+
+_compiled: dict[str, tuple[Any, tuple[int, ...], tuple[int, ...]]] = {}
+_lock = threading.Lock()
+
+
+def compiled(name: str) -> tuple[Any, tuple[int, ...], tuple[int, ...]]:
+    """``(cfunc, inputs, out)`` of the entry ``name``, compiled as a cfunc on first use
+    (cached on disk like every kernel), once however many threads ask at a time. Every
+    kernel module is imported first: each declares its own entries."""
+    with _lock:
+        if name not in _compiled:
+            for module in pkgutil.iter_modules([str(Path(__file__).parent)]):
+                importlib.import_module(f"{__package__}.{module.name}")
+            fn, inputs, out = ENTRIES[name]
+            _compiled[name] = (cfunc(SIGNATURE, fn), inputs, out)
+        return _compiled[name]
 
 
 @intrinsic
@@ -48,100 +90,21 @@ def packed(m, mr, mc):
     return readonly(carray(m, (mr, mc)))
 
 
-@jit
-def _rows(m, mr, mc, a, ar, ac):
-    """The packed robot and the joint values behind two pointers."""
-    return packed(m, mr, mc), carray(a, (ar, ac))
+@jit(inline="always")
+def rows(a, ar, ac):
+    """The ``(ar, ac)`` array behind a pointer: an input's one row, or a result of ``ac``
+    numbers a row."""
+    return carray(a, (ar, ac))
 
 
-def fk(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    if oc != 16:
-        return BAD_SHAPE
-    return chain.fk(packed(m, mr, mc), carray(a, (ar, ac)), carray(o, (orr, 4, 4)))
+@jit(inline="always")
+def matrices(o, orr, oc, r, c):
+    """The result behind a pointer as ``(orr, r, c)``, or ``(0, r, c)`` when a row of it does
+    not hold ``r * c`` numbers (the kernel then refuses it)."""
+    return carray(o, (orr if r >= 0 and c >= 0 and oc == r * c else 0, max(r, 0), max(c, 0)))
 
 
-def jacobian(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    model = packed(m, mr, mc)
-    n = chain.joints(model)
-    if n < 0 or oc != 6 * n:
-        return BAD_SHAPE
-    J = carray(o, (orr, 6, n))
-    Q = carray(a, (ar, ac))  # (also passed as the point, which END_EFFECTOR does not read)
-    ee, world = np.int64(END_EFFECTOR), np.int64(WORLD)
-    return chain.jacobian(model, Q, ee, Q, world, J)
-
-
-def mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    n = mr - 1
-    if oc != n * n:
-        return BAD_SHAPE
-    D = carray(o, (orr, n, n))
-    return dynamics.mass_matrix(packed(m, mr, mc), carray(a, (ar, ac)), D)
-
-
-def christoffel(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    n = mr - 1
-    if oc != n * n * n:
-        return BAD_SHAPE
-    out = carray(o, (orr, n, n, n))
-    return dynamics.christoffel(packed(m, mr, mc), carray(a, (ar, ac)), out)
-
-
-def coriolis_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    n = mr - 1
-    if oc != n * n:
-        return BAD_SHAPE
-    Q, QD = carray(a, (ar, ac)), carray(b, (br, bc))
-    return dynamics.coriolis_matrix(packed(m, mr, mc), Q, QD, carray(o, (orr, n, n)))
-
-
-def inverse_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    Q, QD, QDD = carray(a, (ar, ac)), carray(b, (br, bc)), carray(c, (cr, cc))
-    F = np.zeros((1, 6))
-    return dynamics.inverse_dynamics(packed(m, mr, mc), Q, QD, QDD, F, carray(o, (orr, oc)))
-
-
-def forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    Q, QD, TAU = carray(a, (ar, ac)), carray(b, (br, bc)), carray(c, (cr, cc))
-    F = np.zeros((1, 6))
-    return dynamics.forward_dynamics(packed(m, mr, mc), Q, QD, TAU, F, carray(o, (orr, oc)))
-
-
-def gravity_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    return statics.gravity_torques(packed(m, mr, mc), carray(a, (ar, ac)), carray(o, (orr, oc)))
-
-
-def joint_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    model = packed(m, mr, mc)
-    if chain.joints(model) < 0:
-        return BAD_SHAPE
-    Q, F = carray(a, (ar, ac)), carray(b, (br, bc))
-    ee = np.int64(END_EFFECTOR)  # (Q passed as the point, which END_EFFECTOR does not read)
-    return statics.joint_torques(model, Q, ee, Q, F, carray(o, (orr, oc)))
-
-
-def kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    if oc != 1:
-        return BAD_SHAPE
-    model, Q = _rows(m, mr, mc, a, ar, ac)
-    return dynamics.kinetic_energy(model, Q, carray(b, (br, bc)), carray(o, (orr, oc)))
-
-
-_compiled: dict[str, Any] = {}
-_lock = threading.Lock()
-
-
-def compiled(name: str) -> Any:
-    """The entry ``name`` compiled as a cfunc (cached on disk like every kernel), once
-    however many threads ask at a time."""
-    with _lock:
-        if name not in _compiled:
-            _compiled[name] = cfunc(SIGNATURE, **OPTIONS)(globals()[name])
-        return _compiled[name]
-
-
-def potential_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    if oc != 1:
-        return BAD_SHAPE
-    model, Q = _rows(m, mr, mc, a, ar, ac)
-    return dynamics.potential_energy(model, Q, carray(o, (orr, oc)))
+@jit(inline="always")
+def cubes(o, orr, oc, n):
+    """``(orr, n, n, n)``, as ``matrices``."""
+    return carray(o, (orr if n >= 0 and oc == n * n * n else 0, max(n, 0), max(n, 0), max(n, 0)))

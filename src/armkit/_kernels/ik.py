@@ -15,9 +15,9 @@ gradient step). Joints are clipped to their limits after every step. An attempt 
 ``|e| < tol``, after ``max_iter`` steps, or when ``lambda`` grows past 1e6 (stuck); the
 next attempt starts from the next row of ``starts``.
 
-Status codes: 0 ok, 1 a start is not finite, 2 the target is not a finite rigid transform,
-3 stopped (``stop[0]`` was set: Ctrl-C, noticed before every step), -1 an array does not
-fit the robot.
+Statuses (armkit._boundary): 0, IK_BAD_START (a start is not finite), IK_BAD_TARGET (the
+target is not a finite rigid transform), IK_STOPPED (``stop[0]`` was set: Ctrl-C, noticed
+before every step), BAD_SHAPE (an array does not fit the robot).
 """
 
 from __future__ import annotations
@@ -26,8 +26,24 @@ import math
 
 import numpy as np
 
+from .._boundary import (
+    BAD_SHAPE,
+    END_EFFECTOR,
+    IK_ATTEMPTS,
+    IK_BAD_START,
+    IK_BAD_TARGET,
+    IK_ERROR,
+    IK_INFO,
+    IK_ITERATIONS,
+    IK_ORIENTATION_ERROR,
+    IK_POSITION_ERROR,
+    IK_ROW,
+    IK_STOPPED,
+    IK_SUCCESS,
+    WORLD,
+)
 from .._packed import QLIM
-from .chain import END_EFFECTOR, WORLD, fk, is_prismatic, jacobian, joints, row, rows_fit
+from .chain import fk, is_prismatic, jacobian, joints, row, rows_fit
 from .compile import jit
 from .linalg import cholesky, cholesky_solve
 
@@ -248,16 +264,16 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
     (drawn after ``np.random.seed(seed)``, so the same for every target).
 
     ``w (6,)``: row weights (0 drops a row). Writes the best ``q (n,)`` found and ``info
-    (6,)`` = [error, position error, orientation error, iterations, attempts, success];
-    error = ``sqrt(sum w e^2)``.
+    (IK_INFO,)`` (its columns named in armkit._boundary: the error ``sqrt(sum w e^2)``, the
+    position and orientation errors, the steps taken, the attempts made, success).
     """
     n = q0.shape[0]
     if not rigid(Td):
-        return 2
+        return IK_BAD_TARGET
     lo, hi = model[1:, QLIM].copy(), model[1:, QLIM + 1].copy()
     middle = math.isnan(q0[0])
     if not middle and not finite(q0):
-        return 1
+        return IK_BAD_START
     J = np.empty((1, 6, n))
     T = np.empty((1, 4, 4))
     qc2 = np.empty((1, n))  # the configuration as the chain kernels take it
@@ -290,7 +306,7 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
     attempts = 0
     for attempt in range(restarts + 1):
         if stop[0] != 0.0:
-            return 3
+            return IK_STOPPED
         attempts += 1
         if attempt == 0:
             if middle:
@@ -313,7 +329,7 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
             if E < tol2:
                 break
             if stop[0] != 0.0:
-                return 3
+                return IK_STOPPED
             if since >= STALL:
                 break  # crawling, most likely into a joint limit or a local minimum
             iterations += 1
@@ -357,36 +373,36 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
         q2[0, i] = q[i]
     fk(model, q2, T)
     pose_error_into(Td, T[0], e)
-    info[0] = math.sqrt(weighted_sq(e, w))
-    info[1] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
-    info[2] = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
-    info[3] = iterations
-    info[4] = attempts
-    info[5] = 1.0 if info[0] < tol else 0.0
+    info[IK_ERROR] = math.sqrt(weighted_sq(e, w))
+    info[IK_POSITION_ERROR] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    info[IK_ORIENTATION_ERROR] = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+    info[IK_ITERATIONS] = iterations
+    info[IK_ATTEMPTS] = attempts
+    info[IK_SUCCESS] = 1.0 if info[IK_ERROR] < tol else 0.0
     return 0
 
 
 @jit(nogil=True)
 def ik(model, Td, Q0, restarts, seed, w, tol, max_iter, lam0, stop, Q, info):
     """``ik_one`` for every target ``Td[b] (4, 4)`` from ``Q0[b]`` (or Q0's one row): writes
-    ``Q (N, n)`` and ``info (N, 6)``; returns 0, -1 when an array does not fit, or
-    ``10 * (b + 1) + status`` for the first target b that ``ik_one`` refused (or stopped
-    at: ``stop (1,)`` nonzero)."""
+    ``Q (N, n)`` and ``info (N, IK_INFO)``; returns 0, BAD_SHAPE, or ``IK_ROW * (b + 1) +
+    status`` for the first target b that ``ik_one`` refused (or stopped at: ``stop (1,)``
+    nonzero)."""
     n = joints(model)
     N = Td.shape[0]
     if n < 0 or not rows_fit(Q0, N, n) or Td.shape[1] != 4 or Td.shape[2] != 4:
-        return -1
-    if Q.shape[0] != N or Q.shape[1] != n or info.shape[0] != N or info.shape[1] != 6:
-        return -1
+        return BAD_SHAPE
+    if Q.shape[0] != N or Q.shape[1] != n or info.shape[0] != N or info.shape[1] != IK_INFO:
+        return BAD_SHAPE
     if w.shape[0] != 6 or stop.shape[0] != 1:
-        return -1
+        return BAD_SHAPE
     for b in range(N):
         q0 = Q0[row(Q0, b)]
         status = ik_one(
             Td[b], q0, model, restarts, seed, w, tol, max_iter, lam0, stop, Q[b], info[b]
         )
         if status:
-            return 10 * (b + 1) + status
+            return IK_ROW * (b + 1) + status
     return 0
 
 

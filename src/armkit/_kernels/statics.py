@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._boundary import BAD_SHAPE, END_EFFECTOR
 from .._packed import COM, GRAVITY, MASS
 from .chain import (
-    BAD_SHAPE,
     base,
     dynamic_joints,
     enter_joint,
@@ -31,6 +31,7 @@ from .chain import (
     target_frame,
 )
 from .compile import jit
+from .entry import N, entry, packed, rows
 from .lanes import empty_for
 from .spatial import (
     add,
@@ -115,3 +116,16 @@ def gravity_torques(model, Q, out):
                 arm = sub(S_i, scale(M_i, o_prev))  # M_i (C_i - o_prev)
                 out[b, i] = dot(z_prev, cross(arm, scale(-1.0, g)))
     return 0
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("gravity_torques", inputs=(N,), out=(N,))
+def one_gravity_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return gravity_torques(packed(m, mr, mc), rows(a, ar, ac), rows(o, orr, oc))
+
+
+@entry("joint_torques", inputs=(N, 6), out=(N,))
+def one_joint_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, F = rows(a, ar, ac), rows(b, br, bc)
+    ee = np.int64(END_EFFECTOR)  # (Q passed as the point, which END_EFFECTOR does not read)
+    return joint_torques(packed(m, mr, mc), Q, ee, Q, F, rows(o, orr, oc))

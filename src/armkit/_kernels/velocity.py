@@ -5,14 +5,16 @@
 truncated SVD are all this formula; the method only names the case), or
 ``g(s) = s / (s^2 + lambda^2)`` for damped least squares. No ``J^T J`` is formed.
 
-``info`` per matrix: [method, exact, residual, rank, condition, tolerance, damping].
+``info`` per matrix: ``VELOCITY_INFO`` numbers, the method, exact, the residual, the rank,
+the condition number, the tolerance and the damping (columns named in armkit._boundary).
 
 Scale: J, x and z are each divided by a power of two near their largest entry before
 anything else (and the answers multiplied back), so that the method chosen, the rank, the
 condition number and ``exact`` are the same for ``c J`` and ``c x`` at any scale c from
 1e-320 to 1e308: no square of an entry overflows or underflows. Dividing by a power of two
 is exact, so in the ordinary range the answers are bit for bit those without scaling. An
-answer beyond float64's range is refused (status 4), never returned as NaN or infinity.
+answer beyond float64's range is refused (OUT_OF_RANGE), never returned as NaN or infinity.
+The power of two is armkit._linalg's, the one the API scales its matrices by.
 """
 
 from __future__ import annotations
@@ -20,22 +22,33 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
+from .._boundary import (
+    AUTO,
+    BAD_J,
+    BAD_XDOT,
+    BAD_Z,
+    DAMPED,
+    INVERSE,
+    LEFT,
+    OUT_OF_RANGE,
+    RIGHT,
+    SVD,
+    V_CONDITION,
+    V_DAMPING,
+    V_EXACT,
+    V_METHOD,
+    V_RANK,
+    V_RESIDUAL,
+    V_TOLERANCE,
+    VELOCITY_ROW,
+)
+from .._linalg import CONDITION_CAP, EPS, power_of_two
 from .compile import jit
 from .linalg import svd
 
-INVERSE, LEFT, RIGHT, SVD, DAMPED, AUTO = 0, 1, 2, 3, 4, -1
-EPS = float(np.finfo(np.float64).eps)
-CAP = 1.0 / EPS
-
-
-@jit
-def power_of_two(x):
-    """The power of two at or below ``x > 0``, within a factor 2 (1 for 0): dividing by it is
-    exact."""
-    if not x > 0.0:
-        return 1.0
-    return math.ldexp(1.0, math.frexp(x)[1] - 1)  # 2**(e-1) <= x < 2**e
+register_jitable(power_of_two)  # the same function from Python and from the kernels
 
 
 @jit
@@ -45,24 +58,25 @@ def solve_into(
     """Solve one ``J (m, n)``, ``x (m,)``; ``z (n,)`` or ``(0,)`` for no null-space term.
 
     ``damping < 0``: not given (damped solves use ``rel_damping * s_max``). Writes ``qd``,
-    ``qn`` (the null-space part), ``s_out (min(m, n),)`` and ``info (7,)``. Returns 0, or
-    1 / 2 / 3 when J / x / z has a NaN or an infinity (then nothing is written), or 4 when
-    an answer (qdot, the residual, a singular value) is beyond float64's range.
+    ``qn`` (the null-space part), ``s_out (min(m, n),)`` and ``info (VELOCITY_INFO,)``.
+    Returns 0, or BAD_J / BAD_XDOT / BAD_Z when J / x / z has a NaN or an infinity (then
+    nothing is written), or OUT_OF_RANGE when an answer (qdot, the residual, a singular
+    value) is beyond float64's range.
     """
     m, n = J.shape
     k = min(m, n)
     sJ, sx, sz = 0.0, 0.0, 0.0
     for r in range(m):
         if not math.isfinite(x[r]):
-            return 2
+            return BAD_XDOT
         sx = max(sx, abs(x[r]))
         for j in range(n):
             if not math.isfinite(J[r, j]):
-                return 1
+                return BAD_J
             sJ = max(sJ, abs(J[r, j]))
     for j in range(z.shape[0]):
         if not math.isfinite(z[j]):
-            return 3
+            return BAD_Z
         sz = max(sz, abs(z[j]))
     sJ, sx, sz = power_of_two(sJ), power_of_two(sx), power_of_two(sz)
     # Solve J' w = x' with J' = J / sJ, x' = x / sx: qdot = (sx / sJ) w.
@@ -79,7 +93,7 @@ def solve_into(
     for i in range(k):
         if s[i] > tol:
             rank += 1
-    cond = smax / s[k - 1] if s[k - 1] > smax * EPS else CAP
+    cond = smax / s[k - 1] if s[k - 1] > smax * EPS else CONDITION_CAP
     meth = method
     if method == AUTO:
         if damping >= 0.0:
@@ -142,19 +156,19 @@ def solve_into(
     for j in range(n):
         ok = ok and (w[j] == 0.0 or math.isfinite(w[j] * ratio))
     if not ok:
-        return 4
+        return OUT_OF_RANGE
     for j in range(n):
         qd[j] = w[j] * ratio if w[j] != 0.0 else 0.0
         qn[j] = null[j] * sz
     for i in range(k):
         s_out[i] = s[i] * sJ
-    info[0] = meth
-    info[1] = 1.0 if residual <= exact_rtol * scale else 0.0
-    info[2] = residual * sx
-    info[3] = rank
-    info[4] = cond
-    info[5] = tol * sJ
-    info[6] = lam * sJ
+    info[V_METHOD] = meth
+    info[V_EXACT] = 1.0 if residual <= exact_rtol * scale else 0.0
+    info[V_RESIDUAL] = residual * sx
+    info[V_RANK] = rank
+    info[V_CONDITION] = cond
+    info[V_TOLERANCE] = tol * sJ
+    info[V_DAMPING] = lam * sJ
     return 0
 
 
@@ -163,12 +177,12 @@ def solve_batch(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
     """``solve_into`` over ``J (N, m, n)``, ``x (N, m)``, ``z (N, n)`` or ``(N, 0)``: 0, or
-    ``5 * b + status`` for the first matrix b that ``solve_into`` refused."""
+    ``VELOCITY_ROW * b + status`` for the first matrix b that ``solve_into`` refused."""
     for b in range(J.shape[0]):
         status = solve_into(
             J[b], x[b], z[b], method, rcond, cond_max, damping, rel_damping, exact_rtol,
             qd[b], qn[b], s_out[b], info[b],
         )  # fmt: skip
         if status:
-            return 5 * b + status
+            return VELOCITY_ROW * b + status
     return 0

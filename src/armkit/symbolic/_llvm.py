@@ -172,7 +172,6 @@ class _IR:
 
 _LLVM_LOCK = threading.Lock()
 _LLVM_READY = False
-_ENGINES: list[Any] = []  # compiled code stays alive for the life of the process
 
 
 def _llvm() -> Any:
@@ -286,11 +285,12 @@ def compile_llvm(prog: Program) -> tuple[Any, Any, str, bool]:
             if obj_path is not None:
                 _write_cached(obj_path, tm.emit_object(mod))
         engine.finalize_object()
-        _ENGINES.append(engine)
         one = engine.get_function_address(name)
         many = engine.get_function_address(f"{name}_batch")
     if not one or not many:  # pragma: no cover
         raise RuntimeError("lambdify: LLVM did not produce the compiled function")
     single = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(one)
     batch = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64)(many)
+    # the machine code lives as long as the functions that call it (no process-wide list)
+    single.engine = batch.engine = engine
     return single, batch, ir, cached

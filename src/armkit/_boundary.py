@@ -1,0 +1,51 @@
+"""Names for what crosses between the API and the compiled kernels, besides the packed robot
+(:mod:`armkit._packed`): the codes a kernel is given, and the statuses and the columns of
+the results it gives back. Each is written down here once; the kernels and the API import
+them (tests/test_layers.py: no other module assigns these names, and no module reads a
+result's column by its number).
+
+Statuses (every kernel returns one):
+
+- 0 for success; ``BAD_SHAPE``: an array does not fit the robot (nothing was written);
+- forward dynamics: ``SINGULAR_ROW + b``, b the first row whose mass matrix is not
+  positive definite;
+- velocity solving, per matrix: ``BAD_J``, ``BAD_XDOT``, ``BAD_Z`` (a NaN or an infinity
+  in it: nothing written), ``OUT_OF_RANGE`` (an answer beyond float64's range); for a
+  batch ``VELOCITY_ROW * b + status`` for the first matrix b refused;
+- inverse kinematics, per target: ``IK_BAD_START``, ``IK_BAD_TARGET`` (not a finite rigid
+  transform), ``IK_STOPPED`` (Ctrl-C); for a batch ``IK_ROW * (b + 1) + status``.
+"""
+
+from __future__ import annotations
+
+# ------------------------------------------------------------------------- statuses
+BAD_SHAPE = -1
+SINGULAR_ROW = 1
+BAD_J, BAD_XDOT, BAD_Z, OUT_OF_RANGE = 1, 2, 3, 4
+VELOCITY_ROW = 5
+IK_BAD_START, IK_BAD_TARGET, IK_STOPPED = 1, 2, 3
+IK_ROW = 10
+
+# ------------------------------------------------------------------------ Jacobians
+#: The axes a Jacobian is expressed in (``jacobian(frame=...)``), by name.
+AXES = {"world": 0, "local": 1, "ee": 2}
+WORLD, LOCAL, EE = AXES["world"], AXES["local"], AXES["ee"]
+#: The link number that means the end effector (frame {n} and the tool).
+END_EFFECTOR = -1
+
+# ----------------------------------------------------------------- velocity solving
+#: The methods of ``solve_velocity``, a method's code its index here; AUTO lets the kernel
+#: choose one.
+METHOD_NAMES = ("inverse", "left_pinv", "right_pinv", "svd", "damped")
+INVERSE, LEFT, RIGHT, SVD, DAMPED = range(len(METHOD_NAMES))
+AUTO = -1
+METHOD_CODES = {"auto": AUTO, **{name: code for code, name in enumerate(METHOD_NAMES)}}
+#: The columns of a solution's ``info`` row (``VELOCITY_INFO`` numbers).
+V_METHOD, V_EXACT, V_RESIDUAL, V_RANK, V_CONDITION, V_TOLERANCE, V_DAMPING = range(7)
+VELOCITY_INFO = 7
+
+# --------------------------------------------------------------- inverse kinematics
+#: The columns of a solution's ``info`` row (``IK_INFO`` numbers): the weighted error, the
+#: position and orientation errors, the steps taken, the attempts made, success (1.0).
+IK_ERROR, IK_POSITION_ERROR, IK_ORIENTATION_ERROR, IK_ITERATIONS, IK_ATTEMPTS, IK_SUCCESS = range(6)
+IK_INFO = 6
