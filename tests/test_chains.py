@@ -235,11 +235,9 @@ def test_batched_equals_looped_for_drawn_chains(kind, seed, n, shape):
 
 
 @pytest.mark.parametrize("n", [46, 120])
-def test_long_chains_whose_scratch_is_past_the_stack_limit(n):
-    """The kernels keep their scratch in their stack frame up to armkit._kernels.stack's
-    STACK_MAX numbers and on the heap beyond: a 46-joint chain has its walk's scratch in
-    the frame and forward dynamics' matrices on the heap, a 120-joint chain both on the
-    heap. Single calls agree with Pinocchio and equal the batch."""
+def test_long_chains_agree_with_pinocchio(n):
+    """Chains of 46 and 120 joints (scratch of thousands of numbers, matrices far larger
+    than an arm's): single calls agree with Pinocchio and equal the batch."""
     robot = random_chain(3, n=n, convention="standard")
     pm = to_pinocchio(robot)
     Q = robot.random_q(2, seed=1)

@@ -48,8 +48,7 @@ def test_the_c_extension_is_built_and_every_entry_has_inputs():
     assert _dispatch.COMPILED, "armkit._fastcall is missing: reinstall with a C compiler"
     from armkit._kernels import entry
 
-    entry.compiled("fk")  # (every kernel module imported: each declares its entries)
-    assert set(INPUTS) == set(entry.ENTRIES)
+    assert set(INPUTS) == set(entry.declared())
     for name, (_, inputs, _) in entry.ENTRIES.items():
         assert [len(x) for x in INPUTS[name]] == [ROBOT.n if k == entry.N else k for k in inputs]
 

@@ -19,9 +19,8 @@ from numba import njit
 
 import armkit
 from armkit._kernels import dynamics as dyn
-from armkit._kernels.lanes import LANES, lane_array, sign
-from armkit._kernels.spatial import TRIG_LIMIT, cos_sin
-from armkit._kernels.stack import frame_empty, frame_zeros
+from armkit._kernels.lanes import LANES, every, lane_array, sign, where
+from armkit._kernels.trig import TRIG_LIMIT, cos_sin
 from conftest import random_chain
 from test_chains import general_chain
 
@@ -79,7 +78,17 @@ def _unary(x, out):
 def _tests(x, y):
     X, Y = lane_array(x), lane_array(y)
     a, b = X[0], Y[0]
-    return a < b, a <= b, a > b, a >= b, a > 0.5, 0.5 < a, math.isfinite(a)
+    return (every(a < b), every(a <= b), every(a > b), every(a >= b), every(a > 0.5),
+            every(0.5 < a), every(math.isfinite(a)))  # fmt: skip
+
+
+@njit
+def _where(x, y, out):
+    X, Y, O = lane_array(x), lane_array(y), lane_array(out)
+    a, b = X[0], Y[0]
+    O[0] = where(a < b, a, b)  # min, lane by lane
+    O[1] = where(math.isfinite(a), a, 0.0)
+    O[2] = where(a > 0.5, 1, -1.5)  # numbers of other types, in every lane
 
 
 @njit
@@ -130,6 +139,68 @@ def test_functions_are_lane_by_lane(x):
     for k, e in enumerate(expected):
         np.testing.assert_array_equal(out[k], e, err_msg=str(k))
     assert [_scalar_sign(v) for v in (2.0, -3.0, 0.0)] == [1.0, -1.0, 0.0]
+
+
+def test_where_chooses_lane_by_lane():
+    x = np.array([[0.0, 1.0, -2.0, np.inf, 3.0, 0.75, -0.5, np.nan]])
+    y = np.array([[1.0, 0.5, -3.0, 2.0, 3.0, 0.25, 0.0, 1.0]])
+    out = np.empty((3, LANES))
+    _where(x, y, out)
+    np.testing.assert_array_equal(out[0], np.where(x[0] < y[0], x[0], y[0]))
+    np.testing.assert_array_equal(out[1], np.where(np.isfinite(x[0]), x[0], 0.0))
+    np.testing.assert_array_equal(out[2], np.where(x[0] > 0.5, 1.0, -1.5))
+
+
+@njit
+def _branchy(x):
+    return 1.0 if x > 0.0 else -1.0
+
+
+@njit
+def _negated(x):
+    return not x > 0.0
+
+
+@njit
+def _both(x, y):
+    return x > 0.0 and y > 0.0
+
+
+@njit
+def _branchy_lanes(a):
+    return _branchy(lane_array(a)[0])
+
+
+@njit
+def _negated_lanes(a):
+    return _negated(lane_array(a)[0])
+
+
+@njit
+def _both_lanes(a):
+    return _both(lane_array(a)[0], 1.0)
+
+
+@njit
+def _every_lane_positive(a):
+    return every(lane_array(a)[0] > 0.0)
+
+
+def test_a_branch_on_lanes_does_not_compile():
+    """The safety rule by construction: a comparison of Lanes has no truth value, so a step
+    that branches on a configuration's numbers (``if x > 0``, ``not``, ``and``) fails to
+    compile for lanes instead of taking one branch for the whole block; ``every`` and
+    ``where`` say which is meant (and for a float's comparison, a bool, both are plain)."""
+    from numba.core.errors import TypingError
+
+    a = np.ones((1, LANES))
+    for f in (_branchy_lanes, _negated_lanes, _both_lanes):
+        with pytest.raises(TypingError):
+            f(a)
+    assert (_branchy(0.5), _negated(0.5), _both(0.5, 1.0)) == (1.0, False, True)
+    assert _every_lane_positive(a) is True
+    a[0, 3] = -1.0
+    assert _every_lane_positive(a) is False
 
 
 def test_a_test_holds_when_it_holds_in_every_lane():
@@ -273,63 +344,3 @@ def test_the_api_uses_blocks_for_a_batch_and_equals_a_loop():
 
     assert dynamics_kernel("mass_matrix", LANES) is dyn.mass_matrix_blocks
     assert dynamics_kernel("mass_matrix", LANES - 1) is dyn.mass_matrix
-
-
-@njit(cache=True)
-def _frame_sums(n):
-    small, zeros = frame_empty((2, n, 3)), frame_zeros((n,))
-    big = frame_empty((n, 5000))  # past STACK_MAX: on the heap
-    for i in range(2):
-        for j in range(n):
-            for k in range(3):
-                small[i, j, k] = i * 100 + j * 10 + k
-    big[:, :] = 1.5
-    return small.sum(), zeros.sum(), big.sum(), small.strides, big.shape
-
-
-def test_frame_arrays_hold_what_is_written_on_the_stack_and_the_heap():
-    s, z, b, strides, shape = _frame_sums(4)
-    assert s == sum(i * 100 + j * 10 + k for i in range(2) for j in range(4) for k in range(3))
-    assert z == 0.0 and b == 1.5 * 4 * 5000 and shape == (4, 5000)
-    assert strides == (4 * 3 * 8, 3 * 8, 8)  # C order, as np.empty
-
-
-def test_no_kernel_takes_frame_scratch_from_one_overload_twice():
-    """Where a kernel inlines the same ``frame_for`` (or ``frame_zeros_for``) overload twice,
-    numba's inliner warns on the first compile (``NumbaIRAssumptionWarning``: a variable
-    out of scope; the Coriolis kernel did with its twists in the frame too). Read from the
-    source: no kernel reaches either overload twice, counting through the helpers it
-    inlines (``inline="always"``)."""
-    import ast
-    import inspect
-
-    from armkit._kernels import dynamics, integrate, lanes
-
-    overloads = ("frame_for", "frame_zeros_for")
-    calls: dict[str, list[str]] = {}
-    inline: set[str] = set()
-    for module in (dynamics, integrate, lanes):
-        for node in ast.parse(inspect.getsource(module)).body:
-            if not isinstance(node, ast.FunctionDef):
-                continue
-            if any("inline" in ast.unparse(d) for d in node.decorator_list):
-                inline.add(node.name)
-            calls[node.name] = [
-                c.func.id if isinstance(c.func, ast.Name) else c.func.attr
-                for c in ast.walk(node)
-                if isinstance(c, ast.Call) and isinstance(c.func, (ast.Name, ast.Attribute))
-            ]
-
-    def reached(name: str) -> dict[str, int]:
-        count = dict.fromkeys(overloads, 0)
-        for callee in calls.get(name, []):
-            if callee in overloads:
-                count[callee] += 1
-            elif callee in inline and callee in calls:
-                for k, v in reached(callee).items():
-                    count[k] += v
-        return count
-
-    assert reached("forward_dynamics") == {"frame_for": 1, "frame_zeros_for": 1}
-    twice = {n: reached(n) for n in calls if n not in overloads and max(reached(n).values()) > 1}
-    assert not twice, twice

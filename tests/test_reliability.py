@@ -485,10 +485,9 @@ def test_not_a_robot_is_refused_before_anything_reads_it():
 
 
 def test_a_large_batch_names_the_configuration_that_overflows():
-    """Item 4 in batches: a chunk's results are checked, or its inputs and the robot are
-    small enough that nothing can overflow (armkit._dispatch.SAFE_SCALE); either way one
-    row of 20,000 whose prismatic joint is at 1e200, or a robot with a link of 1.7e308 kg,
-    is an InputError that names where, never NaN among the numbers."""
+    """Item 4 in batches: every chunk's results are checked, so one row of 20,000 whose
+    prismatic joint is at 1e200, or a robot with a link of 1.7e308 kg, is an InputError
+    that names where, never NaN among the numbers."""
     stanford = armkit.load("stanford")
     Q = stanford.random_q((4, 5000), seed=2)
     Q[3, 1234, 2] = 1e200  # joint 3 is prismatic: fk finite (1e200 m), m d^2 not

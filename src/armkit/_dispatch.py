@@ -127,36 +127,6 @@ def run_batch(
 
 #: The status of a chunk whose result has a NaN or an infinity in its row b: OVERFLOW - b.
 OVERFLOW = -2
-#: A kernel made of sums of products (all but forward dynamics and IK, which divide; sines
-#: and cosines are bounded) cannot overflow when every number it reads, the robot's and
-#: the inputs', is at most this large: a product of eight of them, summed a million times,
-#: stays below 1e250. Then its results need no check. A chunk's inputs are fewer numbers
-#: than its results (6 joint values against 36 entries of a Jacobian), so their largest
-#: entry is the cheaper test.
-SAFE_SCALE = 1e30
-#: Below this many result entries (or when the inputs are more numbers than the results:
-#: inverse dynamics) a chunk's results are checked directly.
-SMALL = 4096
-
-
-def largest(a: np.ndarray) -> float:
-    """The largest magnitude in a float array of finite numbers (0 when empty)."""
-    return max(float(a.max()), -float(a.min())) if a.size else 0.0
-
-
-def _small_model(model: np.ndarray) -> bool:
-    """Every number of a packed robot is at most SAFE_SCALE in magnitude (joint limits
-    excepted: +-inf stands for none, and no kernel multiplies by them)."""
-    return largest(np.where(np.isfinite(model), model, 0.0)) <= SAFE_SCALE
-
-
-def _small(inputs: list[Any]) -> bool:
-    """Every float array among ``inputs`` (checked finite before any kernel runs) is at
-    most SAFE_SCALE in magnitude."""
-    return all(
-        not (isinstance(a, np.ndarray) and a.dtype.kind == "f") or largest(a) <= SAFE_SCALE
-        for a in inputs
-    )
 
 
 def first_nonfinite(a: np.ndarray) -> int:
@@ -179,7 +149,6 @@ def call(
     batch: tuple[int, ...] = (),
     max_rows: int | None = None,
     stop: np.ndarray | None = None,
-    divides: bool = False,
 ) -> tuple[int, int]:
     """Run ``kernel(model, *args)`` over a batch of N rows: every array argument of two or
     more dimensions with N rows is cut into the driver's chunks; the others (scalars, 1-d
@@ -188,17 +157,14 @@ def call(
     or an infinity (finite inputs too large for float64) raises an InputError
     (:func:`armkit._inputs.overflow_error`) naming the configuration (in ``batch``, the
     batch shape) and how large the first ``len(names)`` arguments were there. Returns
-    ``(status, row)`` as :func:`armkit._batch.run`, the row absolute; a status of -1 (an
-    array that does not fit) is a bug in armkit and raises. ``max_rows`` and ``stop`` go
-    to the driver (see :mod:`armkit._batch`). A kernel that ``divides`` (forward dynamics,
-    IK) has its results checked always, the others only when their inputs are large
-    (SAFE_SCALE)."""
+    ``(status, row)`` as :func:`armkit._batch.run`, the row absolute; a status of
+    BAD_SHAPE (an array that does not fit) is a bug in armkit and raises. ``max_rows`` and
+    ``stop`` go to the driver (see :mod:`armkit._batch`)."""
     split = len(args) - results
     # numba compiles a kernel again for read-only or strided arrays (a user's, or a view
     # from np.broadcast_to): the kernels get writable C-contiguous ones (copies only where
     # needed), so that one compile serves all.
     args = tuple(writable(a) if isinstance(a, np.ndarray) else a for a in args)
-    model_small: list[bool] = []  # found when a chunk first needs it
 
     def work(lo: int, hi: int) -> int:
         cut = args if hi - lo == N else [
@@ -207,16 +173,7 @@ def call(
         ]  # fmt: skip
         status = int(kernel(model, *cut))
         if status == 0:
-            outs = cut[split:]
-            size = sum(a.size for a in outs) if not divides else 0
-            if size >= SMALL:
-                ins = [a for a in cut[:split] if isinstance(a, np.ndarray) and a.dtype.kind == "f"]
-                if sum(a.size for a in ins) < size:
-                    if not model_small:
-                        model_small.append(_small_model(model))
-                    if model_small[0] and _small(ins):
-                        return 0
-            for a in outs:
+            for a in cut[split:]:
                 b = first_nonfinite(a)
                 if b >= 0:
                     return OVERFLOW - b

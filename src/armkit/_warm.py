@@ -73,35 +73,30 @@ def _ik() -> None:
     armkit.resolved_rate(r, q, xdot=[0.01, 0, 0, 0, 0, 0], duration=0.02)
 
 
-def _energy_and_mass() -> None:
-    import armkit
+def _dynamics(*calls: str) -> Callable[[], None]:
+    """A task: each of the dynamics functions ``calls`` (names in armkit) on one
+    configuration and on each of ``_BATCHES``, with joint rates (and a third array) of ones
+    where they take them."""
 
-    r = _robot()
-    q, qd = r.random_q(seed=0), np.ones(6)
-    for x in (q, *_BATCHES):
-        armkit.kinetic_energy(r, x, qd)
-        armkit.potential_energy(r, x)
-        armkit.mass_matrix(r, x)
+    def task() -> None:
+        import inspect
+
+        import armkit
+
+        r = _robot()
+        ones = np.ones(r.n)
+        for x in (r.random_q(seed=0), *_BATCHES):
+            for name in calls:
+                f = getattr(armkit, name)
+                arrays = [p for p in inspect.signature(f).parameters if p in ("qd", "qdd", "tau")]
+                f(r, x, *[ones] * len(arrays))
+
+    return task
 
 
-def _coriolis() -> None:
-    import armkit
-
-    r = _robot()
-    q, qd = r.random_q(seed=0), np.ones(6)
-    for x in (q, *_BATCHES):
-        armkit.coriolis_matrix(r, x, qd)
-        armkit.christoffel(r, x)
-
-
-def _newton_euler() -> None:
-    import armkit
-
-    r = _robot()
-    q, qd = r.random_q(seed=0), np.ones(6)
-    for x in (q, *_BATCHES):
-        armkit.inverse_dynamics(r, x, qd, qd)
-        armkit.forward_dynamics(r, x, qd, qd)
+_energy_and_mass = _dynamics("kinetic_energy", "potential_energy", "mass_matrix")
+_coriolis = _dynamics("coriolis_matrix", "christoffel")
+_newton_euler = _dynamics("inverse_dynamics", "forward_dynamics")
 
 
 def _simulate_fixed() -> None:
@@ -121,6 +116,15 @@ def _simulate_adaptive() -> None:
     armkit.simulate(r, r.random_q(seed=0), duration=0.002, method="RK45", progress=False)
 
 
+def _single_calls() -> None:
+    """Every single-call entry (a kernel's cfunc, and the kernel for one configuration): a
+    new kernel's entry is compiled here without a task of its own."""
+    from ._dispatch import kernels
+
+    for name in kernels().entry.declared():
+        kernels().entry.compiled(name)
+
+
 # The tasks, in two lanes of about equal length (a cold compile on the development machine,
 # one process per lane: 39 s and 38 s). A lane runs in one process, so a task reuses what
 # the tasks before it compiled: the simulations come after the batched dynamics they are
@@ -128,7 +132,16 @@ def _simulate_adaptive() -> None:
 # time in two processes.
 LANES: tuple[tuple[str, ...], ...] = (
     ("newton_euler", "simulate (rk4)"),
-    ("energy_and_mass", "kinematics", "statics", "ik", "coriolis", "velocity", "simulate (RK45)"),
+    (
+        "energy_and_mass",
+        "kinematics",
+        "statics",
+        "ik",
+        "coriolis",
+        "velocity",
+        "simulate (RK45)",
+        "single calls",
+    ),
 )
 TASKS: dict[str, Callable[[], None]] = {
     "energy_and_mass": _energy_and_mass,
@@ -140,6 +153,7 @@ TASKS: dict[str, Callable[[], None]] = {
     "ik": _ik,
     "velocity": _velocity,
     "coriolis": _coriolis,
+    "single calls": _single_calls,
 }
 
 

@@ -424,8 +424,7 @@ def _newton_euler(
     kernel = dynamics_kernel(name, Q.shape[0])
     third_name = "tau" if "tau" in third else "qdd"
     status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n),
-                       names=("q", "qd", third_name, "wrench"), batch=bshape,
-                       divides="tau" in third)  # fmt: skip
+                       names=("q", "qd", third_name, "wrench"), batch=bshape)  # fmt: skip
     if status:  # the inputs were checked: only forward dynamics fails, where D is singular
         _singular(robot, model, Q, row + status - SINGULAR_ROW, bshape)
     return result

@@ -194,7 +194,7 @@ def ik(
     worst = (restarts + 1) * max_iter * STEP_SECONDS * k
     args = (Tb, Qb, restarts, seed, w, tol, max_iter, lam0, stop, Q, info)
     status, lo = call("ik", kernels().ik.ik, N, model, *args, results=2,
-                      names=("T_target", "q0"), batch=batch, divides=True,
+                      names=("T_target", "q0"), batch=batch,
                       max_rows=max(1, int(CHUNK_WORST / worst)),
                       stop=stop if worst > CHUNK_WORST else None)  # fmt: skip
     if status:

@@ -42,7 +42,6 @@ from .compile import jit
 from .entry import N, entry, matrices, packed, rows
 from .spatial import (
     compose,
-    cos_sin,
     cross,
     dh_step,
     mdh_enter,
@@ -55,6 +54,7 @@ from .spatial import (
     turn_about_z,
     z_axis,
 )
+from .trig import cos_sin
 
 
 @jit(inline="always")

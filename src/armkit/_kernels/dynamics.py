@@ -50,13 +50,12 @@ from .entry import N, cubes, entry, matrices, packed, rows
 from .lanes import (
     LANES,
     empty_for,
-    frame_for,
-    frame_zeros_for,
     gather,
     lane_array,
     scatter_matrices,
     scatter_rows,
     sign,
+    zeros_for,
 )
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
@@ -86,7 +85,6 @@ from .spatial import (
     vec6,
     z_axis,
 )
-from .stack import frame_empty
 
 ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
@@ -95,9 +93,9 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 @jit(inline="always")
 def scratch(X, n):
     """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
-    frames (12), in the kernel's stack frame (``stack.frame_empty``: no allocation for a
-    single call to pay), for a step on the plain rows X. Only at a kernel's top."""
-    work = frame_empty((3, n, 12))
+    frames (12) for a step on the rows X, in one allocation (what a single call pays for;
+    ``scratch_apart`` for a long loop)."""
+    work = empty_for(X, (3, n, 12))
     return work[0], work[1], work[2]
 
 
@@ -261,15 +259,17 @@ def forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rh
 
 @jit(inline="always")
 def forward_scratch(X, n):
-    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X, in the kernel's frame
-    as ``scratch``. Only at a kernel's top."""
-    mats = frame_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
-    vecs = frame_zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one), the right side
+    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X."""
+    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    vecs = zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one), the right side
     return mats[0], mats[1, 0], vecs[0], vecs[1], vecs[2, 0]
 
 
 @jit(nogil=True)
 def forward_dynamics(model, Q, QD, TAU, F, out):
+    """``out[b] = qdd`` (``forward_row``) for rows of Q, QD, TAU (N, n) and end-effector
+    wrenches F (N or 1, 6): 0, or ``SINGULAR_ROW + b`` for the first row b whose D is not
+    positive definite (its ``out[b]`` left as it was)."""
     n, N = torque_shapes(model, Q, QD, TAU, F, out)
     if n < 0:
         return BAD_SHAPE
@@ -277,17 +277,9 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
     D, L, zero, bias, rhs = forward_scratch(Q, n)
     status = 0
     for b in range(N):
-        first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-        newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
-        composite_inertia(model, S, M, D, first)
-        if not cholesky(D[0], n, L):
-            if status == 0:
-                status = SINGULAR_ROW + b
-            continue
-        t = row(TAU, b)
-        for i in range(n):
-            rhs[i] = TAU[t, i] - bias[0, i]
-        cholesky_solve(L, n, rhs, out[b])
+        solved, _ = forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rhs)
+        if not solved and status == 0:
+            status = SINGULAR_ROW + b
     return status
 
 

@@ -59,14 +59,20 @@ _compiled: dict[str, tuple[Any, tuple[int, ...], tuple[int, ...]]] = {}
 _lock = threading.Lock()
 
 
+def declared() -> list[str]:
+    """The names of every entry (every kernel module imported: each declares its own)."""
+    for module in pkgutil.iter_modules([str(Path(__file__).parent)]):
+        importlib.import_module(f"{__package__}.{module.name}")
+    return sorted(ENTRIES)
+
+
 def compiled(name: str) -> tuple[Any, tuple[int, ...], tuple[int, ...]]:
     """``(cfunc, inputs, out)`` of the entry ``name``, compiled as a cfunc on first use
-    (cached on disk like every kernel), once however many threads ask at a time. Every
-    kernel module is imported first: each declares its own entries."""
+    (cached on disk like every kernel), once however many threads ask at a time."""
     with _lock:
         if name not in _compiled:
-            for module in pkgutil.iter_modules([str(Path(__file__).parent)]):
-                importlib.import_module(f"{__package__}.{module.name}")
+            if name not in ENTRIES:
+                declared()
             fn, inputs, out = ENTRIES[name]
             _compiled[name] = (cfunc(SIGNATURE, fn), inputs, out)
         return _compiled[name]

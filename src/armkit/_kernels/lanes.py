@@ -6,13 +6,22 @@ of a block. It has ``+ - * /``, unary minus, ``abs``, ``max``, ``min``, ``math.s
 ``np.floor``, ``math.sin``, ``math.cos`` and ``math.tanh``, each lane by lane (the same IEEE
 operation a float gets, or the same libm call for each lane, so a lane gives the bits the
 plain kernel gives its configuration), and a float used with it counts for every lane.
-A comparison is true when it holds in **every** lane (``bool``), and ``math.isfinite``
-when every lane is finite: a kernel step that writes its test as the good case (``if not
-d > floor: return False``, as the Cholesky factorisation does) then gives up for the block
-when any lane fails, and the batch kernel computes that block again one configuration at
-a time. ``sign`` (friction) and ``where_below`` (cos and sin beyond
-their polynomial's range) are the choices made lane by lane; each has a float form, so a
-step calls them the same way for both.
+
+**The safety rule, by construction.** A comparison of Lanes (``<``, ``<=``, ``>``, ``>=``,
+``math.isfinite``) is a ``LaneMask``: one truth value per lane, and no truth value of its
+own. An ``if``, ``not``, ``and`` or ``or`` on one does not compile (numba's TypingError), so
+a step shared by floats and lanes cannot branch on a configuration's numbers by accident
+(and silently take one branch for a whole block). It says which it means:
+
+- ``every(mask)``: it holds in every lane, as the good case (``if not every(d > floor):
+  return False`` in the Cholesky factorisation): a block where any lane fails gives up, and
+  the batch kernel computes it again one configuration at a time;
+- ``where(mask, a, b)``: a choice lane by lane (``sign``, cos and sin beyond their
+  polynomial's range).
+
+For a float, a comparison is a bool, ``every(b)`` is b and ``where(b, a, c)`` is ``a if b
+else c``: a step calls them the same way for both (tests/test_lanes.py compiles a branch on
+lanes and sees it refused).
 
 A ``LaneArray`` holds an array whose last axis has ``LANES`` entries, one per lane;
 indexing it by all but that axis reads or writes a ``Lanes`` (``S[i, k]``), by fewer gives
@@ -46,7 +55,6 @@ from numba.extending import (
 )
 
 from .compile import jit
-from .stack import frame_empty, frame_zeros
 
 LANES = 8  # doubles per vector: one AVX-512 register, two AVX2 ones
 
@@ -162,21 +170,34 @@ def _neg(context, builder, sig, args):
     return builder.fneg(args[0])
 
 
-def _compare(op, code):
-    _type_pairs(op, types.boolean)
+class LaneMaskType(types.Type):
+    """``LANES`` truth values, one per lane: a comparison of Lanes. No truth value of its own
+    (``every``, ``where``)."""
 
-    def lower(context, builder, sig, args):  # true when it holds in every lane
+    def __init__(self) -> None:
+        super().__init__(name=f"LaneMask{LANES}")
+
+
+mask = LaneMaskType()
+_MASK = ir.VectorType(ir.IntType(1), LANES)
+
+
+@register_model(LaneMaskType)
+class _LaneMaskModel(models.PrimitiveModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, _MASK)
+
+
+def _compare(op, code):
+    _type_pairs(op, mask)
+
+    def lower(context, builder, sig, args):  # lane by lane
         a = _as_lanes(context, builder, sig.args[0], args[0])
         b = _as_lanes(context, builder, sig.args[1], args[1])
-        return _all(builder, builder.fcmp_ordered(code, a, b))
+        return builder.fcmp_ordered(code, a, b)
 
     for x, y in _MIXES:
         lower_builtin(op, x, y)(lower)
-
-
-def _all(builder, mask):
-    bits = builder.bitcast(mask, ir.IntType(LANES))
-    return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(LANES), (1 << LANES) - 1))
 
 
 for _op, _code in (
@@ -240,15 +261,15 @@ _unary_function(math.tanh, _lane_by_lane(math.tanh))
 class _IsFinite(AbstractTemplate):
     def generic(self, args, kws):
         if len(args) == 1 and isinstance(args[0], LanesType):
-            return signature(types.boolean, lanes)
+            return signature(mask, lanes)
         return None
 
 
 @lower_builtin(math.isfinite, LanesType)
-def _isfinite(context, builder, sig, args):  # |x| < inf in every lane (NaN compares false)
+def _isfinite(context, builder, sig, args):  # |x| < inf lane by lane (NaN compares false)
     inf = _splat(builder, ir.Constant(ir.DoubleType(), math.inf))
     fabs = _vector_intrinsic(builder, "llvm.fabs", 1)
-    return _all(builder, builder.fcmp_ordered("<", builder.call(fabs, [args[0]]), inf))
+    return builder.fcmp_ordered("<", builder.call(fabs, [args[0]]), inf)
 
 
 def _minmax(fn, name):
@@ -268,56 +289,59 @@ _minmax(max, "llvm.maxnum")
 _minmax(min, "llvm.minnum")
 
 
-# ----------------------------------------------------------------------------- sign
+# ------------------------------------------------------------------ every and where
+def every(m):
+    """The comparison ``m`` holds in every lane (for a float's comparison: ``m``)."""
+    return m
+
+
+def where(m, a, b):
+    """``a`` in the lanes where ``m`` holds, ``b`` in the others (``a if m else b`` for a
+    float's comparison)."""
+    return a if m else b
+
+
+@overload(every)
+def _every(m):
+    if isinstance(m, LaneMaskType):
+        return lambda m: _every_lane(m)
+    if isinstance(m, types.Boolean):
+        return lambda m: m
+    return None
+
+
+@intrinsic
+def _every_lane(typingctx, m):
+    def codegen(context, builder, sig, args):
+        bits = builder.bitcast(args[0], ir.IntType(LANES))
+        return builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(LANES), (1 << LANES) - 1))
+
+    return signature(types.boolean, mask), codegen
+
+
+@overload(where)
+def _where(m, a, b):
+    if isinstance(m, LaneMaskType) and _is_number(a) and _is_number(b):
+        return lambda m, a, b: _where_lanes(m, a, b)
+    if isinstance(m, types.Boolean):
+        return lambda m, a, b: a if m else b
+    return None
+
+
+@intrinsic
+def _where_lanes(typingctx, m, a, b):
+    def codegen(context, builder, sig, args):
+        x = _as_lanes(context, builder, sig.args[1], args[1])
+        y = _as_lanes(context, builder, sig.args[2], args[2])
+        return builder.select(args[0], x, y)
+
+    return signature(lanes, m, a, b), codegen
+
+
+@jit(inline="always")
 def sign(x):
     """1, -1 or 0 as x is positive, negative or zero (lane by lane for Lanes)."""
-    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-
-@overload(sign)
-def _sign(x):
-    if isinstance(x, LanesType):
-        return lambda x: _lanes_sign(x)
-    if isinstance(x, (types.Float, types.Integer)):
-        return lambda x: 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-    return None
-
-
-@intrinsic
-def _lanes_sign(typingctx, x):
-    def codegen(context, builder, sig, args):
-        zero = ir.Constant(_VEC, [0.0] * LANES)
-        one, minus = ir.Constant(_VEC, [1.0] * LANES), ir.Constant(_VEC, [-1.0] * LANES)
-        pos = builder.select(builder.fcmp_ordered(">", args[0], zero), one, zero)
-        return builder.select(builder.fcmp_ordered("<", args[0], zero), minus, pos)
-
-    return signature(lanes, lanes), codegen
-
-
-def where_below(x, limit, a, b):
-    """``a if abs(x) < limit else b``, lane by lane for Lanes."""
-    return a if abs(x) < limit else b
-
-
-@overload(where_below)
-def _where_below(x, limit, a, b):
-    if isinstance(x, LanesType):
-        return lambda x, limit, a, b: _lanes_where_below(x, limit, a, b)
-    if isinstance(x, (types.Float, types.Integer)):
-        return lambda x, limit, a, b: a if abs(x) < limit else b
-    return None
-
-
-@intrinsic
-def _lanes_where_below(typingctx, x, limit, a, b):
-    def codegen(context, builder, sig, args):
-        size = builder.call(_vector_intrinsic(builder, "llvm.fabs", 1), [args[0]])
-        bound = _as_lanes(context, builder, sig.args[1], args[1])
-        a = _as_lanes(context, builder, sig.args[2], args[2])
-        b = _as_lanes(context, builder, sig.args[3], args[3])
-        return builder.select(builder.fcmp_ordered("<", size, bound), a, b)
-
-    return signature(lanes, x, limit, a, b), codegen
+    return where(x > 0.0, 1.0, where(x < 0.0, -1.0, 0.0))
 
 
 # ------------------------------------------------------------------------ lane arrays
@@ -455,32 +479,6 @@ def _zeros_for(X, shape):
     if isinstance(X, LaneArrayType):
         return lambda X, shape: lane_array(np.zeros(shape + (LANES,)))
     return lambda X, shape: np.zeros(shape)
-
-
-def frame_for(X, shape):
-    """``empty_for``, in the calling kernel's stack frame for plain rows X
-    (``stack.frame_empty``: only where a kernel makes its scratch, at its top)."""
-    return np.empty(shape)
-
-
-def frame_zeros_for(X, shape):
-    """``zeros_for``, as ``frame_for``."""
-    return np.zeros(shape)
-
-
-# inline="always": the frame is the kernel's only if the code lands in it
-@overload(frame_for, inline="always")
-def _frame_for(X, shape):
-    if isinstance(X, LaneArrayType):  # lanes: the heap, as empty_for
-        return lambda X, shape: empty_for(X, shape)
-    return lambda X, shape: frame_empty(shape)
-
-
-@overload(frame_zeros_for, inline="always")
-def _frame_zeros_for(X, shape):
-    if isinstance(X, LaneArrayType):
-        return lambda X, shape: zeros_for(X, shape)
-    return lambda X, shape: frame_zeros(shape)
 
 
 # ------------------------------------------------------- moving rows in and out of lanes

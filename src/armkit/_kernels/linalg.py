@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from .compile import jit
+from .lanes import every
 
 
 @jit
@@ -26,7 +27,7 @@ def cholesky(A, k, L):
         d = A[j, j]
         for p in range(j):
             d -= L[j, p] * L[j, p]
-        if not d > floor or not math.isfinite(d):
+        if not every(d > floor) or not every(math.isfinite(d)):  # (in lanes: every lane)
             return False
         L[j, j] = math.sqrt(d)
         for i in range(j + 1, k):
