@@ -46,6 +46,7 @@ from .spatial import (
     dh_step,
     mdh_enter,
     origin,
+    put,
     rotate_back,
     slide_along_z,
     store,
@@ -161,6 +162,20 @@ def leave_joint(T, model, i, q):
     return compose(T, transform(model, j, POST)) if model[j, HAS_POST] else T
 
 
+@jit(inline="always")
+def joint_axes(model, Q, b, k, axes):
+    """Walk to frame {k} at the configuration ``Q[b]``, keeping joint i+1's axis and origin
+    (the notes' ``z_i`` and ``o_i``, world frame) in ``axes[i, 0:3]`` and ``axes[i, 3:6]``
+    for i < k; returns ``T_world_k``."""
+    T = base(model)
+    for i in range(k):
+        T = enter_joint(T, model, i)
+        put(axes, i, 0, z_axis(T))
+        put(axes, i, 3, origin(T))
+        T = leave_joint(T, model, i, Q[b, i])
+    return T
+
+
 @jit
 def frame(model, Q, b, k):
     """``T_world_k``, the world pose of frame {k} (k = 0 .. n) at the configuration ``Q[b]``."""
@@ -228,13 +243,7 @@ def jacobian(model, Q, k, X, axes, out):
         return BAD_SHAPE
     for b in range(N):
         J = out[b]
-        T = base(model)
-        for i in range(k):
-            T = enter_joint(T, model, i)
-            # column i holds z_prev (angular rows) and o_prev (linear rows) until p is known
-            put_column(J, i, 3, z_axis(T))
-            put_column(J, i, 0, origin(T))
-            T = leave_joint(T, model, i, Q[b, i])
+        T = joint_axes(model, Q, b, k, J.T)  # column i: z_prev, o_prev until p is known
         P = compose(T, X_k)  # the point's frame
         p = origin(P)
         # the axes J is expressed in (for LOCAL, the point's; for EE, the end effector's)
@@ -243,7 +252,7 @@ def jacobian(model, Q, k, X, axes, out):
             if i >= k:
                 v, w = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
             else:
-                z_prev, o_prev = column(J, i, 3), column(J, i, 0)
+                z_prev, o_prev = column(J, i, 0), column(J, i, 3)
                 if is_prismatic(model, i):
                     v, w = z_prev, (0.0, 0.0, 0.0)
                 else:

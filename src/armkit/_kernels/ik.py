@@ -23,6 +23,7 @@ before every step), BAD_SHAPE (an array does not fit the robot).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -257,6 +258,103 @@ def middle_start(lo, hi, q):
         q[i] = 0.5 * (lo[i] + hi[i]) if both else 0.0
 
 
+#: One target's scratch: the Jacobian ``J (1, 6, n)`` and a pose ``T (1, 4, 4)`` as the
+#: chain kernels take them, the configuration and a tried one as rows of one (``qc``,
+#: ``q_try``: ``(1, n)``), the error and a tried one (6), and the damped step's arrays
+#: (``limited_step``): ``dq``, ``fm`` (n), ``e_eff``, the row weights' roots ``sw`` and the
+#: kept rows ``rows`` (6), and the normal equations ``A``, ``L``, ``y``.
+Work = namedtuple("Work", "J T qc q_try e e_try dq fm e_eff sw rows A L y")
+
+
+@jit
+def work_for(w, n):
+    """``(work, m)``: the scratch of one target for the row weights ``w`` (6,) and n joints,
+    and m, the number of rows kept (``w > 0``)."""
+    sw, rows = np.empty(6), np.empty(6, dtype=np.int64)
+    m = np.int64(0)
+    for r in range(6):
+        sw[r] = math.sqrt(w[r])
+        if w[r] > 0.0:
+            rows[m] = r
+            m += 1
+    size = m if m <= n else n
+    work = Work(
+        np.empty((1, 6, n)), np.empty((1, 4, 4)), np.empty((1, n)), np.empty((1, n)),
+        np.empty(6), np.empty(6), np.empty(n), np.empty(n), np.empty(6), sw, rows,
+        np.empty((size, size)), np.empty((size, size)), np.empty(size),
+    )  # fmt: skip
+    return work, m
+
+
+@jit
+def error_at(model, Td, Q, w, work, e):
+    """``e`` = the pose error at the configuration ``Q[0]`` (``pose_error_into``); returns
+    its weighted square ``sum w e^2``."""
+    fk(model, Q, work.T)
+    pose_error_into(Td, work.T[0], e)
+    return weighted_sq(e, w)
+
+
+@jit
+def descend(Td, model, w, m, tol2, max_iter, lam0, stop, lo, hi, work):
+    """Damped steps from ``work.qc`` (its error in ``work.e``) until ``|e| < tol``,
+    ``max_iter`` steps, a stall (``STALL`` steps without the error falling by a third) or
+    ``lambda > LAMBDA_MAX``: ``(E, steps, stopped)``, E the weighted square error at the
+    configuration left in ``work.qc``; stopped when ``stop[0]`` was set."""
+    qc, q_try, e, e_try = work.qc[0], work.q_try[0], work.e, work.e_try
+    world, ee = np.int64(WORLD), np.int64(END_EFFECTOR)  # (np.int64: compile.py)
+    E = weighted_sq(e, w)
+    lam = lam0
+    fresh = False  # is J the Jacobian at qc?
+    E_mark, since = E, 0
+    steps = 0
+    for _ in range(max_iter):
+        if E < tol2:
+            break
+        if stop[0] != 0.0:
+            return E, steps, True
+        if since >= STALL:
+            break  # crawling, most likely into a joint limit or a local minimum
+        steps += 1
+        since += 1
+        if not fresh:
+            jacobian(model, work.qc, ee, work.qc, world, work.J)  # (qc: a point not read)
+            fresh = True
+        E_try = np.inf
+        if limited_step(work.J[0], e, work.sw, work.rows, m, lam, qc, lo, hi, model, work.fm,
+                        work.e_eff, work.A, work.L, work.y, work.dq, q_try):  # fmt: skip
+            E_try = error_at(model, Td, work.q_try, w, work, e_try)
+        if E_try < E:
+            qc[:] = q_try
+            e[:] = e_try
+            E, fresh = E_try, False
+            lam = max(lam * 0.1, LAMBDA_MIN)
+            if E < 0.45 * E_mark:
+                E_mark, since = E, 0
+        else:
+            lam *= 10.0
+            if lam > LAMBDA_MAX:
+                break
+    return E, steps, False
+
+
+@jit
+def start_at(attempt, q0, middle, model, seed, lo, hi, qc):
+    """The configuration attempt ``attempt`` starts from: q0 (or the middle of the joint
+    ranges) first, then random ones within the limits (drawn after ``np.random.seed(seed)``),
+    clipped to the limits."""
+    if attempt == 0:
+        if middle:
+            middle_start(lo, hi, qc)
+        else:
+            qc[:] = q0
+    else:
+        if attempt == 1:
+            np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator)
+        random_start(model, lo, hi, qc)
+    clip_into(qc, lo, hi)
+
+
 @jit
 def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info):
     """Solve ``fk(q) = Td`` from ``q0`` (NaN in ``q0[0]``: the middle of the joint ranges),
@@ -274,106 +372,32 @@ def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info)
     middle = math.isnan(q0[0])
     if not middle and not finite(q0):
         return IK_BAD_START
-    J = np.empty((1, 6, n))
-    T = np.empty((1, 4, 4))
-    qc2 = np.empty((1, n))  # the configuration as the chain kernels take it
-    qc = qc2[0]
-    e = np.empty(6)
-    e_try = np.empty(6)
-    q_try2 = np.empty((1, n))
-    q_try = q_try2[0]
-    q2 = np.empty((1, n))
-    dq = np.empty(n)
-    fm = np.empty(n)
-    e_eff = np.empty(6)
-    sw = np.empty(6)
-    rows = np.empty(6, dtype=np.int64)
-    world = np.int64(WORLD)  # integers passed on are np.int64, not literals (compile.py)
-    ee = np.int64(END_EFFECTOR)
-    m = np.int64(0)
-    for r in range(6):
-        sw[r] = math.sqrt(w[r])
-        if w[r] > 0.0:
-            rows[m] = r
-            m += 1
-    size = m if m <= n else n
-    A = np.empty((size, size))
-    L = np.empty((size, size))
-    y = np.empty(size)
+    work, m = work_for(w, n)
     tol2 = tol * tol
     best = np.inf
-    iterations = 0
-    attempts = 0
+    iterations, attempts = 0, 0
     for attempt in range(restarts + 1):
         if stop[0] != 0.0:
             return IK_STOPPED
         attempts += 1
-        if attempt == 0:
-            if middle:
-                middle_start(lo, hi, qc)
-            else:
-                for i in range(n):
-                    qc[i] = q0[i]
-        else:
-            if attempt == 1:
-                np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator)
-            random_start(model, lo, hi, qc)
-        clip_into(qc, lo, hi)
-        fk(model, qc2, T)
-        pose_error_into(Td, T[0], e)
-        E = weighted_sq(e, w)
-        lam = lam0
-        fresh = False  # is J the Jacobian at qc?
-        E_mark, since = E, 0  # stall watch: steps since |e| last fell by a third
-        for _ in range(max_iter):
-            if E < tol2:
-                break
-            if stop[0] != 0.0:
-                return IK_STOPPED
-            if since >= STALL:
-                break  # crawling, most likely into a joint limit or a local minimum
-            iterations += 1
-            since += 1
-            if not fresh:
-                jacobian(model, qc2, ee, qc2, world, J)  # (qc2: a point it does not read)
-                fresh = True
-            if limited_step(
-                J[0], e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try
-            ):
-                fk(model, q_try2, T)
-                pose_error_into(Td, T[0], e_try)
-                E_try = weighted_sq(e_try, w)
-            else:
-                E_try = np.inf
-            if E_try < E:
-                for i in range(n):
-                    qc[i] = q_try[i]
-                for r in range(6):
-                    e[r] = e_try[r]
-                E = E_try
-                fresh = False
-                lam = max(lam * 0.1, LAMBDA_MIN)
-                if E < 0.45 * E_mark:
-                    E_mark, since = E, 0
-            else:
-                lam *= 10.0
-                if lam > LAMBDA_MAX:
-                    break
+        start_at(attempt, q0, middle, model, seed, lo, hi, work.qc[0])
+        error_at(model, Td, work.qc, w, work, work.e)
+        E, steps, stopped = descend(Td, model, w, m, tol2, max_iter, lam0, stop, lo, hi, work)
+        iterations += steps
+        if stopped:
+            return IK_STOPPED
         if E < best:
             best = E
-            for i in range(n):
-                q[i] = qc[i]
+            q[:] = work.qc[0]
         if best < tol2:
             break
     # Revolute joints without limits: report the angle in (-pi, pi].
     for i in range(n):
         if not is_prismatic(model, i) and not (math.isfinite(lo[i]) or math.isfinite(hi[i])):
             q[i] = math.atan2(math.sin(q[i]), math.cos(q[i]))
-    for i in range(n):
-        q2[0, i] = q[i]
-    fk(model, q2, T)
-    pose_error_into(Td, T[0], e)
-    info[IK_ERROR] = math.sqrt(weighted_sq(e, w))
+    work.qc[0, :] = q
+    e = work.e
+    info[IK_ERROR] = math.sqrt(error_at(model, Td, work.qc, w, work, e))
     info[IK_POSITION_ERROR] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     info[IK_ORIENTATION_ERROR] = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
     info[IK_ITERATIONS] = iterations

@@ -157,19 +157,6 @@ for _op, _emit in (
     _binary(_op, _emit)
 
 
-@infer_global(operator.neg)
-class _Neg(AbstractTemplate):
-    def generic(self, args, kws):
-        if len(args) == 1 and isinstance(args[0], LanesType):
-            return signature(lanes, lanes)
-        return None
-
-
-@lower_builtin(operator.neg, LanesType)
-def _neg(context, builder, sig, args):
-    return builder.fneg(args[0])
-
-
 class LaneMaskType(types.Type):
     """``LANES`` truth values, one per lane: a comparison of Lanes. No truth value of its own
     (``every``, ``where``)."""
@@ -222,17 +209,20 @@ def _unary_intrinsic(name):
     return lower
 
 
-def _unary_function(fn, lower):
+def _unary_function(fn, lower, result=lanes):
+    """Type ``fn(x)`` of Lanes as ``result`` (Lanes, or a LaneMask), lowered by ``lower``."""
+
     @infer_global(fn)
     class _Template(AbstractTemplate):
         def generic(self, args, kws):
             if len(args) == 1 and isinstance(args[0], LanesType):
-                return signature(lanes, lanes)
+                return signature(result, lanes)
             return None
 
     lower_builtin(fn, LanesType)(lower)
 
 
+_unary_function(operator.neg, lambda context, builder, sig, args: builder.fneg(args[0]))
 _unary_function(math.sqrt, _unary_intrinsic("llvm.sqrt"))
 _unary_function(abs, _unary_intrinsic("llvm.fabs"))
 _unary_function(np.floor, _unary_intrinsic("llvm.floor"))
@@ -257,19 +247,13 @@ _unary_function(math.cos, _lane_by_lane(math.cos))
 _unary_function(math.tanh, _lane_by_lane(math.tanh))
 
 
-@infer_global(math.isfinite)
-class _IsFinite(AbstractTemplate):
-    def generic(self, args, kws):
-        if len(args) == 1 and isinstance(args[0], LanesType):
-            return signature(mask, lanes)
-        return None
-
-
-@lower_builtin(math.isfinite, LanesType)
 def _isfinite(context, builder, sig, args):  # |x| < inf lane by lane (NaN compares false)
     inf = _splat(builder, ir.Constant(ir.DoubleType(), math.inf))
     fabs = _vector_intrinsic(builder, "llvm.fabs", 1)
     return builder.fcmp_ordered("<", builder.call(fabs, [args[0]]), inf)
+
+
+_unary_function(math.isfinite, _isfinite, mask)
 
 
 def _minmax(fn, name):

@@ -24,6 +24,7 @@ from .chain import (
     dynamic_joints,
     enter_joint,
     is_prismatic,
+    joint_axes,
     joints,
     leave_joint,
     row,
@@ -64,13 +65,7 @@ def joint_torques(model, Q, k, X, F, out):
         return BAD_SHAPE
     axes = np.empty((n, 6))  # z_prev, o_prev of each joint
     for b in range(N):
-        T = base(model)
-        for i in range(k):
-            T = enter_joint(T, model, i)
-            put(axes, i, 0, z_axis(T))
-            put(axes, i, 3, origin(T))
-            T = leave_joint(T, model, i, Q[b, i])
-        p = origin(compose(T, X_k))
+        p = origin(compose(joint_axes(model, Q, b, k, axes), X_k))
         r = row(F, b)
         f, m = vec3(F, r, 0), vec3(F, r, 3)
         for i in range(n):

@@ -52,6 +52,84 @@ register_jitable(power_of_two)  # the same function from Python and from the ker
 
 
 @jit
+def scales(J, x, z):
+    """``(status, sJ, sx, sz)``: the power of two near the largest entry of each of J, x and
+    z; status BAD_J / BAD_XDOT / BAD_Z for a NaN or an infinity in one (else 0)."""
+    m, n = J.shape
+    sJ, sx, sz = 0.0, 0.0, 0.0
+    for r in range(m):
+        if not math.isfinite(x[r]):
+            return BAD_XDOT, 1.0, 1.0, 1.0
+        sx = max(sx, abs(x[r]))
+        for j in range(n):
+            if not math.isfinite(J[r, j]):
+                return BAD_J, 1.0, 1.0, 1.0
+            sJ = max(sJ, abs(J[r, j]))
+    for j in range(z.shape[0]):
+        if not math.isfinite(z[j]):
+            return BAD_Z, 1.0, 1.0, 1.0
+        sz = max(sz, abs(z[j]))
+    return 0, power_of_two(sJ), power_of_two(sx), power_of_two(sz)
+
+
+@jit
+def pick_method(method, damping, rank, k, cond, cond_max, m, n):
+    """The method AUTO stands for: damped when a damping is given or J is ill-conditioned,
+    the truncated SVD when J has lost rank, else the inverse or a pseudoinverse by shape."""
+    if method != AUTO:
+        return method
+    if damping >= 0.0:
+        return DAMPED
+    if rank < k:
+        return SVD
+    if cond > cond_max:
+        return DAMPED
+    if m == n:
+        return INVERSE
+    return LEFT if m > n else RIGHT
+
+
+@jit
+def through_svd(U, s, Vt, xs, meth, tol, lam2):
+    """``w = V diag(g(s)) U^T x'`` (module docstring): ``g(s) = s / (s^2 + lambda^2)``
+    damped, ``1/s`` for the kept singular values (``s > tol``) otherwise."""
+    m, k = U.shape
+    w = np.zeros(Vt.shape[1])
+    for i in range(k):
+        c = 0.0
+        for r in range(m):
+            c += U[r, i] * xs[r]  # (U^T x')_i
+        if meth == DAMPED:
+            d = s[i] * s[i] + lam2
+            g = s[i] / d if d > 0.0 else 0.0
+        else:
+            g = 1.0 / s[i] if s[i] > tol else 0.0
+        gc = g * c
+        for j in range(w.shape[0]):
+            w[j] += Vt[i, j] * gc
+    return w
+
+
+@jit
+def null_space_part(z, sz, s, Vt, tol):
+    """``(I - V_r V_r^T) z / sz``: z less its parts along the kept right singular vectors
+    (zeros when there is no z)."""
+    n = Vt.shape[1]
+    null = np.zeros(n)
+    if z.shape[0] == n:
+        for j in range(n):
+            null[j] = z[j] / sz
+        for i in range(s.shape[0]):
+            if s[i] > tol:
+                p = 0.0
+                for j in range(n):
+                    p += Vt[i, j] * null[j]
+                for j in range(n):
+                    null[j] -= Vt[i, j] * p
+    return null
+
+
+@jit
 def solve_into(
     J, x, z, method, rcond, cond_max, damping, rel_damping, exact_rtol, qd, qn, s_out, info
 ):
@@ -65,20 +143,9 @@ def solve_into(
     """
     m, n = J.shape
     k = min(m, n)
-    sJ, sx, sz = 0.0, 0.0, 0.0
-    for r in range(m):
-        if not math.isfinite(x[r]):
-            return BAD_XDOT
-        sx = max(sx, abs(x[r]))
-        for j in range(n):
-            if not math.isfinite(J[r, j]):
-                return BAD_J
-            sJ = max(sJ, abs(J[r, j]))
-    for j in range(z.shape[0]):
-        if not math.isfinite(z[j]):
-            return BAD_Z
-        sz = max(sz, abs(z[j]))
-    sJ, sx, sz = power_of_two(sJ), power_of_two(sx), power_of_two(sz)
+    status, sJ, sx, sz = scales(J, x, z)
+    if status:
+        return status
     # Solve J' w = x' with J' = J / sJ, x' = x / sx: qdot = (sx / sJ) w.
     Js = np.empty((m, n))
     xs = np.empty(m)
@@ -94,50 +161,13 @@ def solve_into(
         if s[i] > tol:
             rank += 1
     cond = smax / s[k - 1] if s[k - 1] > smax * EPS else CONDITION_CAP
-    meth = method
-    if method == AUTO:
-        if damping >= 0.0:
-            meth = DAMPED
-        elif rank < k:
-            meth = SVD
-        elif cond > cond_max:
-            meth = DAMPED
-        elif m == n:
-            meth = INVERSE
-        elif m > n:
-            meth = LEFT
-        else:
-            meth = RIGHT
+    meth = pick_method(method, damping, rank, k, cond, cond_max, m, n)
     lam = 0.0  # of J' (J's own units: lam * sJ)
     if meth == DAMPED:
         lam = damping / sJ if damping >= 0.0 else rel_damping * smax
-    lam2 = lam * lam
-    w = np.zeros(n)  # the solution of J' w = x'
-    for i in range(k):
-        c = 0.0
-        for r in range(m):
-            c += U[r, i] * xs[r]  # (U^T x')_i
-        if meth == DAMPED:
-            d = s[i] * s[i] + lam2
-            g = s[i] / d if d > 0.0 else 0.0
-        else:
-            g = 1.0 / s[i] if s[i] > tol else 0.0
-        gc = g * c
-        for j in range(n):
-            w[j] += Vt[i, j] * gc
+    w = through_svd(U, s, Vt, xs, meth, tol, lam * lam)  # the solution of J' w = x'
     ratio = sx / sJ  # inf when the answer is (unless w = 0 exactly)
-    null = np.zeros(n)  # (I - V_r V_r^T) z / sz
-    if z.shape[0] == n:
-        # z less its parts along the kept right singular vectors.
-        for j in range(n):
-            null[j] = z[j] / sz
-        for i in range(k):
-            if s[i] > tol:
-                p = 0.0
-                for j in range(n):
-                    p += Vt[i, j] * null[j]
-                for j in range(n):
-                    null[j] -= Vt[i, j] * p
+    null = null_space_part(z, sz, s, Vt, tol)
     # qdot = ratio w + sz null; the residual in J' units: J' (qdot / ratio) - x'.
     back = (sz / sx) * sJ
     res2, x2, q2 = 0.0, 0.0, 0.0
