@@ -165,30 +165,50 @@ def matrix_shapes(model, Q, QD, out):
 
 
 # ------------------------------------------------------------------ inverse dynamics (RNEA)
-@jit
-def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
-    """``tau[t] = D qdd + C qd + g + friction + J^T F`` at row b of Q, QD, QDD, F (see the
-    module docstring); QDD may be zeros (the bias of forward dynamics). Leaves S and M as
-    ``chain_at_point`` makes them, and returns P, the point they are taken about."""
-    n = S.shape[0]
-    qd, qdd, f = row(QD, b), row(QDD, b), row(F, b)
-    T_n, P = chain_at_point(model, Q, b, S, M, frames)
+@jit(inline="always")
+def link_wrenches(model, QD, QDD, b, S, M, wrenches):
+    """The outward pass of Newton-Euler at row b of QD, QDD: each link's twist ``V_i =
+    V_{i-1} + S_i qd_i``, its acceleration ``A_i = A_{i-1} + S_i qdd_i + (V_i x S_i) qd_i``
+    (gravity as the base's upward acceleration ``A_0 = [-g; 0]``), and the wrench it needs,
+    ``F_i = M_i A_i + V_i x* (M_i V_i)``, into ``wrenches[i]`` (n, 6); S and M as
+    ``chain_at_point`` makes them."""
+    qd, qdd = row(QD, b), row(QDD, b)
     V = ZERO6
-    A = six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))  # gravity: the base
-    wrenches = frames  # row i: F_i, once the link frames are no longer needed
-    for i in range(n):  # outward: twists, accelerations, the wrench each link needs
+    A = six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))
+    for i in range(S.shape[0]):
         S_i, M_i = vec6(S, i), inertia_row(M, i)
         V = axpy6(QD[qd, i], S_i, V)
         A = axpy6(QDD[qdd, i], S_i, axpy6(QD[qd, i], motion_cross(V, S_i), A))
         put(wrenches, i, 0, add6(inertia_times(M_i, A), force_cross(V, inertia_times(M_i, V))))
-    Fc = ee_wrench_at(model, T_n, F[f], P)  # what the last link passes on
-    for i in range(n - 1, -1, -1):  # inward: joint i+1 carries links i+1..n
+
+
+@jit(inline="always")
+def joint_loads(model, QD, QDD, b, S, wrenches, Fc, tau, t):
+    """The inward pass: joint i+1 carries links i+1..n and ``Fc``, the wrench beyond the
+    last link, so ``tau[t, i] = S_i^T (Fc + F_{i+1} + ... + F_n)`` (wrenches[i] is link
+    i+1's), plus its armature's ``I_a qdd`` and its friction."""
+    qd, qdd = row(QD, b), row(QDD, b)
+    for i in range(S.shape[0] - 1, -1, -1):
         Fc = add6(Fc, vec6(wrenches, i))
         tau[t, i] = (
             dot6(vec6(S, i), Fc)
             + model[1 + i, ARMATURE] * QDD[qdd, i]
             + joint_friction(model, i, QD[qd, i])
         )
+
+
+@jit
+def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
+    """``tau[t] = D qdd + C qd + g + friction + J^T F`` at row b of Q, QD, QDD, F (see the
+    module docstring): the walk (``chain_at_point``), the outward pass (``link_wrenches``)
+    and the inward one (``joint_loads``); QDD may be zeros (the bias of forward dynamics).
+    Leaves S and M as ``chain_at_point`` makes them, and returns P, the point they are
+    taken about."""
+    T_n, P = chain_at_point(model, Q, b, S, M, frames)
+    wrenches = frames  # row i: F_i, once the link frames are no longer needed
+    link_wrenches(model, QD, QDD, b, S, M, wrenches)
+    Fc = ee_wrench_at(model, T_n, F[row(F, b)], P)  # what the last link passes on
+    joint_loads(model, QD, QDD, b, S, wrenches, Fc, tau, t)
     return P
 
 
