@@ -1,11 +1,12 @@
 """How the API reaches the compiled kernels: one fast path for single configurations, one
 batch path, and a word on stderr while a kernel compiles.
 
-- ``fast[name](robot.packed, q, ...)`` runs a kernel of :data:`TABLE` on one configuration
-  through the C caller ``armkit._fastcall.Kernel`` (compiled at install; a Python stand-in
-  with the same contract when it is missing): a new result, or None when an input is not
-  one float64 configuration of the right length, is not finite, or the result is not
-  finite. The API then takes its general path, which says what is wrong.
+- ``fast[name](robot.packed, q, ...)`` runs the single-call entry ``name`` (declared beside
+  its kernel: armkit._kernels.entry) on one configuration through the C caller
+  ``armkit._fastcall.Kernel`` (compiled at install; a Python stand-in with the same
+  contract when it is missing, or when the C caller cannot bind): a new result, or None
+  when an input is not one float64 configuration of the right length, is not finite, or
+  the result is not finite. The API then takes its general path, which says what is wrong.
 - ``kernels()`` is the compiled kernel modules (numba imported on first use), and
   ``run_batch(name, work, N)`` runs ``work(lo, hi)`` over a batch through the one batch
   driver (armkit._batch), announcing a first compile.
@@ -14,38 +15,39 @@ batch path, and a word on stderr while a kernel compiles.
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import importlib
 import os
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from . import _batch
+from ._boundary import BAD_SHAPE
 from ._inputs import all_finite, overflow_error, writable
 
-# name: (input lengths, result shape), -1 standing for n and -2 for n + 1; each name is a
-# function of armkit._kernels.entry.
-TABLE: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {
-    "fk": ((-1,), (4, 4)),
-    "jacobian": ((-1,), (6, -1)),
-    "mass_matrix": ((-1,), (-1, -1)),
-    "christoffel": ((-1,), (-1, -1, -1)),
-    "coriolis_matrix": ((-1, -1), (-1, -1)),
-    "inverse_dynamics": ((-1, -1, -1), (-1,)),
-    "forward_dynamics": ((-1, -1, -1), (-1,)),
-    "gravity_torques": ((-1,), (-1,)),
-    "joint_torques": ((-1, 6), (-1,)),
-    "kinetic_energy": ((-1, -1), ()),
-    "potential_energy": ((-1,), ()),
-}
 ANNOUNCE_AFTER = 2.0  # seconds of compiling before armkit says so
 TICK = 5.0  # then a line every this many seconds until it is done
 _compiled: set[str] = set()
 _lock = threading.Lock()
+
+
+_quiet: contextvars.ContextVar[bool] = contextvars.ContextVar("armkit_quiet", default=False)
+
+
+@contextlib.contextmanager
+def quiet() -> Iterator[None]:
+    """No word of compiling within the block (in this thread): ``armkit warm`` says what it
+    compiles itself. ``ARMKIT_QUIET`` set in the environment silences every call."""
+    token = _quiet.set(True)
+    try:
+        yield
+    finally:
+        _quiet.reset(token)
 
 
 @contextlib.contextmanager
@@ -53,7 +55,7 @@ def announce(what: str) -> Iterator[None]:
     """Say on stderr, once ``ANNOUNCE_AFTER`` seconds have passed, that ``what`` is being
     compiled (the first use after an install; numba caches the result on disk), then how
     long it has taken every ``TICK`` seconds, and when it is done."""
-    if what in _compiled or os.environ.get("ARMKIT_QUIET"):
+    if what in _compiled or _quiet.get() or os.environ.get("ARMKIT_QUIET"):
         yield
         return
     done = threading.Event()
@@ -84,21 +86,22 @@ def announce(what: str) -> Iterator[None]:
             _compiled.add(what)
 
 
-_modules: Any = None
+class _Kernels:
+    """The compiled kernel modules by name (``kernels().dynamics``), each imported, and
+    numba with it, on first use."""
+
+    def __getattr__(self, name: str) -> Any:
+        module = importlib.import_module(f"armkit._kernels.{name}")
+        setattr(self, name, module)
+        return module
+
+
+_KERNELS = _Kernels()
 
 
 def kernels() -> Any:
-    """The compiled kernel modules (``chain``, ``dynamics``, ``statics``, ``velocity``,
-    ``ik``, ``entry``), imported, and numba with them, on first use."""
-    global _modules
-    if _modules is None:
-        from ._kernels import chain, dynamics, entry, ik, lanes, statics, velocity
-
-        _modules = SimpleNamespace(
-            chain=chain, dynamics=dynamics, statics=statics, velocity=velocity, ik=ik,
-            entry=entry, lanes=lanes,
-        )  # fmt: skip
-    return _modules
+    """The compiled kernel modules (``kernels().chain``, ``.dynamics``, ...)."""
+    return _KERNELS
 
 
 def dynamics_kernel(name: str, N: int) -> Any:
@@ -124,36 +127,6 @@ def run_batch(
 
 #: The status of a chunk whose result has a NaN or an infinity in its row b: OVERFLOW - b.
 OVERFLOW = -2
-#: A kernel made of sums of products (all but forward dynamics and IK, which divide; sines
-#: and cosines are bounded) cannot overflow when every number it reads, the robot's and
-#: the inputs', is at most this large: a product of eight of them, summed a million times,
-#: stays below 1e250. Then its results need no check. A chunk's inputs are fewer numbers
-#: than its results (6 joint values against 36 entries of a Jacobian), so their largest
-#: entry is the cheaper test.
-SAFE_SCALE = 1e30
-#: Below this many result entries (or when the inputs are more numbers than the results:
-#: inverse dynamics) a chunk's results are checked directly.
-SMALL = 4096
-
-
-def largest(a: np.ndarray) -> float:
-    """The largest magnitude in a float array of finite numbers (0 when empty)."""
-    return max(float(a.max()), -float(a.min())) if a.size else 0.0
-
-
-def _small_model(model: np.ndarray) -> bool:
-    """Every number of a packed robot is at most SAFE_SCALE in magnitude (joint limits
-    excepted: +-inf stands for none, and no kernel multiplies by them)."""
-    return largest(np.where(np.isfinite(model), model, 0.0)) <= SAFE_SCALE
-
-
-def _small(inputs: list[Any]) -> bool:
-    """Every float array among ``inputs`` (checked finite before any kernel runs) is at
-    most SAFE_SCALE in magnitude."""
-    return all(
-        not (isinstance(a, np.ndarray) and a.dtype.kind == "f") or largest(a) <= SAFE_SCALE
-        for a in inputs
-    )
 
 
 def first_nonfinite(a: np.ndarray) -> int:
@@ -176,7 +149,6 @@ def call(
     batch: tuple[int, ...] = (),
     max_rows: int | None = None,
     stop: np.ndarray | None = None,
-    divides: bool = False,
 ) -> tuple[int, int]:
     """Run ``kernel(model, *args)`` over a batch of N rows: every array argument of two or
     more dimensions with N rows is cut into the driver's chunks; the others (scalars, 1-d
@@ -185,17 +157,14 @@ def call(
     or an infinity (finite inputs too large for float64) raises an InputError
     (:func:`armkit._inputs.overflow_error`) naming the configuration (in ``batch``, the
     batch shape) and how large the first ``len(names)`` arguments were there. Returns
-    ``(status, row)`` as :func:`armkit._batch.run`, the row absolute; a status of -1 (an
-    array that does not fit) is a bug in armkit and raises. ``max_rows`` and ``stop`` go
-    to the driver (see :mod:`armkit._batch`). A kernel that ``divides`` (forward dynamics,
-    IK) has its results checked always, the others only when their inputs are large
-    (SAFE_SCALE)."""
+    ``(status, row)`` as :func:`armkit._batch.run`, the row absolute; a status of
+    BAD_SHAPE (an array that does not fit) is a bug in armkit and raises. ``max_rows`` and
+    ``stop`` go to the driver (see :mod:`armkit._batch`)."""
     split = len(args) - results
     # numba compiles a kernel again for read-only or strided arrays (a user's, or a view
     # from np.broadcast_to): the kernels get writable C-contiguous ones (copies only where
     # needed), so that one compile serves all.
     args = tuple(writable(a) if isinstance(a, np.ndarray) else a for a in args)
-    model_small: list[bool] = []  # found when a chunk first needs it
 
     def work(lo: int, hi: int) -> int:
         cut = args if hi - lo == N else [
@@ -204,16 +173,7 @@ def call(
         ]  # fmt: skip
         status = int(kernel(model, *cut))
         if status == 0:
-            outs = cut[split:]
-            size = sum(a.size for a in outs) if not divides else 0
-            if size >= SMALL:
-                ins = [a for a in cut[:split] if isinstance(a, np.ndarray) and a.dtype.kind == "f"]
-                if sum(a.size for a in ins) < size:
-                    if not model_small:
-                        model_small.append(_small_model(model))
-                    if model_small[0] and _small(ins):
-                        return 0
-            for a in outs:
+            for a in cut[split:]:
                 b = first_nonfinite(a)
                 if b >= 0:
                     return OVERFLOW - b
@@ -223,7 +183,7 @@ def call(
         status, lo = work(0, 1), 0
     else:
         status, lo = run_batch(what, work, N, max_rows=max_rows, stop=stop)
-    if status == -1:
+    if status == BAD_SHAPE:
         raise RuntimeError(f"armkit bug: {what} got arrays that do not fit the robot")
     if status <= OVERFLOW:
         row = lo + OVERFLOW - status
@@ -245,18 +205,24 @@ def _loader(name: str) -> Callable[[], Any]:
 
 
 class PythonKernel:
-    """The C caller's contract in Python, for an install without a C compiler: the same
-    checks, then the cfunc through ctypes (slower by a microsecond or two)."""
+    """The C caller's contract in Python, for an install without a C compiler (and for the
+    C caller to hand calls to when it cannot bind): the same checks, then the cfunc through
+    ctypes (slower by a microsecond or two)."""
 
-    def __init__(self, loader: Callable[[], Any], inputs: tuple[int, ...], out: tuple[int, ...]):
-        self.loader, self.inputs, self.out = loader, inputs, out
+    def __init__(self, loader: Callable[[], Any]):
+        self.loader = loader
         self.fn: Any = None
+        self.inputs: tuple[int, ...] = ()
+        self.out: tuple[int, ...] = ()
 
     @property
     def bound(self) -> bool:
         return self.fn is not None
 
     def __call__(self, model: Any, *xs: Any) -> Any:
+        if self.fn is None:
+            cf, self.inputs, self.out = self.loader()
+            self.fn = cf.ctypes
         if len(xs) != len(self.inputs) or not _plain(model, 2) or model.shape[0] < 2:
             return None
         n = model.shape[0] - 1
@@ -264,8 +230,6 @@ class PythonKernel:
             length = n if want == -1 else want
             if not _plain(x, 1) or x.shape[0] != length or not np.isfinite(x).all():
                 return None
-        if self.fn is None:
-            self.fn = self.loader().ctypes
         shape = tuple(n if d == -1 else n + 1 if d == -2 else d for d in self.out)
         result = np.empty(shape)
         import ctypes
@@ -301,6 +265,16 @@ except ImportError:  # pragma: no cover - installed without a C compiler
     _Caller = PythonKernel
 COMPILED = _Caller is not PythonKernel
 
-fast: dict[str, Any] = {
-    name: _Caller(_loader(name), inputs, out) for name, (inputs, out) in TABLE.items()
-}
+
+class _Singles(dict):
+    """``fast[name]``: the caller of the single-call entry ``name``
+    (armkit._kernels.entry), made on first use: the C one, which hands every call to the
+    Python one if it cannot bind the cfunc (numba changed), or the Python one alone."""
+
+    def __missing__(self, name: str) -> Any:
+        python = PythonKernel(_loader(name))
+        self[name] = _Caller(_loader(name), python) if COMPILED else python
+        return self[name]
+
+
+fast: dict[str, Any] = _Singles()

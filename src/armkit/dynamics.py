@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._boundary import SINGULAR_ROW
 from ._dispatch import call, dynamics_kernel, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
@@ -177,21 +178,15 @@ def _joint_inputs(
 
 
 # ------------------------------------------------------------------------------ energies
-def _energy(
-    robot: Robot, what: str, q: Any, qd: Any, payload: Any = None, armature: bool = True
-) -> Array:
-    """K (when ``qd`` is given) or P, through the batch path; shape ``(...)``."""
+def _energy(robot: Robot, what: str, payload: Any, armature: bool, **arrays: Any) -> Array:
+    """The energy ``what`` (the kernel of that name: ``kinetic_energy`` of q and qd,
+    ``potential_energy`` of q) through the batch path; shape ``(...)``. Every array is
+    checked as every other path checks it (a missing qd is an error, not P)."""
     model = _model(robot, what, payload, True, armature)
-    dyn = kernels().dynamics
-    if qd is None:
-        Q, bshape = joint_array(robot, q)
-        out = np.empty((Q.shape[0], 1))
-        call(what, dyn.potential_energy, Q.shape[0], model, Q, out, names=("q",), batch=bshape)
-    else:
-        (Q, QD), bshape, _ = _joint_inputs(robot, None, False, q=q, qd=qd)
-        out = np.empty((Q.shape[0], 1))
-        call(what, dyn.kinetic_energy, Q.shape[0], model, Q, QD, out, names=("q", "qd"),
-             batch=bshape)  # fmt: skip
+    flat, bshape, _ = _joint_inputs(robot, None, False, **arrays)
+    out = np.empty((flat[0].shape[0], 1))
+    call(what, getattr(kernels().dynamics, what), out.shape[0], model, *flat, out,
+         names=tuple(arrays), batch=bshape)  # fmt: skip
     return out.reshape(bshape)[()]
 
 
@@ -209,7 +204,7 @@ def kinetic_energy(
             return K
     if dask_input(q, qd):
         return over_blocks(kinetic_energy, locals())
-    return _energy(robot, "kinetic_energy", q, qd, payload, armature)
+    return _energy(robot, "kinetic_energy", payload, armature, q=q, qd=qd)
 
 
 def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Array:
@@ -222,7 +217,7 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
             return P
     if dask_input(q):
         return over_blocks(potential_energy, locals())
-    return _energy(robot, "potential_energy", q, None, payload)
+    return _energy(robot, "potential_energy", payload, True, q=q)
 
 
 def lagrangian(
@@ -446,10 +441,9 @@ def _newton_euler(
     kernel = dynamics_kernel(name, Q.shape[0])
     third_name = "tau" if "tau" in third else "qdd"
     status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n),
-                       names=("q", "qd", third_name, "wrench"), batch=bshape,
-                       divides="tau" in third)  # fmt: skip
+                       names=("q", "qd", third_name, "wrench"), batch=bshape)  # fmt: skip
     if status:  # the inputs were checked: only forward dynamics fails, where D is singular
-        _singular(robot, model, Q, row + status - 1, bshape)
+        _singular(robot, model, Q, row + status - SINGULAR_ROW, bshape)
     return result
 
 

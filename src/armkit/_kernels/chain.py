@@ -14,6 +14,9 @@ before a kernel runs (by the API, or by the C caller).
 
 from __future__ import annotations
 
+import numpy as np
+
+from .._boundary import BAD_SHAPE, EE, END_EFFECTOR, WORLD
 from .._packed import (
     BASE,
     DH,
@@ -36,13 +39,14 @@ from .._packed import (
     WIDTH,
 )
 from .compile import jit
+from .entry import N, entry, matrices, packed, rows
 from .spatial import (
     compose,
-    cos_sin,
     cross,
     dh_step,
     mdh_enter,
     origin,
+    put,
     rotate_back,
     slide_along_z,
     store,
@@ -51,11 +55,7 @@ from .spatial import (
     turn_about_z,
     z_axis,
 )
-
-BAD_SHAPE = -1
-# The axes a Jacobian is expressed in; the link number that means the end effector.
-WORLD, LOCAL, EE = 0, 1, 2
-END_EFFECTOR = -1
+from .trig import cos_sin
 
 
 @jit(inline="always")
@@ -162,6 +162,20 @@ def leave_joint(T, model, i, q):
     return compose(T, transform(model, j, POST)) if model[j, HAS_POST] else T
 
 
+@jit(inline="always")
+def joint_axes(model, Q, b, k, axes):
+    """Walk to frame {k} at the configuration ``Q[b]``, keeping joint i+1's axis and origin
+    (the notes' ``z_i`` and ``o_i``, world frame) in ``axes[i, 0:3]`` and ``axes[i, 3:6]``
+    for i < k; returns ``T_world_k``."""
+    T = base(model)
+    for i in range(k):
+        T = enter_joint(T, model, i)
+        put(axes, i, 0, z_axis(T))
+        put(axes, i, 3, origin(T))
+        T = leave_joint(T, model, i, Q[b, i])
+    return T
+
+
 @jit
 def frame(model, Q, b, k):
     """``T_world_k``, the world pose of frame {k} (k = 0 .. n) at the configuration ``Q[b]``."""
@@ -229,13 +243,7 @@ def jacobian(model, Q, k, X, axes, out):
         return BAD_SHAPE
     for b in range(N):
         J = out[b]
-        T = base(model)
-        for i in range(k):
-            T = enter_joint(T, model, i)
-            # column i holds z_prev (angular rows) and o_prev (linear rows) until p is known
-            put_column(J, i, 3, z_axis(T))
-            put_column(J, i, 0, origin(T))
-            T = leave_joint(T, model, i, Q[b, i])
+        T = joint_axes(model, Q, b, k, J.T)  # column i: z_prev, o_prev until p is known
         P = compose(T, X_k)  # the point's frame
         p = origin(P)
         # the axes J is expressed in (for LOCAL, the point's; for EE, the end effector's)
@@ -244,7 +252,7 @@ def jacobian(model, Q, k, X, axes, out):
             if i >= k:
                 v, w = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
             else:
-                z_prev, o_prev = column(J, i, 3), column(J, i, 0)
+                z_prev, o_prev = column(J, i, 0), column(J, i, 3)
                 if is_prismatic(model, i):
                     v, w = z_prev, (0.0, 0.0, 0.0)
                 else:
@@ -254,3 +262,17 @@ def jacobian(model, Q, k, X, axes, out):
             put_column(J, i, 0, v)
             put_column(J, i, 3, w)
     return 0
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("fk", inputs=(N,), out=(4, 4))
+def one_fk(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return fk(packed(m, mr, mc), rows(a, ar, ac), matrices(o, orr, oc, 4, 4))
+
+
+@entry("jacobian", inputs=(N,), out=(6, N))
+def one_jacobian(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    model = packed(m, mr, mc)
+    J = matrices(o, orr, oc, 6, joints(model))
+    Q = rows(a, ar, ac)  # (also passed as the point, which END_EFFECTOR does not read)
+    return jacobian(model, Q, np.int64(END_EFFECTOR), Q, np.int64(WORLD), J)

@@ -33,9 +33,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._boundary import BAD_SHAPE, SINGULAR_ROW
 from .._packed import ARMATURE, COM, COULOMB, GRAVITY, INERTIA, MASS, VISCOUS
 from .chain import (
-    BAD_SHAPE,
     base,
     dynamic_joints,
     enter_joint,
@@ -46,16 +46,16 @@ from .chain import (
     tool,
 )
 from .compile import jit
+from .entry import N, cubes, entry, matrices, packed, rows
 from .lanes import (
     LANES,
     empty_for,
-    frame_for,
-    frame_zeros_for,
     gather,
     lane_array,
     scatter_matrices,
     scatter_rows,
     sign,
+    zeros_for,
 )
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
@@ -85,9 +85,7 @@ from .spatial import (
     vec6,
     z_axis,
 )
-from .stack import frame_empty
 
-SINGULAR_ROW = 1  # forward dynamics: the status is 1 + the first row whose D is singular
 ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -95,9 +93,9 @@ ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 @jit(inline="always")
 def scratch(X, n):
     """``(S, M, frames)``: room for n joint twists (6 numbers), link inertias (10) and link
-    frames (12), in the kernel's stack frame (``stack.frame_empty``: no allocation for a
-    single call to pay), for a step on the plain rows X. Only at a kernel's top."""
-    work = frame_empty((3, n, 12))
+    frames (12) for a step on the rows X, in one allocation (what a single call pays for;
+    ``scratch_apart`` for a long loop)."""
+    work = empty_for(X, (3, n, 12))
     return work[0], work[1], work[2]
 
 
@@ -167,30 +165,50 @@ def matrix_shapes(model, Q, QD, out):
 
 
 # ------------------------------------------------------------------ inverse dynamics (RNEA)
-@jit
-def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
-    """``tau[t] = D qdd + C qd + g + friction + J^T F`` at row b of Q, QD, QDD, F (see the
-    module docstring); QDD may be zeros (the bias of forward dynamics). Leaves S and M as
-    ``chain_at_point`` makes them, and returns P, the point they are taken about."""
-    n = S.shape[0]
-    qd, qdd, f = row(QD, b), row(QDD, b), row(F, b)
-    T_n, P = chain_at_point(model, Q, b, S, M, frames)
+@jit(inline="always")
+def link_wrenches(model, QD, QDD, b, S, M, wrenches):
+    """The outward pass of Newton-Euler at row b of QD, QDD: each link's twist ``V_i =
+    V_{i-1} + S_i qd_i``, its acceleration ``A_i = A_{i-1} + S_i qdd_i + (V_i x S_i) qd_i``
+    (gravity as the base's upward acceleration ``A_0 = [-g; 0]``), and the wrench it needs,
+    ``F_i = M_i A_i + V_i x* (M_i V_i)``, into ``wrenches[i]`` (n, 6); S and M as
+    ``chain_at_point`` makes them."""
+    qd, qdd = row(QD, b), row(QDD, b)
     V = ZERO6
-    A = six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))  # gravity: the base
-    wrenches = frames  # row i: F_i, once the link frames are no longer needed
-    for i in range(n):  # outward: twists, accelerations, the wrench each link needs
+    A = six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))
+    for i in range(S.shape[0]):
         S_i, M_i = vec6(S, i), inertia_row(M, i)
         V = axpy6(QD[qd, i], S_i, V)
         A = axpy6(QDD[qdd, i], S_i, axpy6(QD[qd, i], motion_cross(V, S_i), A))
         put(wrenches, i, 0, add6(inertia_times(M_i, A), force_cross(V, inertia_times(M_i, V))))
-    Fc = ee_wrench_at(model, T_n, F[f], P)  # what the last link passes on
-    for i in range(n - 1, -1, -1):  # inward: joint i+1 carries links i+1..n
+
+
+@jit(inline="always")
+def joint_loads(model, QD, QDD, b, S, wrenches, Fc, tau, t):
+    """The inward pass: joint i+1 carries links i+1..n and ``Fc``, the wrench beyond the
+    last link, so ``tau[t, i] = S_i^T (Fc + F_{i+1} + ... + F_n)`` (wrenches[i] is link
+    i+1's), plus its armature's ``I_a qdd`` and its friction."""
+    qd, qdd = row(QD, b), row(QDD, b)
+    for i in range(S.shape[0] - 1, -1, -1):
         Fc = add6(Fc, vec6(wrenches, i))
         tau[t, i] = (
             dot6(vec6(S, i), Fc)
             + model[1 + i, ARMATURE] * QDD[qdd, i]
             + joint_friction(model, i, QD[qd, i])
         )
+
+
+@jit
+def newton_euler(model, Q, QD, QDD, F, b, tau, t, S, M, frames):
+    """``tau[t] = D qdd + C qd + g + friction + J^T F`` at row b of Q, QD, QDD, F (see the
+    module docstring): the walk (``chain_at_point``), the outward pass (``link_wrenches``)
+    and the inward one (``joint_loads``); QDD may be zeros (the bias of forward dynamics).
+    Leaves S and M as ``chain_at_point`` makes them, and returns P, the point they are
+    taken about."""
+    T_n, P = chain_at_point(model, Q, b, S, M, frames)
+    wrenches = frames  # row i: F_i, once the link frames are no longer needed
+    link_wrenches(model, QD, QDD, b, S, M, wrenches)
+    Fc = ee_wrench_at(model, T_n, F[row(F, b)], P)  # what the last link passes on
+    joint_loads(model, QD, QDD, b, S, wrenches, Fc, tau, t)
     return P
 
 
@@ -261,15 +279,17 @@ def forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rh
 
 @jit(inline="always")
 def forward_scratch(X, n):
-    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X, in the kernel's frame
-    as ``scratch``. Only at a kernel's top."""
-    mats = frame_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
-    vecs = frame_zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one), the right side
+    """``(D, L, zero, bias, rhs)`` for ``forward_row`` on the rows X."""
+    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    vecs = zeros_for(X, (3, 1, n))  # qdd = 0, the bias (rows of one), the right side
     return mats[0], mats[1, 0], vecs[0], vecs[1], vecs[2, 0]
 
 
 @jit(nogil=True)
 def forward_dynamics(model, Q, QD, TAU, F, out):
+    """``out[b] = qdd`` (``forward_row``) for rows of Q, QD, TAU (N, n) and end-effector
+    wrenches F (N or 1, 6): 0, or ``SINGULAR_ROW + b`` for the first row b whose D is not
+    positive definite (its ``out[b]`` left as it was)."""
     n, N = torque_shapes(model, Q, QD, TAU, F, out)
     if n < 0:
         return BAD_SHAPE
@@ -277,17 +297,9 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
     D, L, zero, bias, rhs = forward_scratch(Q, n)
     status = 0
     for b in range(N):
-        first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-        newton_euler(model, Q, QD, zero, F, b, bias, first, S, M, frames)
-        composite_inertia(model, S, M, D, first)
-        if not cholesky(D[0], n, L):
-            if status == 0:
-                status = SINGULAR_ROW + b
-            continue
-        t = row(TAU, b)
-        for i in range(n):
-            rhs[i] = TAU[t, i] - bias[0, i]
-        cholesky_solve(L, n, rhs, out[b])
+        solved, _ = forward_row(model, Q, QD, TAU, F, b, out, S, M, frames, D, L, zero, bias, rhs)
+        if not solved and status == 0:
+            status = SINGULAR_ROW + b
     return status
 
 
@@ -587,3 +599,45 @@ def coriolis_matrix_blocks(model, Q, QD, out):
         coriolis_at(S, M, qd_l, first, C_l, first, V_l, h_l)
         scatter_matrices(C, b, out)
     return coriolis_matrix(model, Q[full:], rows_from(QD, full), out[full:])
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("mass_matrix", inputs=(N,), out=(N, N))
+def one_mass_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    D = matrices(o, orr, oc, mr - 1, mr - 1)
+    return mass_matrix(packed(m, mr, mc), rows(a, ar, ac), D)
+
+
+@entry("christoffel", inputs=(N,), out=(N, N, N))
+def one_christoffel(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return christoffel(packed(m, mr, mc), rows(a, ar, ac), cubes(o, orr, oc, mr - 1))
+
+
+@entry("coriolis_matrix", inputs=(N, N), out=(N, N))
+def one_coriolis_matrix(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    C = matrices(o, orr, oc, mr - 1, mr - 1)
+    return coriolis_matrix(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), C)
+
+
+@entry("inverse_dynamics", inputs=(N, N, N), out=(N,))
+def one_inverse_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, QD, QDD = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    F = np.zeros((1, 6))
+    return inverse_dynamics(packed(m, mr, mc), Q, QD, QDD, F, rows(o, orr, oc))
+
+
+@entry("forward_dynamics", inputs=(N, N, N), out=(N,))
+def one_forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    F = np.zeros((1, 6))
+    return forward_dynamics(packed(m, mr, mc), Q, QD, TAU, F, rows(o, orr, oc))
+
+
+@entry("kinetic_energy", inputs=(N, N), out=())
+def one_kinetic_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return kinetic_energy(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), rows(o, orr, oc))
+
+
+@entry("potential_energy", inputs=(N,), out=())
+def one_potential_energy(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return potential_energy(packed(m, mr, mc), rows(a, ar, ac), rows(o, orr, oc))

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._boundary import BAD_SHAPE, END_EFFECTOR
 from .._packed import COM, GRAVITY, MASS
 from .chain import (
-    BAD_SHAPE,
     base,
     dynamic_joints,
     enter_joint,
     is_prismatic,
+    joint_axes,
     joints,
     leave_joint,
     row,
@@ -31,6 +32,7 @@ from .chain import (
     target_frame,
 )
 from .compile import jit
+from .entry import N, entry, packed, rows
 from .lanes import empty_for
 from .spatial import (
     add,
@@ -63,13 +65,7 @@ def joint_torques(model, Q, k, X, F, out):
         return BAD_SHAPE
     axes = np.empty((n, 6))  # z_prev, o_prev of each joint
     for b in range(N):
-        T = base(model)
-        for i in range(k):
-            T = enter_joint(T, model, i)
-            put(axes, i, 0, z_axis(T))
-            put(axes, i, 3, origin(T))
-            T = leave_joint(T, model, i, Q[b, i])
-        p = origin(compose(T, X_k))
+        p = origin(compose(joint_axes(model, Q, b, k, axes), X_k))
         r = row(F, b)
         f, m = vec3(F, r, 0), vec3(F, r, 3)
         for i in range(n):
@@ -115,3 +111,16 @@ def gravity_torques(model, Q, out):
                 arm = sub(S_i, scale(M_i, o_prev))  # M_i (C_i - o_prev)
                 out[b, i] = dot(z_prev, cross(arm, scale(-1.0, g)))
     return 0
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("gravity_torques", inputs=(N,), out=(N,))
+def one_gravity_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    return gravity_torques(packed(m, mr, mc), rows(a, ar, ac), rows(o, orr, oc))
+
+
+@entry("joint_torques", inputs=(N, 6), out=(N,))
+def one_joint_torques(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    Q, F = rows(a, ar, ac), rows(b, br, bc)
+    ee = np.int64(END_EFFECTOR)  # (Q passed as the point, which END_EFFECTOR does not read)
+    return joint_torques(packed(m, mr, mc), Q, ee, Q, F, rows(o, orr, oc))
