@@ -1,6 +1,6 @@
 """How long armkit takes before its first answer, on this machine.
 
-    python benchmarks/cold_start.py [--functions] [--demo] [--test] [--all]
+    python benchmarks/cold_start.py [--functions [--only GLOB] [--python PY]] [--demo] [--test]
 
 - ``--functions``: the first call of each public function in a fresh process with an empty
   numba cache (a fresh ``NUMBA_CACHE_DIR``: numba's user-provided cache directory comes
@@ -19,6 +19,7 @@ Prints a table and writes ``results/cold_start.json``.
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import os
 import shutil
 import subprocess
@@ -56,6 +57,10 @@ CALLS = {
     "inverse_dynamics (batch)": "armkit.inverse_dynamics(r, Q, qd, qd)",
     "forward_dynamics": "armkit.forward_dynamics(r, q, qd, qd)",
     "forward_dynamics (batch)": "armkit.forward_dynamics(r, Q, qd, qd)",
+    "simulate (RK45)": "armkit.simulate(r, q, duration=0.01, joint_limits='ignore')",
+    "simulate (rk4)": "armkit.simulate(r, q, duration=0.01, method='rk4', joint_limits='ignore')",
+    "simulate (rk4, batch)": "armkit.simulate(r, Q[:8], duration=0.01, method='rk4', "
+    "joint_limits='ignore')",
 }
 
 PROGRAM = """
@@ -72,9 +77,11 @@ print(t1 - t0, t2 - t1)
 """
 
 
-def first_calls(python: str) -> list[dict]:
+def first_calls(python: str, only: str | None = None) -> list[dict]:
     rows = []
     for name, call in CALLS.items():
+        if only and not fnmatch.fnmatch(name, only):
+            continue
         with tempfile.TemporaryDirectory() as cache:
             env = dict(os.environ, NUMBA_CACHE_DIR=cache, ARMKIT_QUIET="1")
             times = []
@@ -106,13 +113,16 @@ def main() -> None:
     ap.add_argument("--demo", action="store_true")
     ap.add_argument("--test", action="store_true")
     ap.add_argument("--all", action="store_true")
+    ap.add_argument("--only", metavar="PATTERN", help="--functions: only these (a glob)")
+    ap.add_argument("--python", default=sys.executable,
+                    help="--functions: the interpreter (another checkout's venv)")  # fmt: skip
     a = ap.parse_args()
     if a.all or not (a.functions or a.demo or a.test):
         a.functions = a.demo = a.test = True
     result: dict = {"meta": environment(" ".join(["benchmarks/cold_start.py", *sys.argv[1:]]))}
     if a.functions:
         print("first call of each function in a fresh process (PUMA 560), empty cache:")
-        result["first_calls"] = first_calls(sys.executable)
+        result["first_calls"] = first_calls(a.python, a.only)
     clone = None
     if a.demo or a.test:
         clone = fresh_clone()

@@ -8,7 +8,9 @@
   over its dynamics), no friction: rtol = atol = 1e-9 (armkit's default) over 1 s, and
   1e-6 over 0.5 s (a few steps: the calls' fixed costs);
 - with the PUMA's Coulomb friction: armkit's RK45 and rk4 over 1 s (``fdyn`` takes minutes:
-  ``--fdyn-friction`` runs it).
+  ``--fdyn-friction`` runs it);
+- the machinery on trial (docs/dev/performance.md, "Simulation machinery"): the batch of
+  256 without lanes (every run by the one-run loop), beside the batch with them.
 
 Every result is checked before it is timed (the final states agree). Rounds alternate the
 libraries so that the shared machine's load falls on both; in a round each job is called
@@ -63,6 +65,27 @@ def pinocchio_rk4(robot: armkit.Robot):
         return y
 
     return run
+
+
+def without_lanes(fn, *args, **kw):
+    """``fn(*args, **kw)`` with every fixed-step run by the one-run loop (no lanes)."""
+    from armkit.simulation import runners
+
+    kernel = runners.FixedRun.kernel
+    runners.FixedRun.kernel = lambda self, members: self.system.ig.run
+    try:
+        return timed(fn, *args, **kw)
+    finally:
+        runners.FixedRun.kernel = kernel
+
+
+def lanes_switch() -> bool:
+    """This armkit can run a batch without its lanes (armkit.simulation.runners)."""
+    try:
+        from armkit.simulation import runners
+    except ImportError:
+        return False
+    return hasattr(runners.FixedRun, "kernel")
 
 
 def timed(fn, *args, **kw):
@@ -133,7 +156,10 @@ def main() -> None:
                                                method="rk4", dt=1e-3, joint_limits="ignore",
                                                progress=False),
     }  # fmt: skip
-    per = {"armkit_rk4_10s": 10.0, "armkit_batch": 256.0}  # per second, per trajectory
+    if lanes_switch():
+        jobs["armkit_batch_no_lanes"] = lambda r: without_lanes(armkit.simulate, puma, Q0,
+                                                                duration=1.0, **opts)  # fmt: skip
+    per = {"armkit_rk4_10s": 10.0, "armkit_batch": 256.0, "armkit_batch_no_lanes": 256.0}
     # each job is called enough times in a round to take MIN_ROUND (as timeit does): one
     # call of a fraction of a millisecond, timed alone, mostly measures what ran before it
     calls = {key: max(1, math.ceil(MIN_ROUND / job(0)[0])) for key, job in jobs.items()}
@@ -183,6 +209,12 @@ def main() -> None:
     print(fmt.format("batch of 256, per trajectory: armkit", f"{med['armkit_batch'] * 1e3:.2f} ms"))
     lo, hi = out["ratios"]["pin_loop_over_armkit_batch_per_trajectory"]
     print(f"  -> {lo:.1f}-{hi:.1f}x the Pinocchio loop")
+    if "armkit_batch_no_lanes" in rows:
+        lo, hi = ratio_range(rows["armkit_batch_no_lanes"], rows["armkit_batch"])
+        out["ratios"]["lanes_over_no_lanes_batch"] = (lo, hi)
+        print(fmt.format("  the same without lanes (one-run loop only)",
+                         f"{med['armkit_batch_no_lanes'] * 1e3:.2f} ms"))  # fmt: skip
+        print(f"  -> lanes {lo:.2f}-{hi:.2f}x")
     for key, label in (("_tight", "RK45 at rtol = atol = 1e-9, 1 s"), ("", "RK45 at 1e-6, 0.5 s")):
         print(fmt.format(f"{label}: armkit", f"{med['armkit_rk45' + key] * 1e3:.2f} ms"))
         print(fmt.format("  the Robotics Toolbox's fdyn", f"{med['fdyn' + key] * 1e3:.1f} ms"))

@@ -4,6 +4,7 @@ thread, and Ctrl-C noticed between chunks."""
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import subprocess
 import sys
@@ -11,7 +12,9 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
+import armkit
 from armkit import _batch
 
 
@@ -180,3 +183,65 @@ def test_a_long_first_compile_is_said_and_timed(monkeypatch, capsys):
     with _dispatch.announce("test-quick-kernel"):
         pass
     assert capsys.readouterr().err == ""
+
+
+def test_threads_and_progress_are_per_call_or_per_context(monkeypatch):
+    """``settings`` (armkit.batch_settings) holds within its block and in its thread only;
+    ``run(progress=False)`` for one call; nothing is switched for the process."""
+    import io
+
+    monkeypatch.setattr(_batch, "CHUNK_SECONDS", 1e-4)
+    monkeypatch.setattr(_batch, "PROGRESS_AFTER", 0.0)
+    monkeypatch.setenv("ARMKIT_THREADS", "2")
+
+    def used(**kw):
+        seen = set()
+
+        def work(lo, hi):
+            time.sleep(2e-5 * (hi - lo))
+            seen.add(threading.get_ident())
+            return 0
+
+        _batch.run(work, 20_000, **kw)
+        return len(seen)
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    assert _batch.threads() == 2
+    with armkit.batch_settings(threads=1):
+        assert _batch.threads() == 1 and used() == 1
+        other = []
+        helper = threading.Thread(target=lambda: other.append(_batch.threads()))
+        helper.start()
+        helper.join()
+        assert other == [2]  # another thread keeps its own settings
+        with armkit.batch_settings(progress=False):
+            assert _batch.threads() == 1
+        assert _batch.threads() == 1
+    assert _batch.threads() == 2 and used() == 2
+    for kw, context, shown in (({}, {}, True), ({"progress": False}, {}, False),
+                               ({}, {"progress": False}, False)):  # fmt: skip
+        stream = Terminal()
+        with armkit.batch_settings(**context), contextlib.redirect_stderr(stream):
+            used(**kw)
+        assert ("armkit batch" in stream.getvalue()) == shown, (kw, context)
+    for bad in ({"threads": 0}, {"threads": 1.5}, {"threads": True}, {"progress": "no"}):
+        with pytest.raises(armkit.InputError):
+            armkit.batch_settings(**bad)
+
+
+def test_a_larger_pool_shuts_the_one_it_replaces_down(monkeypatch):
+    monkeypatch.setattr(_batch, "_pool", None)
+    monkeypatch.setattr(_batch, "_pool_size", 0)
+    for f in _batch._submit(1, lambda: None):
+        f.result()
+    first = _batch._pool
+    for f in _batch._submit(2, lambda: None):
+        f.result()
+    assert _batch._pool is not first and first._shutdown and not _batch._pool._shutdown
+    for f in _batch._submit(1, lambda: None):  # a smaller batch keeps the larger pool
+        f.result()
+    assert _batch._pool_size == 2
+    _batch._pool.shutdown()

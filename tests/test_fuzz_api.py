@@ -302,6 +302,14 @@ class Spec:
         return _extra_values(self.kind(name), c, self)[0][1]
 
 
+def _batch_settings_truth(label: str, a: dict[str, Any], settings: Any) -> None:
+    from armkit import _batch
+
+    with settings:
+        if a.get("threads") is not None and _batch.threads() != a["threads"]:
+            raise Bad(f"{label}: {_batch.threads()} threads within the block")
+
+
 def _velocity_truth(label: str, a: dict[str, Any], sol: Any) -> None:
     check_velocity_solution(label, sol, a["J"], a["xdot"])
 
@@ -475,6 +483,9 @@ SPECS: dict[str, Spec] = {
                      kinds={"method": "string", "joint_limits": "string", "progress": "flag",
                             "qd0": "q"},
                      truth=_trajectory_truth, slow=True),
+    "batch_settings": Spec(armkit.batch_settings, kwargs=("threads", "progress"),
+                           kinds={"threads": "count", "progress": "flag"},
+                           truth=_batch_settings_truth),
     "load": Spec(armkit.load, args=("name_or_path",), kwargs=("tip", "base", "strict"),
                  kinds={"name_or_path": "loadpath", "tip": "string", "base": "string"},
                  valid={"name_or_path": "planar-2r"}),
@@ -745,6 +756,7 @@ NOT_CALLED = {
     "tests/test_simulate_api.py)",
     "EnergyBalance": "a result type",
     "SimulationWarning": "a warning category",
+    "StoppedEarlyWarning": "a warning category",
     "PD": "a controller: its gains are checked by tests/test_simulate_api.py",
     "PDGravity": "a controller: its gains are checked by tests/test_simulate_api.py",
     "ComputedTorque": "a controller: its gains are checked by tests/test_simulate_api.py",

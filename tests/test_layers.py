@@ -51,8 +51,8 @@ def test_no_private_name_crosses_a_module_boundary():
 
 
 def test_the_layers_point_one_way():
-    """Kernels import only kernels and the packed layout; nothing below the CLI imports the
-    CLI; the model imports no API module."""
+    """Kernels import only kernels and the packed layouts (the robot's, the simulation's);
+    nothing below the CLI imports the CLI; the model imports no API module."""
     api = {"kinematics", "dynamics", "statics", "velocity", "singularity", "ik", "motion"}
     bad = []
     for path in MODULES:
@@ -62,7 +62,7 @@ def test_the_layers_point_one_way():
                 continue
             parts = mod.split(".")
             if me.startswith("armkit._kernels") and not (
-                mod.startswith("armkit._kernels") or mod == "armkit._packed"
+                mod.startswith("armkit._kernels") or mod in ("armkit._packed", "armkit._simlayout")
             ):
                 bad.append(f"kernel module {me} imports {mod}")
             if not me.startswith("armkit.cli") and mod.startswith("armkit.cli"):

@@ -74,6 +74,15 @@ def test_q0_outside_the_limits_and_a_robot_without_masses():
         armkit.simulate("planar-2r", Q0, duration=0.1)
 
 
+def rod(qlim):
+    """A uniform rod of 1 m, 1 kg pivoting at one end in the x-y plane (gravity -y)."""
+    return armkit.Robot.from_dh(
+        [dict(joint="revolute", a=1.0, alpha=0, d=0, theta=0, mass=1.0, com=[-0.5, 0, 0],
+              inertia=np.diag([0, 1 / 12, 1 / 12]), qlim=qlim)],
+        convention="standard", gravity=[0, -9.81, 0], name="arm",
+    )  # fmt: skip
+
+
 def _massless():
     return armkit.Robot.from_dh([dict(joint="revolute", a=1.0, alpha=0, d=0, theta=0)],
                                 convention="standard")  # fmt: skip
@@ -126,11 +135,7 @@ def test_batch_shapes_and_members():
 
 
 def test_a_batch_member_that_stops_early_is_padded_and_said():
-    lim = armkit.Robot.from_dh(
-        [dict(joint="revolute", a=1.0, alpha=0, d=0, theta=0, mass=1.0, com=[-0.5, 0, 0],
-              inertia=np.diag([0, 1 / 12, 1 / 12]), qlim=(-2.0, 1.0))],
-        convention="standard", gravity=[0, -9.81, 0], name="arm",
-    )  # fmt: skip
+    lim = rod(qlim=(-2.0, 1.0))
     tr = armkit.simulate(lim, [[0.5], [-1.5]], duration=1.0, method="rk4")
     assert tr.status[1] == "completed" or tr.status[0] == "joint limit"
     stopped = [b for b, s in enumerate(tr.status) if s == "joint limit"]
@@ -172,21 +177,18 @@ def test_repr_csv_npz_and_plot(tmp_path):
 
 
 def test_events_and_explain():
-    lim = armkit.Robot.from_dh(
-        [dict(joint="revolute", a=1.0, alpha=0, d=0, theta=0, mass=1.0, com=[-0.5, 0, 0],
-              inertia=np.diag([0, 1 / 12, 1 / 12]), qlim=(-1.0, 1.0))],
-        convention="standard", gravity=[0, -9.81, 0], name="arm",
-    )  # fmt: skip
+    lim = rod(qlim=(-1.0, 1.0))
     tr = armkit.simulate(lim, [0.5], duration=1.0, method="rk4")
     assert "joint 1 stopped at its lower limit" in tr.explain()
     assert tr.status == ("joint limit",) and str(tr.events[0]).startswith("t = ")
 
 
 def test_progress_bar_for_long_runs(monkeypatch):
-    import armkit._simrun as module
+    import armkit.simulation.progress as module
+    import armkit.simulation.runners as runners
 
     monkeypatch.setattr(module, "PROGRESS_AFTER", 0.0)
-    monkeypatch.setattr(module, "SEGMENT_SECONDS", 0.01)
+    monkeypatch.setattr(runners, "SEGMENT_SECONDS", 0.01)
 
     class Terminal(io.StringIO):
         def isatty(self):
@@ -263,3 +265,87 @@ def test_fuzz_the_command_line_exits_cleanly(argv):
     assert code in (0, 1, 2)
     if code == 2:
         assert err.getvalue().startswith("armkit: error: ") and "Traceback" not in err.getvalue()
+
+
+# ------------------------------------------------------------ a run that ends early (issue 21)
+def test_a_run_that_ends_at_a_joint_limit_warns_once_with_the_joint_and_the_time():
+    """planar-2r released near the top stops at its joint limit at 1.04 s of 3 s: the call
+    says so (a StoppedEarlyWarning, a UserWarning), once, with the joint and the time."""
+    robot = armkit.load("planar-2r")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        tr = armkit.simulate(robot, [np.pi / 2 - 0.1, 0], duration=3)
+    assert tr.status == ("joint limit",) and 1.0 < tr.t[-1] < 1.1
+    assert [w.category for w in caught] == [armkit.StoppedEarlyWarning]
+    assert issubclass(armkit.StoppedEarlyWarning, UserWarning)
+    text = str(caught[0].message)
+    event = tr.events[0]
+    assert f"stopped at t = {tr.t[-1]:.6g} s" in text and "before the duration of 3 s" in text
+    assert f"joint {event.joint} at its {event.side} limit" in text and "'clamp'" in text
+    assert caught[0].filename == __file__  # it points at the call
+    # a batch: one warning for the call; none for a run that completes or is clamped
+    Q0 = np.array([[np.pi / 2 - 0.1, 0], [0.3, 0.2], [np.pi / 2 - 0.2, 0]])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        batch = armkit.simulate(robot, Q0, duration=3, method="rk4")
+        armkit.simulate(robot, [0.3, 0.2], duration=0.5)
+        armkit.simulate(robot, [np.pi / 2 - 0.1, 0], duration=3, method="rk4",
+                        joint_limits="clamp")  # fmt: skip
+    stopped = sum(s == "joint limit" for s in batch.status)
+    assert stopped >= 2 and [w.category for w in caught] == [armkit.StoppedEarlyWarning]
+    assert f"{stopped} of 3 runs stopped early" in str(caught[0].message)
+
+
+def test_the_command_line_says_on_stderr_that_a_run_ended_early():
+    from clirun import run
+
+    proc = run("simulate", "planar-2r", "--q0", "1.4707963267948966,0", "--duration", "3")
+    tr = armkit.simulate(armkit.load("planar-2r"), [np.pi / 2 - 0.1, 0], duration=3)
+    line = [s for s in proc.stderr.splitlines() if s.startswith("armkit: warning: ")]
+    assert len(line) == 1 and f"the run stopped at t = {tr.t[-1]:.6g} s" in line[0]
+    assert "before --duration 3" in line[0] and "--limits clamp" in line[0]
+    assert proc.returncode == 0 and "stopped at t = " in proc.stdout
+    quiet = run("simulate", "planar-2r", "--q0", "0.3,0.2", "--duration", "0.2")
+    assert quiet.stderr == ""
+
+
+# ----------------------------------------------------------------- a first compile (issue 21)
+def test_a_first_compile_is_announced_and_a_long_run_is_not(monkeypatch):
+    """The kernels a call needs are compiled (or loaded) first, on no work, inside
+    ``_dispatch.announce``: a compile of more than ANNOUNCE_AFTER says so on stderr, once
+    per process; the run itself, however long, says nothing. The compile is a stub here
+    (the kernel's first call sleeps): a real one with an empty cache takes a minute, too
+    long for the suite."""
+    import time
+
+    from armkit import _dispatch
+    from armkit._kernels import integrate
+    from armkit.simulation import runners
+
+    real = integrate.run
+    calls = []
+
+    def slow_first(*args):
+        calls.append(args[8])  # `until`: 0 for the compile on no work
+        time.sleep(0.5 if len(calls) == 1 else 0.0)
+        return real(*args)
+
+    def slow_steps(*args):
+        time.sleep(0.5 if args[8] > 0 else 0.0)
+        return real(*args)
+
+    monkeypatch.delenv("ARMKIT_QUIET", raising=False)
+    monkeypatch.setattr(_dispatch, "ANNOUNCE_AFTER", 0.1)
+    for stub, announced in ((slow_first, True), (slow_steps, False)):
+        monkeypatch.setattr(_dispatch, "_compiled", set())
+        monkeypatch.setattr(runners, "PREPARED", set())  # as in a fresh process
+        monkeypatch.setattr(integrate, "run", stub)
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            sim(duration=0.05)
+            sim(duration=0.05)  # compiled now: silent
+        text = err.getvalue()
+        assert ("armkit: compiling simulate (rk4)" in text) == announced, text
+        assert ("armkit: simulate (rk4) ready after" in text) == announced, text
+        assert text.count("compiling") <= 1
+    assert calls[0] == 0

@@ -29,6 +29,7 @@ first use; matplotlib with ``armkit.plot`` (pictures) and sympy with ``armkit.sy
 from __future__ import annotations
 
 from . import robots
+from ._batch import settings as batch_settings
 from .dynamics import (
     Payload,
     christoffel,
@@ -69,6 +70,7 @@ from .simulate import (
     EnergyBalance,
     PDGravity,
     SimulationWarning,
+    StoppedEarlyWarning,
     Trajectory,
     simulate,
 )
@@ -144,12 +146,14 @@ __all__ = [
     "SimulationWarning",
     "SingularityError",
     "SingularityReport",
+    "StoppedEarlyWarning",
     "Trajectory",
     "UrdfChain",
     "VelocitySolution",
     "Wrench",
     "WrenchSolution",
     "analytic_jacobian",
+    "batch_settings",
     "christoffel",
     "condition_number",
     "coriolis_matrix",

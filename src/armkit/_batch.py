@@ -18,19 +18,29 @@ threads while the calling thread waits, and Ctrl-C sets ``stop[0] = 1``, so that
 kernel returns within a step and KeyboardInterrupt goes on at once (measured: under 0.3 s
 for a 1e7-row forward kinematics, a 2e5-target IK batch and one IK call of 200,000
 restarts).
+
+Settings are per call or per context, never process-wide switches: ``run(..., threads=,
+progress=)``, or ``with settings(threads=2, progress=False):`` around several calls (a
+context variable: it holds in the block, in that thread, and goes with the block). The one
+thing shared is the pool of helper threads, which grows when a batch needs more (the old
+pool is shut down: its threads finish their chunks and exit).
 """
 
 from __future__ import annotations
 
+import contextvars
 import os
 import sys
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
+import numpy as np
+
 from ._env import setting
+from .errors import InputError, brief
 
 CHUNK_SECONDS = 0.02  # a chunk's work: short enough to stop within it, long enough to amortise
 FIRST_ROWS = 32  # the timed first chunk
@@ -39,14 +49,45 @@ PARALLEL_AFTER = 5e-4  # seconds of work below which a batch stays on the callin
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 _pool_lock = threading.Lock()
-progress_enabled = True
+#: ``settings``' values in the current context: {"threads": int, "progress": bool}
+_settings: contextvars.ContextVar[dict[str, Any]] = contextvars.ContextVar("armkit_batch")
 
 Work = Callable[[int, int], int]
 
 
+class settings:  # a function to its callers: ``with settings(threads=2):``
+    """Within ``with settings(threads=..., progress=...):`` (in this thread), batches use at
+    most ``threads`` threads and show a progress bar or not (None: as outside the block).
+    Public as ``armkit.batch_settings``."""
+
+    def __init__(self, *, threads: int | None = None, progress: bool | None = None) -> None:
+        if threads is not None and (
+            isinstance(threads, (bool, np.bool_))
+            or not isinstance(threads, (int, np.integer))
+            or threads < 1
+        ):
+            raise InputError(f"threads must be an integer >= 1; got {brief(threads)}")
+        if progress is not None and not isinstance(progress, (bool, np.bool_)):
+            raise InputError(f"progress must be True or False or None; got {brief(progress)}")
+        self.changes = {"threads": threads, "progress": progress}
+        self.tokens: list[contextvars.Token[dict[str, Any]]] = []
+
+    def __enter__(self) -> settings:
+        now = dict(_settings.get({}))
+        now.update({k: v for k, v in self.changes.items() if v is not None})
+        self.tokens.append(_settings.set(now))
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        _settings.reset(self.tokens.pop())
+
+
 def threads() -> int:
-    """How many threads a batch uses: ``ARMKIT_THREADS`` if set, else the CPUs this process
-    may run on."""
+    """How many threads a batch uses: ``settings(threads=)`` within such a block, else
+    ``ARMKIT_THREADS`` if set, else the CPUs this process may run on."""
+    chosen = _settings.get({}).get("threads")
+    if chosen is not None:
+        return int(chosen)
     env = setting("ARMKIT_THREADS", "a whole number of threads >= 1", integer=True, minimum=1)
     if env is not None:
         return int(env)
@@ -56,14 +97,19 @@ def threads() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _executor(workers: int) -> ThreadPoolExecutor:
-    """The pool of helper threads, made (again, larger) when a batch needs more."""
+def _submit(workers: int, fn: Callable[[], None]) -> list[Future[None]]:
+    """``fn`` on ``workers`` helper threads of the pool, which is made (again, larger) when
+    a batch needs more; the pool it replaces is shut down (its threads finish what they run
+    and exit). Under the lock, so that no batch submits to a pool being replaced."""
     global _pool, _pool_size
     with _pool_lock:
         if _pool is None or _pool_size < workers:
+            old = _pool
             _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="armkit")
             _pool_size = workers
-        return _pool
+            if old is not None:
+                old.shutdown(wait=False)
+        return [_pool.submit(fn) for _ in range(workers)]
 
 
 def run(
@@ -73,20 +119,24 @@ def run(
     what: str = "batch",
     max_rows: int | None = None,
     stop: Any = None,
+    progress: bool | None = None,
 ) -> tuple[int, int]:
     """Run ``work(lo, hi)`` over rows ``0:N``. Returns ``(status, lo)``: the first nonzero
     status a chunk returned, in row order, and that chunk's first row (``(0, 0)`` if all
     went well). A chunk that fails does not stop the others. ``max_rows``: the most rows
-    in a chunk; ``stop``: see the module docstring."""
+    in a chunk; ``stop``: see the module docstring; ``progress``: False hides the bar
+    (None: as ``settings`` says, by default shown)."""
     if N <= 0:
         return 0, 0
+    if progress is None:
+        progress = _settings.get({}).get("progress", True)
     if stop is not None and threading.current_thread() is threading.main_thread():
-        return _interruptible(work, N, what, max_rows, stop)
-    return _run(work, N, what, max_rows)
+        return _interruptible(work, N, what, max_rows, stop, progress)
+    return _run(work, N, what, max_rows, progress)
 
 
 def _interruptible(
-    work: Work, N: int, what: str, max_rows: int | None, stop: Any
+    work: Work, N: int, what: str, max_rows: int | None, stop: Any, progress: bool
 ) -> tuple[int, int]:
     """``_run`` on a helper thread while this (the main) thread waits, so that Ctrl-C is
     seen at once: it sets ``stop[0]``, waits for the kernels to notice (within a step) and
@@ -95,7 +145,7 @@ def _interruptible(
 
     def target() -> None:
         try:
-            box["result"] = _run(work, N, what, max_rows)
+            box["result"] = _run(work, N, what, max_rows, progress)
         except BaseException as e:  # handed to the waiting thread
             box["error"] = e
 
@@ -113,7 +163,7 @@ def _interruptible(
     return box["result"]
 
 
-def _run(work: Work, N: int, what: str, max_rows: int | None) -> tuple[int, int]:
+def _run(work: Work, N: int, what: str, max_rows: int | None, progress: bool) -> tuple[int, int]:
     first = FIRST_ROWS if max_rows is None else max(1, min(FIRST_ROWS, max_rows))
     lo, per_row = 0, float("inf")
     for _ in range(2):  # two small chunks on this thread, timed: the first may compile or load
@@ -136,7 +186,8 @@ def _run(work: Work, N: int, what: str, max_rows: int | None) -> tuple[int, int]
         size = max(first, min(size, -(-rest // (4 * nthreads))))  # a few chunks each
     chunks = [(a, min(N, a + size)) for a in range(lo, N, size)]
     nthreads = min(nthreads, len(chunks))
-    bar = _progress(what, N, lo) if seconds / nthreads > PROGRESS_AFTER else None
+    slow = progress and seconds / nthreads > PROGRESS_AFTER
+    bar = progress_bar(what, N, initial=lo, unit="rows") if slow else None
     results: dict[int, int] = {}
     stop = threading.Event()
     taken = iter(range(len(chunks)))
@@ -153,7 +204,7 @@ def _run(work: Work, N: int, what: str, max_rows: int | None) -> tuple[int, int]
             if bar is not None:
                 bar.update(b - a)
 
-    helpers = [_executor(nthreads - 1).submit(loop) for _ in range(nthreads - 1)]
+    helpers = _submit(nthreads - 1, loop) if nthreads > 1 else []
     try:
         loop()
         for h in helpers:
@@ -172,11 +223,12 @@ def _run(work: Work, N: int, what: str, max_rows: int | None) -> tuple[int, int]
     return 0, 0
 
 
-def _progress(what: str, total: int, done: int):
-    if not progress_enabled or not sys.stderr or not sys.stderr.isatty():
+def progress_bar(what: str, total: int, **options: Any) -> Any:
+    """A tqdm bar ``armkit {what}`` on stderr, or None when stderr is not a terminal."""
+    if not sys.stderr or not sys.stderr.isatty():
         return None
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
-    return tqdm(total=total, initial=done, desc=f"armkit {what}", unit="rows", leave=False)
+    return tqdm(total=total, desc=f"armkit {what}", leave=False, **options)

@@ -159,9 +159,11 @@ def number(
     maximum: float | None = None,
     above: float | None = None,
     below: float | None = None,
+    terse: bool = False,
 ) -> float:
     """A finite real number (not a boolean), within the bounds given: ``minimum <= x <=
-    maximum``, ``above < x < below``; an InputError that says what was expected."""
+    maximum``, ``above < x < below``; an InputError that says what was expected (``terse``:
+    in armkit.simulate's words, "must be a number", "must be a finite number > 0")."""
     if type(x) is float or type(x) is int:  # the common case, without building a message
         v = float(x) if type(x) is float or -(2**53) <= x <= 2**53 else math.nan
         if (
@@ -175,18 +177,20 @@ def number(
     bounds = []
     if minimum is not None:
         bounds.append(f">= {minimum:g}")
-    if above is not None and above != 0:
+    if above is not None and (above != 0 or terse):
         bounds.append(f"> {above:g}")
     if maximum is not None:
         bounds.append(f"<= {maximum:g}")
     if below is not None:
         bounds.append(f"< {below:g}")
-    kind = "a positive number" if above == 0 else "a finite number"
+    kind = "a positive number" if above == 0 and not terse else "a finite number"
     want = f"{name} must be {kind}" + (f" {' and '.join(bounds)}" if bounds else "")
     if isinstance(x, (bool, np.bool_)) or not isinstance(
         x, (numbers.Real, decimal.Decimal, np.ndarray)
     ):
-        raise InputError(f"{want}; got {brief(x)}")
+        raise InputError(
+            f"{name} must be a number; got {brief(x)}" if terse else f"{want}; got {brief(x)}"
+        )
     if isinstance(x, np.ndarray):
         if x.shape != () or x.dtype.kind not in "fiu":
             raise InputError(f"{want}; got {brief(x)}")

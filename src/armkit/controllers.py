@@ -1,8 +1,11 @@
 """Controllers for :func:`armkit.simulate`: objects with gains that choose the joint torques
 from the state, usable as ``tau=``: :class:`PD`, :class:`PDGravity` (PD with gravity
 compensation) and :class:`ComputedTorque`, each tracking a set point or a trajectory, with
-optional saturation (``tau_max``). A simulation runs them in compiled code
-(armkit._kernels.integrate)."""
+optional saturation (``tau_max``). A simulation runs them in compiled code: each class
+names its law (``kind``, a :class:`~armkit._simlayout.TorqueLaw`), whose torque step
+is in ``armkit._kernels.integrate.source_torque``, and gives the gains that law reads
+(:meth:`Controller.source_gains`). A new controller is a TorqueLaw value, its step there
+and its class here."""
 
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import check_robot, joint_array
+from ._simlayout import TorqueLaw
 from .model import Robot
 
 __all__ = ["PD", "ComputedTorque", "Controller", "PDGravity"]
@@ -28,20 +32,29 @@ class Controller:
     tau_max: Any = None
     robot: Robot | None = None
 
-    kind = 0  # the compiled source's kind (armkit._kernels.integrate)
+    kind = TorqueLaw.TABLE  # its compiled torque step (armkit._kernels.integrate.source_torque)
     law = ""
+
+    def source_gains(self, n: int) -> Array:
+        """The gains the compiled law reads (``Source.gains``): ``[Kp; Kd]`` ``(2, n)``."""
+        from .simulation.sources import per_joint
+
+        name = type(self).__name__
+        return np.array([per_joint(self.kp, n, f"{name} kp"), per_joint(self.kd, n, f"{name} kd")])
 
     def torque(self, robot: Robot, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         """The torque the controller gives at (t, q, qd) for ``robot`` (``(n,)``), computed
         by the same compiled code a simulation runs."""
-        from ._simrun import Simulation
+        from ._simlayout import columns
+        from .simulation.sources import System
 
         check_robot(robot)
-        sim = Simulation.build(robot, np.zeros(robot.n), None, 1.0, self, "rk4", 1.0)
-        Q = joint_array(robot, q, "q")[0][:1]
-        QD = joint_array(robot, qd, "qd")[0][:1]
-        y = np.concatenate([Q[0], QD[0], [0.0, 0.0]])
-        return sim.sample(np.array([float(t)]), y[None], np.zeros((1, robot.n)))[1][0]
+        n, c = robot.n, columns(robot.n)
+        y = np.zeros((1, c.state))
+        y[0, c.q : c.q + n] = joint_array(robot, q, "q")[0][0]
+        y[0, c.qd : c.qd + n] = joint_array(robot, qd, "qd")[0][0]
+        with System(robot, self) as system:
+            return system.sample(np.array([float(t)]), y, np.zeros((1, n)))[1][0]
 
     def __str__(self) -> str:
         return f"{type(self).__name__}: tau = {self.law}"
@@ -61,7 +74,7 @@ class PD(Controller):
             the robot simulated).
     """
 
-    kind = 1
+    kind = TorqueLaw.PD
     law = "Kp e + Kd ed"
 
 
@@ -69,7 +82,7 @@ class PDGravity(Controller):
     """PD with gravity compensation: ``tau = Kp e + Kd ed + g(q)`` (arguments as
     :class:`PD`; g from ``robot``, default the one simulated)."""
 
-    kind = 2
+    kind = TorqueLaw.PD_GRAVITY
     law = "Kp e + Kd ed + g(q)"
 
 
@@ -79,5 +92,5 @@ class ComputedTorque(Controller):
     its friction): with a perfect model the error obeys ``e'' + Kd e' + Kp e = 0``
     (arguments as :class:`PD`)."""
 
-    kind = 3
+    kind = TorqueLaw.COMPUTED_TORQUE
     law = "D(q)(qdd_d + Kd ed + Kp e) + C qd + g + tau_f"

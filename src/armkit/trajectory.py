@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from .errors import InputError, brief
 from .model import Robot
 
-__all__ = ["EnergyBalance", "Event", "SimulationWarning", "Trajectory"]
+__all__ = ["EnergyBalance", "Event", "SimulationWarning", "StoppedEarlyWarning", "Trajectory"]
 
 Array = NDArray[np.float64]
 
@@ -30,6 +30,14 @@ STEP_BUDGET, TIME_BUDGET = "step budget", "time budget"
 class SimulationWarning(RuntimeWarning):
     """A run stopped before its end for a reason other than a joint limit it was asked to
     stop at (a blow-up, a singular D, a budget, a solver failure)."""
+
+
+class StoppedEarlyWarning(UserWarning):
+    """A run ended before its duration at a joint limit, as ``joint_limits="stop"`` (the
+    default) asks: the message names the joint, the limit and the time.
+    ``joint_limits="clamp"`` holds the joint at its limit and goes on; ``"ignore"`` runs
+    through it. Silence it with ``warnings.filterwarnings("ignore",
+    category=armkit.StoppedEarlyWarning)``."""
 
 
 # ------------------------------------------------------------------------------ results

@@ -1,61 +1,71 @@
-"""Compiled fixed-step integrators of the notes' §5 equations of motion, around the one
-forward-dynamics kernel's steps (``dynamics.forward_row``: Newton-Euler for the bias, the
-composite inertias for D, the one Cholesky, in the order ``dynamics.forward_dynamics`` runs
-them, so the same numbers to the bit).
+"""Compiled integrators of the notes' §5 equations of motion, around the one forward-dynamics
+kernel's steps (``dynamics.forward_row``: Newton-Euler for the bias, the composite inertias
+for D, the one Cholesky, in the order ``dynamics.forward_dynamics`` runs them, so the same
+numbers to the bit), reached through one seam, :func:`accelerations`.
 
-The state of a run is ``y = [q; qd; W; W_f]`` (``2n + 2`` numbers): the joint values and
-velocities, the work ``W = int qd . tau dt`` the joint torques have done and the energy
-``W_f = int qd . tau_f dt`` friction has taken, so that ``K + P - (W - W_f)`` stays at its
-start value (the energy balance the API checks). Its rate is
+The state of a run is ``y = [q; qd; W; W_f]`` (armkit._simlayout.columns): the joint
+values and velocities, the work ``W = int qd . tau dt`` the joint torques have done and the
+energy ``W_f = int qd . tau_f dt`` friction has taken, so that ``K + P - (W - W_f)`` stays at
+its start value (the energy balance the API checks). Its rate is
 
     d/dt [q; qd; W; W_f] = [qd; qdd; qd . tau; qd . tau_f],
     D(q) qdd + C(q, qd) qd + g(q) = tau - tau_f,     tau_f = viscous qd + coulomb tanh(qd / v)
 
-with ``tau`` from the run's torque source (``source_torque``) and the Coulomb term smoothed
-over joint speeds of about ``v`` (the plant's ``speed``; ``v = 0`` is the bare sign, which
-chatters where a joint stops). A joint held at a limit (``lock[j] = +1`` upper, ``-1``
-lower) has ``qd_j = qdd_j = 0``; the others move by the dynamics with it held
-(``held_dynamics``), and ``lam[j]`` is the torque the stop supplies.
+with ``tau`` from the run's torque source (:func:`source_torque`, a ``_simlayout.Source``) and
+the Coulomb term smoothed over joint speeds of about ``v`` (the plant's ``speed``; ``v =
+0`` is the bare sign). A joint held at a limit (``lock[j] = +1`` upper, ``-1`` lower) has
+``qd_j = qdd_j = 0``; the others move by the dynamics with it held (:func:`held_dynamics`),
+and ``lam[j]`` is the torque the stop supplies.
 
-Tuples passed in (all arrays float64):
-
-- ``plant = (model, friction (2, n): viscous and Coulomb rows, speed v, rubbing)``: ``model``
-  is the packed robot with its own friction off (the smoothed law above replaces it);
-  ``rubbing`` is False when every friction coefficient is zero (nothing to compute).
-- ``src = (kind, times (m,), values (m, n), gains (2, n), knots (p + 1,), coef (p, 4, n),
-  tau_max (n,), cmodel, cfriction (2, n))``: the torque source. ``tau(t)`` is the table
-  ``(times, values)`` interpolated linearly (held before the first and after the last
-  time; one row is a constant), plus for ``kind`` PD, PD_GRAVITY or COMPUTED_TORQUE the
-  control law on the error ``e = q_d - q``, ``ed = qd_d - qd`` from the target, a piecewise
-  cubic ``q_d(t) = c0 + c1 s + c2 s^2 + c3 s^3`` (``s = t - knots[i]``; held, at rest,
-  outside the knots), with the controller's model ``cmodel`` (friction off) and its
-  friction ``cfriction``; then clipped to ``+-tau_max``.
-
-Kernels never raise: a step reports a singular D or a state that is no longer finite by
-its status (``OK``, ``SINGULAR``, ``BLOWUP``, ``LIMIT``).
+The pieces, each once: the torque source; :func:`rates`; one :func:`step` of RK4,
+semi-implicit Euler or Dormand-Prince; the one fixed-step loop :func:`advance`, which
+:func:`run` drives for each member, and for blocks of ``LANES`` members in lanes while
+nothing happens in them (the same loop on lane values); the one adaptive loop
+:func:`adaptive_run` (scipy's RK45, compiled). Every name passed in (the plant, the source,
+the grid, the statuses, the columns) is defined in armkit._simlayout. Kernels never
+raise: a step reports what stopped it by its ``Status``.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
+from numba import objmode, types
+from numba.extending import overload
 
+from .._simlayout import (
+    Grid,
+    Guard,
+    Integrator,
+    LimitMode,
+    Method,
+    Plant,
+    Source,
+    Status,
+    Tolerance,
+    TorqueLaw,
+    call,
+    columns,
+    joints,
+)
 from . import dynamics, statics
 from .compile import jit
 from .lanes import LANES, empty_for, lane_array, sign, zeros_for
 from .linalg import cholesky, cholesky_solve
 
-# torque sources
-TABLE, PD, PD_GRAVITY, COMPUTED_TORQUE = 0, 1, 2, 3
-# integrators
-RK4, SEMI_IMPLICIT_EULER, DORMAND_PRINCE = 0, 1, 2
-# joint limits
-IGNORE, STOP, CLAMP = 0, 1, 2
-# statuses (a run's, per member)
-OK, SINGULAR, BLOWUP, LIMIT, RELEASED, FULL, TOO_SMALL = 0, 1, 2, 3, 4, 5, 6
 # scipy's RK45 step-size control (scipy.integrate._ivp.rk)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+columns = jit(inline="always")(columns)
+joints = jit(inline="always")(joints)
+
+
+@jit(inline="always")
+def named(plant, src, integrator):
+    """The plant, the source and the integrator by their names (armkit._simlayout): Python
+    passes them as plain tuples, which numba's dispatcher types fast."""
+    return Plant(*plant), Source(*src), Integrator(*integrator)
 
 
 # ------------------------------------------------------------------------ the torque source
@@ -76,14 +86,14 @@ def segment(x, t):
 @jit
 def table_torque(times, values, t, out):
     """``out[j]`` = the table interpolated linearly at t (held outside it)."""
-    m, n = values.shape
-    if m == 1 or t <= times[0]:
+    rows, n = values.shape
+    if rows == 1 or t <= times[0]:
         for j in range(n):
             out[j] = values[0, j]
         return
-    if t >= times[m - 1]:
+    if t >= times[rows - 1]:
         for j in range(n):
-            out[j] = values[m - 1, j]
+            out[j] = values[rows - 1, j]
         return
     i = segment(times, t)
     w = (t - times[i]) / (times[i + 1] - times[i]) if times[i + 1] > times[i] else 1.0
@@ -119,69 +129,160 @@ def friction_torque(friction, j, speed, qd):
     return friction[0, j] * qd + friction[1, j] * s
 
 
+def has_python(token):
+    """The source has a Python torque or target (a token >= 0; -1 none; None in lanes,
+    where nothing of it is compiled)."""
+    return token is not None and token >= 0
+
+
+@overload(has_python, inline="always")
+def _has_python(token):
+    if isinstance(token, types.NoneType):
+        return lambda token: False
+    return lambda token: token >= 0
+
+
 @jit
-def source_torque(src, cmodel, speed, t, Q, QD, out, V, A, F):
-    """``out[0] = tau(t, q, qd)`` of the source, for ``Q``, ``QD`` (1, n); ``V`` and ``A``
-    (1, n) are scratch, ``F`` (1, 6) zeros. ``cmodel`` is ``src[7]``, or None for runs in
-    lanes, whose sources need no model (the branches that do are then not compiled)."""
-    kind, times, values, gains, knots, coef, tau_max, _, cfriction = src
+def python_source(token, t, y):
+    """Run the call's Python torque or target at (t, y) (armkit._simlayout.call: it writes
+    the source's table or target) and return its Status."""
+    with objmode(status="int64"):
+        status = call(token, t, y)
+    return status
+
+
+@jit
+def pd_law(src, t, Q, QD, V):
+    """``V = Kp e + Kd ed`` (1, n) with ``e = q_d - q``, ``ed = qd_d - qd`` from the target,
+    plus ``qdd_d`` for computed torque (the acceleration asked for)."""
+    for j in range(Q.shape[1]):
+        q_d, qd_d, qdd_d = target_at(src.knots, src.coef, t, j)
+        V[0, j] = src.gains[0, j] * (q_d - Q[0, j]) + src.gains[1, j] * (qd_d - QD[0, j])
+        if src.kind == TorqueLaw.COMPUTED_TORQUE:
+            V[0, j] += qdd_d
+
+
+@jit
+def computed_torque(src, cmodel, speed, Q, QD, V, tau, A, F):
+    """``tau += D(q) v + C qd + g + tau_f`` on the controller's model: Newton-Euler at
+    ``qdd = v`` (``V``), with its friction; ``A`` is scratch, ``F`` zeros."""
+    for j in range(Q.shape[1]):
+        tau[j] += friction_torque(src.cfriction, j, speed, QD[0, j])
+    dynamics.inverse_dynamics(cmodel, Q, QD, V, F, A)
+    for j in range(Q.shape[1]):
+        tau[j] += A[0, j]
+
+
+@jit
+def source_torque(src, cmodel, speed, t, y, Q, QD, out, V, A, F):
+    """``out[0] = tau(t, q, qd)`` of the source at the state y, ``Q``, ``QD`` (1, n): the
+    table (after the Python torque or target, if any, has written it), plus the
+    controller's law, clipped to ``+-tau_max``; ``V`` and ``A`` (1, n) are scratch, ``F``
+    (1, 6) zeros. ``cmodel`` is ``src.cmodel``, or None for runs in lanes, whose laws need no
+    model (the branches that do are then not compiled). Returns the Python's Status (OK)."""
+    if has_python(src.callback):
+        status = python_source(src.callback, t, y)
+        if status != Status.OK:
+            return status
     n = Q.shape[1]
     tau = out[0]
-    table_torque(times, values, t, tau)
-    if kind != TABLE:
-        for j in range(n):
-            q_d, qd_d, qdd_d = target_at(knots, coef, t, j)
-            e, ed = q_d - Q[0, j], qd_d - QD[0, j]
-            V[0, j] = gains[0, j] * e + gains[1, j] * ed  # PD
-            if kind == COMPUTED_TORQUE:
-                V[0, j] += qdd_d  # the acceleration asked for
-        if kind == PD:
+    table_torque(src.times, src.values, t, tau)
+    if src.kind != TorqueLaw.TABLE:
+        pd_law(src, t, Q, QD, V)
+        if src.kind == TorqueLaw.PD:
             for j in range(n):
                 tau[j] += V[0, j]
         elif cmodel is None:
             pass
-        elif kind == PD_GRAVITY:
+        elif src.kind == TorqueLaw.PD_GRAVITY:
             for j in range(n):
                 tau[j] += V[0, j]
             statics.gravity_torques(cmodel, Q, V)  # V <- g(q)
             for j in range(n):
                 tau[j] += V[0, j]
-        else:  # D(q) v + C qd + g + tau_f: Newton-Euler at qdd = v
-            for j in range(n):
-                tau[j] += friction_torque(cfriction, j, speed, QD[0, j])
-            dynamics.inverse_dynamics(cmodel, Q, QD, V, F, A)
-            for j in range(n):
-                tau[j] += A[0, j]
+        elif src.kind == TorqueLaw.COMPUTED_TORQUE:
+            computed_torque(src, cmodel, speed, Q, QD, V, tau, A, F)
     for j in range(n):
-        tau[j] = min(max(tau[j], -tau_max[j]), tau_max[j])
+        tau[j] = min(max(tau[j], -src.tau_max[j]), src.tau_max[j])
+    return Status.OK
+
+
+@jit(inline="always")
+def lane_source(src):
+    """The source of runs in lanes: without its model (a table or PD needs none) and without
+    Python (runs in lanes have none): what needs them is not compiled."""
+    return Source(src.kind, src.times, src.values, src.gains, src.knots, src.coef, src.tau_max,
+                  None, src.cfriction, None)  # fmt: skip
 
 
 # ---------------------------------------------------------------------------- dynamics
-@jit
-def forward_dynamics_work(X, n):
-    """Scratch of ``dynamics.forward_row`` on rows like X (``lanes.empty_for``): ``(S,
-    M, frames, D, L, zero, bias, rhs)``."""
-    S, M, frames = dynamics.scratch_apart(X, n)
-    return (
-        S, M, frames, empty_for(X, (1, n, n)), empty_for(X, (n, n)), zeros_for(X, (1, n)),
-        empty_for(X, (1, n)), empty_for(X, (n,)),
-    )  # fmt: skip
+class ForwardWork(NamedTuple):
+    """Scratch of ``dynamics.forward_row``."""
+
+    S: Any
+    M: Any
+    frames: Any
+    D: Any
+    L: Any
+    zero: Any
+    bias: Any
+    rhs: Any
+
+
+class RatesWork(NamedTuple):
+    """Scratch of ``rates`` (plain arrays, or LaneArrays for runs in lanes): the forward
+    dynamics' own; rows (1, n) of joint values, velocities, torques, net torques and
+    accelerations, ``V`` scratch, ``F`` (1, 6) zeros (no end-effector wrench); the stops'
+    torques ``lam`` (n,) and the point the walk was about ``at`` (3,). (Only what ``rates``
+    needs: numba passes a tuple's every array at every call, 4 to 6 per step.)"""
+
+    fd: ForwardWork
+    Q: Any
+    QD: Any
+    TAU: Any
+    NET: Any
+    QDD: Any
+    V: Any
+    F: Any
+    lam: Any
+    at: Any
+
+
+class Work(NamedTuple):
+    """Scratch of one run: the rates', the stages of a step (7, state), and what a step's
+    first stage leaves for the sample at its start (``keep_start``: the torque, K and P)."""
+
+    rates: RatesWork
+    stages: Any
+    start_tau: Any
+    start_K: Any
+    start_P: Any
 
 
 @jit
 def work_arrays(X, n):
-    """Scratch of one run on rows like X (a plain array, or a LaneArray for runs in lanes:
-    ``lanes.empty_for``): ``(fd, Q, QD, TAU, NET, QDD, V, F, k, lam, start, at)``, the
-    forward-dynamics kernel's own, rows (1, n) for the joint arrays, ``F`` (1, 6) zeros (no
-    end-effector wrench), the stages ``k`` (7, 2n + 2), the stops' torques ``lam`` (n,),
-    what a step's first stage leaves for its sample ``start`` (n + 2,: the torque, K and
-    P; ``keep_start``) and the point its walk was about ``at`` (3,)."""
-    return (
-        forward_dynamics_work(X, n), empty_for(X, (1, n)), empty_for(X, (1, n)),
-        empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
-        zeros_for(X, (1, 6)), empty_for(X, (7, 2 * n + 2)), zeros_for(X, (n,)),
-        zeros_for(X, (n + 2,)), zeros_for(X, (3,)),
+    """The :class:`Work` of a run on rows like X (a plain array, or a LaneArray for runs in
+    lanes: ``lanes.empty_for``)."""
+    S, M, frames = dynamics.scratch_apart(X, n)
+    fd = ForwardWork(S, M, frames, empty_for(X, (1, n, n)), empty_for(X, (n, n)),
+                     zeros_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (n,)))  # fmt: skip
+    rates = RatesWork(
+        fd, empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
+        empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), zeros_for(X, (1, 6)),
+        zeros_for(X, (n,)), zeros_for(X, (3,)),
     )  # fmt: skip
+    stages = empty_for(X, (7, columns(n).state))
+    return Work(rates, stages, zeros_for(X, (n,)), zeros_for(X, (1,)), zeros_for(X, (1,)))
+
+
+@jit(inline="always")
+def accelerations(model, Q, QD, NET, F, QDD, fd):
+    """``QDD[0] = D^-1 (net - h)``: the one seam through which the integrators reach forward
+    dynamics (``dynamics.forward_row``). Returns ``(solved, P)``: False when D is not
+    positive definite; P the point the walk's twists and inertias are about (``keep_start``
+    takes the energies from them)."""
+    return dynamics.forward_row(model, Q, QD, NET, F, np.int64(0), QDD, fd.S, fd.M, fd.frames,
+                                fd.D, fd.L, fd.zero, fd.bias, fd.rhs)  # fmt: skip
 
 
 @jit
@@ -223,119 +324,150 @@ def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
     return True
 
 
-@jit
-def rates(plant, src, t, y, lock, dy, work):
-    """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring). Returns OK, or SINGULAR
-    when D (with the held joints held) is not positive definite."""
-    model, friction, speed, rubbing = plant
-    fd_work, Q, QD, TAU, NET, QDD, V, F, _, lam, _, at = work
-    n = Q.shape[1]
-    held = False
-    for j in range(n):
-        Q[0, j] = y[j]
-        QD[0, j] = y[n + j]
-    if lock is not None:  # (None for runs in lanes, which hold no joint: not compiled there)
-        for j in range(n):
+def hold(QD, lock):
+    """Zero the velocities of the held joints; True if any is held (None: runs in lanes,
+    which hold none)."""
+
+
+@overload(hold, inline="always")
+def _hold(QD, lock):
+    if isinstance(lock, types.NoneType):
+        return lambda QD, lock: False
+
+    def impl(QD, lock):
+        held = False
+        for j in range(lock.shape[0]):
             if lock[j] != 0.0:
                 QD[0, j] = 0.0
                 held = True
-    if src[0] == TABLE and src[2].shape[0] == 1:  # a constant: no call
-        values = src[2]
+        return held
+
+    return impl
+
+
+@jit
+def rates(plant, src, t, y, lock, dy, work):
+    """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring), on the scratch ``work``
+    (a RatesWork). Returns OK; SINGULAR when D (with the held joints held) is not positive
+    definite; CALLBACK when a Python torque raised."""
+    Q, QD, TAU, NET, QDD = work.Q, work.QD, work.TAU, work.NET, work.QDD
+    n = Q.shape[1]
+    c = columns(n)
+    for j in range(n):
+        Q[0, j] = y[c.q + j]
+        QD[0, j] = y[c.qd + j]
+    held = hold(QD, lock)
+    constant = src.kind == TorqueLaw.TABLE and src.values.shape[0] == 1
+    if constant and not has_python(src.callback):  # a constant: no call
         for j in range(n):
-            TAU[0, j] = values[0, j]
+            TAU[0, j] = src.values[0, j]
     else:  # NET: scratch until below
-        source_torque(src, src[7], speed, t, Q, QD, TAU, V, NET, F)
+        status = source_torque(src, src.cmodel, plant.speed, t, y, Q, QD, TAU, work.V, NET,
+                               work.F)  # fmt: skip
+        if status != Status.OK:
+            return status
     power, loss = 0.0, 0.0
     for j in range(n):
-        tau_f = friction_torque(friction, j, speed, QD[0, j]) if rubbing else 0.0
+        tau_f = friction_torque(plant.friction, j, plant.speed, QD[0, j]) if plant.rubbing else 0.0
         NET[0, j] = TAU[0, j] - tau_f
         power += QD[0, j] * TAU[0, j]
         loss += QD[0, j] * tau_f
-    if lock is not None:
-        if held and not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
-            return SINGULAR
+    if lock is not None:  # (not compiled for runs in lanes)
+        if held and not held_dynamics(plant.model, Q, QD, NET, work.F, lock, QDD, work.lam):
+            return Status.SINGULAR
     if not held:
-        S, M, frames, D, L, zero, bias, rhs = fd_work
-        first = np.int64(0)  # (not the literal 0: numba would compile the callees again)
-        solved, P = dynamics.forward_row(
-            model, Q, QD, NET, F, first, QDD, S, M, frames, D, L, zero, bias, rhs
-        )
+        solved, P = accelerations(plant.model, Q, QD, NET, work.F, QDD, work.fd)
         if not solved:
-            return SINGULAR
-        at[0], at[1], at[2] = P
+            return Status.SINGULAR
+        work.at[0], work.at[1], work.at[2] = P
     for j in range(n):
-        dy[j] = QD[0, j]
-        dy[n + j] = QDD[0, j]
-    dy[2 * n] = power
-    dy[2 * n + 1] = loss
-    return OK
+        dy[c.q + j] = QD[0, j]
+        dy[c.qd + j] = QDD[0, j]
+    dy[c.work] = power
+    dy[c.dissipated] = loss
+    return Status.OK
 
 
 # ----------------------------------------------------------------------------- one step
+@jit(inline="always")
+def keep_start(model, work):
+    """What a step's first stage leaves for the sample at its start: the stage's torque and,
+    from its walk, K and P (``dynamics.walk_energies``; meaningless when a joint is held:
+    the walk did not run, and the sample does not take them then)."""
+    r = work.rates
+    for j in range(r.QD.shape[1]):
+        work.start_tau[j] = r.TAU[0, j]
+    P = (r.at[0], r.at[1], r.at[2])
+    K, V = dynamics.walk_energies(model, r.QD, np.int64(0), r.fd.D, r.fd.M, P)
+    work.start_K[0], work.start_P[0] = K, V
+
+
 @jit
 def dormand_prince(plant, src, tab, t, h, y, out, lock, work):
-    """One Dormand-Prince 5(4) step (scipy's RK45 tableau ``tab = (A, B, C, E, P)``) from
-    (t, y) with ``k[0] = f(t, y)`` already in the stages: ``out`` = the fifth-order
-    solution, ``k[6] = f(t + h, out)``. Returns the status of the rates."""
-    A, B, C = tab[0], tab[1], tab[2]
-    k = work[8]
+    """One Dormand-Prince 5(4) step (scipy's RK45 tableau) from (t, y) with ``k[0] = f(t,
+    y)`` already in the stages: ``out`` = the fifth-order solution, ``k[6] = f(t + h,
+    out)``. Returns the status of the rates."""
+    k = work.stages
     m = y.shape[0]
     for s in range(1, 6):
         for i in range(m):
             acc = 0.0
             for j in range(s):
-                acc += A[s, j] * k[j, i]
+                acc += tab.A[s, j] * k[j, i]
             out[i] = y[i] + h * acc
-        status = rates(plant, src, t + C[s] * h, out, lock, k[s], work)
-        if status != OK:
+        status = rates(plant, src, t + tab.C[s] * h, out, lock, k[s], work.rates)
+        if status != Status.OK:
             return status
     for i in range(m):
         acc = 0.0
         for j in range(6):
-            acc += B[j] * k[j, i]
+            acc += tab.B[j] * k[j, i]
         out[i] = y[i] + h * acc
-    return rates(plant, src, t + h, out, lock, k[6], work)
+    return rates(plant, src, t + h, out, lock, k[6], work.rates)
 
 
 @jit
-def step(plant, src, method, tab, t, h, y, lock, out, work):
+def step(plant, src, integrator, t, h, y, lock, out, work):
     """``out = y(t + h)`` by one step of the method from ``y = y(t)``: classic RK4 (four
     rates, weights 1/6, 1/3, 1/3, 1/6), semi-implicit (symplectic) Euler, ``qd += h qdd;
     q += h qd`` with the new qd, or Dormand-Prince's fifth-order solution (no error control:
     a step of a chosen length, for locating events). Returns the status of the rates."""
-    k = work[8]
+    method = integrator.method
+    k = work.stages
     m = y.shape[0]
-    n = (m - 2) // 2
-    if method == DORMAND_PRINCE or method == SEMI_IMPLICIT_EULER:
-        status = rates(plant, src, t, y, lock, k[0], work)
-        if status != OK:
+    n = joints(m)
+    c = columns(n)
+    if method == Method.DORMAND_PRINCE or method == Method.SEMI_IMPLICIT_EULER:
+        status = rates(plant, src, t, y, lock, k[0], work.rates)
+        if status != Status.OK:
             return status
-        keep_start(plant[0], work)
-        if method == DORMAND_PRINCE:
-            return dormand_prince(plant, src, tab, t, h, y, out, lock, work)
+        keep_start(plant.model, work)
+        if method == Method.DORMAND_PRINCE:
+            return dormand_prince(plant, src, integrator, t, h, y, out, lock, work)
         for i in range(m):
             out[i] = y[i] + h * k[0, i]
         for j in range(n):
-            out[j] = y[j] + h * out[n + j]
-        return OK
+            out[c.q + j] = y[c.q + j] + h * out[c.qd + j]
+        return Status.OK
     for s in range(4):
-        c = 0.0 if s == 0 else (0.5 if s < 3 else 1.0)
+        a = 0.0 if s == 0 else (0.5 if s < 3 else 1.0)
         if s == 0:
             for i in range(m):
                 out[i] = y[i]
         else:
             for i in range(m):
-                out[i] = y[i] + c * h * k[s - 1, i]
-        status = rates(plant, src, t + c * h, out, lock, k[s], work)
-        if status != OK:
+                out[i] = y[i] + a * h * k[s - 1, i]
+        status = rates(plant, src, t + a * h, out, lock, k[s], work.rates)
+        if status != Status.OK:
             return status
         if s == 0:
-            keep_start(plant[0], work)
+            keep_start(plant.model, work)
     for i in range(m):
         out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
-    return OK
+    return Status.OK
 
 
+# ------------------------------------------------------------------- checks and releases
 @jit(inline="always")
 def any_held(lock):
     """Is any joint held at a limit (``lock[j] != 0``)?"""
@@ -345,261 +477,284 @@ def any_held(lock):
     return False
 
 
-@jit(inline="always")
-def keep_start(model, work):
-    """What a step's first stage leaves for the sample at its start: ``start = (tau, K,
-    P)``, the stage's torque and, from its walk, the energies (``dynamics.walk_energies``;
-    meaningless when a joint is held: the walk did not run, and ``run`` does not take
-    them then)."""
-    fd, QD, TAU, start, at = work[0], work[2], work[3], work[10], work[11]
-    n = QD.shape[1]
-    for j in range(n):
-        start[j] = TAU[0, j]
-    P = (at[0], at[1], at[2])
-    start[n], start[n + 1] = dynamics.walk_energies(model, QD, np.int64(0), fd[3], fd[1], P)
+def is_free(lock, j):
+    """Joint j is not held (None: runs in lanes, which hold none)."""
+
+
+@overload(is_free, inline="always")
+def _is_free(lock, j):
+    if isinstance(lock, types.NoneType):
+        return lambda lock, j: True
+    return lambda lock, j: lock[j] == 0.0
 
 
 @jit
-def check_state(y, n, lock, limits, mode, max_speed):
+def check_state(y, lock, guard):
     """``(status, joint)`` of a new state: BLOWUP (not finite, or a joint speed past
     ``max_speed``), LIMIT (a free joint past its limit, unless limits are ignored), OK."""
-    for j in range(2 * n):
-        if not math.isfinite(y[j]):
-            return BLOWUP, j % n
+    n = joints(y.shape[0])
+    c = columns(n)
     for j in range(n):
-        if abs(y[n + j]) > max_speed:
-            return BLOWUP, j
-    if mode != IGNORE:
+        if not math.isfinite(y[c.q + j]):
+            return Status.BLOWUP, j
+    for j in range(n):
+        if not math.isfinite(y[c.qd + j]):
+            return Status.BLOWUP, j
+    for j in range(n):
+        if abs(y[c.qd + j]) > guard.max_speed:
+            return Status.BLOWUP, j
+    if guard.mode != LimitMode.IGNORE:
         for j in range(n):
-            if lock[j] == 0.0 and (y[j] < limits[j, 0] or y[j] > limits[j, 1]):
-                return LIMIT, j
-    return OK, -1
+            q = y[c.q + j]
+            if is_free(lock, j) and (q < guard.limits[j, 0] or q > guard.limits[j, 1]):
+                return Status.LIMIT, j
+    return Status.OK, -1
 
 
 @jit
 def release(plant, src, t, y, lock, work):
     """Let go of the held joints whose stop would have to pull (``lock[j] lam[j] > 0``):
     they move away from the limit from here. Returns the first joint let go, or -1."""
-    n = lock.shape[0]
-    if rates(plant, src, t, y, lock, work[8][0], work) != OK:
+    if rates(plant, src, t, y, lock, work.stages[0], work.rates) != Status.OK:
         return -1
-    lam = work[9]
     first = -1
-    for j in range(n):
-        if lock[j] * lam[j] > 0.0:
+    for j in range(lock.shape[0]):
+        if lock[j] * work.rates.lam[j] > 0.0:
             lock[j] = 0.0
             first = j if first < 0 else first
     return first
 
 
-# ------------------------------------------------------------------------------- a run
-@jit(nogil=True)
-def run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until, OUT,
-        INFO):  # fmt: skip
-    """Advance every member b (rows of Y, LOCK, K, OUT, INFO) from step ``K[b]`` (state
-    ``Y[b]``) to step ``until`` of the time grid ``grid = (h, duration, steps)`` (step k at
-    ``t_k = k h``, the last at ``duration``), writing the start (at step 0) and the state
-    after each step k with ``k % stride == 0`` or ``k == steps`` into ``OUT[b, sample(k),
-    :2n + 2]`` (and, when
-    OUT has 2n more columns, the sample's qdd and tau after them, from the first stage of
-    the step that leaves it; with two more, the sample's K and P from the same stage, unless
-    a joint is held: NaN then). A sample's first qdd and its K are NaN until that step has
-    run (``unfilled``: the caller fills the samples no step leaves). A member stops early
-    at a step whose status is not OK (its state and K stay before that step), or after
-    letting a held joint go (RELEASED, before the step), and records ``INFO[b] = (status,
-    step, joint)``. Returns -1 for arrays that do not fit, else 0."""
-    h, duration, steps = grid
-    B, m = Y.shape
-    n = (m - 2) // 2
-    if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B:
-        return -1
-    if not out_fits(OUT, m, n) or K.shape[0] != B or INFO.shape[0] != B or INFO.shape[1] != 3:
-        return -1
-    wide = OUT.shape[2] >= m + 2 * n  # room for each sample's qdd and tau
-    energies = OUT.shape[2] == m + 2 * n + 2  # and its K and P
-    work = work_arrays(Y, n)
-    start = work[10]
-    y_next = np.empty(m)
-    for b in range(B):
-        y, lock = Y[b], LOCK[b]
-        INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
-        k = int(K[b])
-        if k == 0:  # the start is sample 0
-            for i in range(m):
-                OUT[b, 0, i] = y[i]
-            unfilled(OUT, b, 0, m, n)
-        while k < until:
-            t = k * h
-            t_next = duration if k + 1 >= steps else (k + 1) * h
+# ---------------------------------------------------------------------- the fixed-step loop
+class Views(NamedTuple):
+    """A run's (or a block's) numbers as plain ``(..., L)`` arrays, one column per run of
+    the L (1, or LANES in lanes): the state before and after the step, and what the step's
+    first stage left (``stages[0]``, ``start_*``), for the writes and checks made per run."""
+
+    y: Any
+    y_next: Any
+    stages: Any
+    start_tau: Any
+    start_K: Any
+    start_P: Any
+
+
+@jit(inline="always")
+def store_states(OUT, b, r, y):
+    """Sample r of runs b, b + 1, ... (the columns of y): their states; their first qdd and
+    their K NaN until the step that leaves the sample has given them."""
+    c = columns(joints(y.shape[0]))
+    for lane in range(y.shape[1]):
+        for i in range(c.state):
+            OUT[b + lane, r, i] = y[i, lane]
+        OUT[b + lane, r, c.qdd] = np.nan
+        OUT[b + lane, r, c.kinetic] = np.nan
+
+
+@jit(inline="always")
+def store_rates(OUT, b, r, views, held):
+    """Sample r of runs b, b + 1, ...: qdd, tau (and K, P unless a joint is held) from the
+    first stage of the step that leaves it."""
+    n = views.start_tau.shape[0]
+    c = columns(n)
+    for lane in range(views.y.shape[1]):
+        for j in range(n):
+            OUT[b + lane, r, c.qdd + j] = views.stages[0, c.qd + j, lane]
+            OUT[b + lane, r, c.tau + j] = views.start_tau[j, lane]
+        OUT[b + lane, r, c.kinetic] = np.nan if held else views.start_K[0, lane]
+        OUT[b + lane, r, c.potential] = np.nan if held else views.start_P[0, lane]
+
+
+@jit
+def check_states(y, lock, guard):
+    """``check_state`` of each run's new state (the columns of y): the first not OK."""
+    for lane in range(y.shape[1]):
+        status, joint = check_state(y[:, lane], lock, guard)
+        if status != Status.OK:
+            return status, joint
+    return Status.OK, -1
+
+
+@jit
+def advance(plant, src, integrator, guard, grid, y, y_next, lock, k, until, OUT, b, work, views):
+    """The fixed-step loop: from step k (state ``y = y(t_k)``) up to step ``until`` of the
+    grid, for one run (plain arrays) or a block of LANES runs in lanes (LaneArrays; ``lock``
+    None: none holds a joint). Writes sample 0 at step 0, and the state after each step k
+    with ``k % stride == 0`` or ``k == steps`` into ``OUT[b.., sample]``, and the sample's
+    qdd, tau, K and P from the first stage of the step that leaves it. Stops before a step
+    that is not OK (the state and k stay before it), or after letting a held joint go
+    (RELEASED). Returns ``(k, status, joint)``."""
+    n = views.start_tau.shape[0]
+    m = columns(n).state
+    if k == 0:  # the start is sample 0
+        store_states(OUT, b, 0, views.y)
+    while k < until:
+        t = k * grid.h
+        t_next = grid.duration if k + 1 >= grid.steps else (k + 1) * grid.h
+        held = False
+        if lock is not None:
             held = any_held(lock)
             if held:
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
-                    INFO[b, 0], INFO[b, 1], INFO[b, 2] = RELEASED, k, let_go
-                    break
-            status = step(plant, src, method, tab, t, t_next - t, y, lock, y_next, work)
-            if status == OK and wide and k % stride == 0:  # the sample at step k: qdd, tau
-                r = k // stride
-                for j in range(n):
-                    OUT[b, r, m + j] = work[8][0, n + j]
-                    OUT[b, r, m + n + j] = start[j]
-                if energies:  # and K, P (from the walk, which a held joint skips)
-                    OUT[b, r, m + 2 * n] = np.nan if held else start[n]
-                    OUT[b, r, m + 2 * n + 1] = np.nan if held else start[n + 1]
-            joint = -1
-            if status == OK:
-                status, joint = check_state(y_next, n, lock, limits, mode, max_speed)
-            if status != OK:
-                INFO[b, 0], INFO[b, 1], INFO[b, 2] = status, k, joint
-                break
+                    return k, Status.RELEASED, let_go
+        status = step(plant, src, integrator, t, t_next - t, y, lock, y_next, work)
+        if status != Status.OK:
+            return k, status, -1
+        if k % grid.stride == 0:  # the sample at step k: qdd, tau, K, P
+            store_rates(OUT, b, k // grid.stride, views, held)
+        status, joint = check_states(views.y_next, lock, guard)
+        if status != Status.OK:
+            return k, status, joint
+        for lane in range(views.y.shape[1]):
             for i in range(m):
-                y[i] = y_next[i]
-            k += 1
-            if k % stride == 0 or k == steps:
-                r = k // stride if k % stride == 0 else k // stride + 1
-                for i in range(m):
-                    OUT[b, r, i] = y[i]
-                unfilled(OUT, b, r, m, n)
-        K[b] = k
-    return 0
+                views.y[i, lane] = views.y_next[i, lane]
+        k += 1
+        if k % grid.stride == 0 or k == grid.steps:
+            store_states(OUT, b, -(-k // grid.stride), views.y)
+    return k, Status.OK, -1
 
 
-@jit(inline="always")
-def unfilled(OUT, b, r, m, n):
-    """Mark sample r of member b as waiting for the step that leaves it: NaN in its first
-    qdd and its K, where OUT has them (``run``)."""
-    if OUT.shape[2] >= m + 2 * n:
-        OUT[b, r, m] = np.nan
-    if OUT.shape[2] == m + 2 * n + 2:
-        OUT[b, r, m + 2 * n] = np.nan
+@jit
+def in_lanes(src, integrator):
+    """Runs of this source and method go in lanes: RK4 or semi-implicit Euler, a table or PD
+    torque, no Python."""
+    fixed = integrator.method == Method.RK4 or integrator.method == Method.SEMI_IMPLICIT_EULER
+    table_or_pd = src.kind == TorqueLaw.TABLE or src.kind == TorqueLaw.PD
+    return fixed and table_or_pd and src.callback < 0
 
 
-@jit(inline="always")
-def out_fits(OUT, m, n):
-    """A run's samples ``OUT (B, k, w)`` hold the state (``w = m``), and qdd and tau (``m +
-    2n``), and K and P (``m + 2n + 2``)."""
-    return OUT.shape[2] == m or OUT.shape[2] == m + 2 * n or OUT.shape[2] == m + 2 * n + 2
-
-
-@jit(nogil=True)
-def run_blocks(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until,
-               OUT, INFO):  # fmt: skip
-    """``run``, with the members in blocks of LANES stepped together in lanes
-    (armkit._kernels.lanes) while nothing happens in any of them: a block whose members
-    are at one step and hold no joint, with RK4 or semi-implicit Euler and a table or PD
-    torque, goes in lanes until a step is not OK in some lane (an event, a blow-up, a
-    singular D); ``run`` then takes every member on from where it is. The steps are the
-    same code, so each member gets the bits ``run`` alone gives it."""
-    h, duration, steps = grid
+@jit
+def advance_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT):
+    """``advance`` for blocks of LANES members together in lanes (armkit._kernels.lanes):
+    each block whose members are at one step and hold no joint, until a step is not OK in
+    one of them (an event, a blow-up, a singular D), where its members stay for ``run`` to
+    take on one at a time. The step is the same code, so each member gets the bits it gets
+    alone."""
     B, m = Y.shape
-    n = (m - 2) // 2
-    fixed = method == RK4 or method == SEMI_IMPLICIT_EULER
-    lanes_fit = fixed and (src[0] == TABLE or src[0] == PD)
-    if n < 1 or LOCK.shape[0] != B or LOCK.shape[1] != n or OUT.shape[0] != B or not lanes_fit:
-        return run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K,
-                   until, OUT, INFO)  # fmt: skip
-    if not out_fits(OUT, m, n) or K.shape[0] != B:
-        return -1
-    wide = OUT.shape[2] >= m + 2 * n
-    energies = OUT.shape[2] == m + 2 * n + 2
-    y, y_next, one = np.empty((m, LANES)), np.empty((m, LANES)), np.empty(m)
+    n = joints(m)
+    y, y_next = np.empty((m, LANES)), np.empty((m, LANES))
     y_l, y_next_l = lane_array(y), lane_array(y_next)
     work = work_arrays(y_l, n)
-    stages, start = work[8].data, work[10].data  # (7, m, LANES), (n + 2, LANES)
-    free = np.zeros(n)  # no joint held
-    # the source without its model (a table or PD needs none): what needs it is not compiled
-    lane_src = (src[0], src[1], src[2], src[3], src[4], src[5], src[6], None, src[8])
+    views = Views(y, y_next, work.stages.data, work.start_tau.data, work.start_K.data,
+                  work.start_P.data)  # fmt: skip
+    src_l = lane_source(src)
     for b in range(0, B - B % LANES, LANES):
         together = True
         for lane in range(LANES):
             together = together and K[b + lane] == K[b] and not any_held(LOCK[b + lane])
         if not together:
             continue
-        for i in range(m):
-            for lane in range(LANES):
-                y[i, lane] = Y[b + lane, i]
-        k = int(K[b])
-        if k == 0:  # the start is sample 0
-            for lane in range(LANES):
-                for i in range(m):
-                    OUT[b + lane, 0, i] = y[i, lane]
-                unfilled(OUT, b + lane, 0, m, n)
-        while k < until:
-            t = k * h
-            t_next = duration if k + 1 >= steps else (k + 1) * h
-            if step(plant, lane_src, method, tab, t, t_next - t, y_l, None, y_next_l, work) != OK:
-                break
-            fine = True
-            for lane in range(LANES):
-                for i in range(m):
-                    one[i] = y_next[i, lane]
-                fine = fine and check_state(one, n, free, limits, mode, max_speed)[0] == OK
-            if not fine:
-                break
-            if wide and k % stride == 0:  # the sample at step k: qdd, tau (and K, P)
-                r = k // stride
-                for lane in range(LANES):
-                    for j in range(n):
-                        OUT[b + lane, r, m + j] = stages[0, n + j, lane]
-                        OUT[b + lane, r, m + n + j] = start[j, lane]
-                    if energies:
-                        OUT[b + lane, r, m + 2 * n] = start[n, lane]
-                        OUT[b + lane, r, m + 2 * n + 1] = start[n + 1, lane]
+        for lane in range(LANES):
             for i in range(m):
-                for lane in range(LANES):
-                    y[i, lane] = y_next[i, lane]
-            k += 1
-            if k % stride == 0 or k == steps:
-                r = k // stride if k % stride == 0 else k // stride + 1
-                for lane in range(LANES):
-                    for i in range(m):
-                        OUT[b + lane, r, i] = y[i, lane]
-                    unfilled(OUT, b + lane, r, m, n)
+                y[i, lane] = Y[b + lane, i]
+        k, _, _ = advance(plant, src_l, integrator, guard, grid, y_l, y_next_l, None, K[b],
+                          until, OUT, b, work, views)  # fmt: skip
         for lane in range(LANES):
             for i in range(m):
                 Y[b + lane, i] = y[i, lane]
             K[b + lane] = k
-    return run(plant, src, method, tab, limits, mode, max_speed, grid, stride, Y, LOCK, K, until,
-               OUT, INFO)  # fmt: skip
+
+
+@jit
+def fits(Y, LOCK, K, OUT, END):
+    """The members' arrays fit one another: B rows each, a state of ``columns(n).state``
+    numbers, samples of ``columns(n).width``."""
+    B, m = Y.shape
+    n = joints(m)
+    c = columns(n)
+    rows = LOCK.shape[0] == B and K.shape[0] == B and OUT.shape[0] == B and END.shape[0] == B
+    return rows and n >= 1 and m == c.state and LOCK.shape[1] == n and OUT.shape[2] == c.width
+
+
+@jit
+def members(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END):
+    """``advance`` for each member b (rows of Y, LOCK, K, OUT, END) from step ``K[b]``,
+    recording how it stopped in ``END[b]`` (``_simlayout.RUN_END``: status, step, joint)."""
+    B, m = Y.shape
+    n = joints(m)
+    work = work_arrays(Y, n)
+    y_next = np.empty(m)
+    for b in range(B):
+        views = Views(Y[b].reshape((m, 1)), y_next.reshape((m, 1)),
+                      work.stages.reshape((7, m, 1)), work.start_tau.reshape((n, 1)),
+                      work.start_K.reshape((1, 1)), work.start_P.reshape((1, 1)))  # fmt: skip
+        k, status, joint = advance(plant, src, integrator, guard, grid, Y[b], y_next, LOCK[b],
+                                   K[b], until, OUT, b, work, views)  # fmt: skip
+        END[b].status, END[b].step, END[b].joint = status, k, joint
+        K[b] = k
 
 
 @jit(nogil=True)
-def step_entry(plant, src, method, tab, t, h, y, lock, out):
-    """One step from Python (events, and runs whose torque comes from Python): ``out =
-    y(t + h)``; returns the status."""
-    n = (y.shape[0] - 2) // 2
-    return step(plant, src, method, tab, t, h, y, lock, out, work_arrays(y, n))
+def run(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END):
+    """Advance every member b (rows of Y, LOCK, K, OUT, END) from step ``K[b]`` (state
+    ``Y[b]``) to step ``until`` of the grid, one member at a time (``members``). ``OUT`` is
+    (B, samples, ``columns(n).width``). Returns -1 for arrays that do not fit, else 0."""
+    if not fits(Y, LOCK, K, OUT, END):
+        return -1
+    plant, src, integrator = named(plant, src, integrator)
+    members(plant, src, integrator, Guard(*guard), Grid(*grid), Y, LOCK, K, until, OUT, END)
+    return 0
+
+
+@jit(nogil=True)
+def run_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END):
+    """``run``, with blocks of LANES members stepped together in lanes first
+    (``advance_blocks``) when the source and the method allow (``in_lanes``); then each
+    member on from where it is. Each member gets the bits ``run`` alone gives it."""
+    if not fits(Y, LOCK, K, OUT, END):
+        return -1
+    plant, src, integrator = named(plant, src, integrator)
+    guard, grid = Guard(*guard), Grid(*grid)
+    if in_lanes(src, integrator):
+        advance_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT)
+    members(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END)
+    return 0
+
+
+# ------------------------------------------------------------------ entries from Python
+@jit(nogil=True)
+def step_entry(plant, src, integrator, t, h, y, lock, out):
+    """One step from Python (events): ``out = y(t + h)``; returns the status."""
+    plant, src, integrator = named(plant, src, integrator)
+    return step(plant, src, integrator, t, h, y, lock, out, work_arrays(y, joints(y.shape[0])))
 
 
 @jit(nogil=True)
 def rates_entry(plant, src, t, y, lock, dy, lam):
-    """``dy`` at (t, y) from Python (the adaptive solvers' right-hand side); ``lam`` gets the
+    """``dy`` at (t, y) from Python (scipy's solvers' right-hand side); ``lam`` gets the
     torques of the held joints' stops. Returns the status."""
-    n = (y.shape[0] - 2) // 2
+    n = joints(y.shape[0])
     work = work_arrays(y, n)
-    status = rates(plant, src, t, y, lock, dy, work)
+    plant, src = Plant(*plant), Source(*src)
+    status = rates(plant, src, t, y, lock, dy, work.rates)
     for j in range(n):
-        lam[j] = work[9][j]
+        lam[j] = work.rates.lam[j]
     return status
 
 
 @jit(nogil=True)
 def sample_rates(plant, src, T, Y, LOCK, QDD, TAU):
-    """At the samples (rows of ``T (N, 1)``, ``Y (N, 2n + 2)``, ``LOCK (N, n)``): ``QDD`` and
-    the source's ``TAU`` (N, n); a row whose D is singular gets NaN in QDD. Returns 0."""
+    """At the samples (rows of ``T (N, 1)``, ``Y (N, state)``, ``LOCK (N, n)``): ``QDD`` and
+    the source's ``TAU`` (N, n); a row whose D is singular gets NaN in QDD. Returns the
+    first status not OK and not SINGULAR (a Python torque that raised), else 0."""
     N, m = Y.shape
-    n = (m - 2) // 2
+    n = joints(m)
+    c = columns(n)
     work = work_arrays(Y, n)
     dy = np.empty(m)
+    plant, src = Plant(*plant), Source(*src)
     for b in range(N):
-        ok = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, work) == OK
+        status = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, work.rates)
+        if status != Status.OK and status != Status.SINGULAR:
+            return status
         for j in range(n):
-            QDD[b, j] = dy[n + j] if ok else np.nan
-            TAU[b, j] = work[3][0, j]
+            QDD[b, j] = dy[c.qd + j] if status == Status.OK else np.nan
+            TAU[b, j] = work.rates.TAU[0, j]
     return 0
 
 
-# ------------------------------------------------------------------------ adaptive RK45
+# ------------------------------------------------------------------- the adaptive loop
 @jit
 def rms(x, scale):
     """``sqrt(mean((x / scale)^2))``, scipy's error norm."""
@@ -610,23 +765,23 @@ def rms(x, scale):
 
 
 @jit
-def initial_step(plant, src, t, y, f, duration, rtol, atol, lock, work):
+def initial_step(plant, src, t, y, f, tol, lock, work):
     """scipy's ``select_initial_step`` for an error of order 4 (Hairer, Norsett and Wanner,
     II.4)."""
     m = y.shape[0]
-    length = abs(duration - t)
+    length = abs(tol.duration - t)
     if length == 0.0:
         return 0.0
     scale, y1 = np.empty(m), np.empty(m)
     for i in range(m):
-        scale[i] = atol + abs(y[i]) * rtol
+        scale[i] = tol.atol + abs(y[i]) * tol.rtol
     d0, d1 = rms(y, scale), rms(f, scale)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     h0 = min(h0, length)
     for i in range(m):
         y1[i] = y[i] + h0 * f[i]
-    f1 = work[8][1]
-    if rates(plant, src, t + h0, y1, lock, f1, work) != OK:
+    f1 = work.stages[1]
+    if rates(plant, src, t + h0, y1, lock, f1, work.rates) != Status.OK:
         return h0
     for i in range(m):
         y1[i] = f1[i] - f[i]
@@ -638,136 +793,154 @@ def initial_step(plant, src, t, y, f, duration, rtol, atol, lock, work):
     return min(100.0 * h0, h1, length)
 
 
+@jit
+def rk45_step(plant, src, tab, tol, t, h_abs, y, f, lock, y_new, work):
+    """One accepted step of scipy's RK45 from (t, y) with rate f, trying ``h_abs`` first and
+    shrinking it until the error estimate is within the tolerance: ``y_new`` and the stages
+    (``k[6]`` the rate at its end). Returns ``(status, t_new, h_abs)``: where the step
+    ended and the length to try next; TOO_SMALL when it would be below scipy's smallest."""
+    k = work.stages
+    m = y.shape[0]
+    min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+    h_abs = max(h_abs, min_step)
+    rejected = False
+    while True:
+        if h_abs < min_step:
+            return Status.TOO_SMALL, t, h_abs
+        t_new = min(t + h_abs, tol.duration)
+        h = t_new - t
+        h_abs = abs(h)
+        for i in range(m):
+            k[0, i] = f[i]
+        status = dormand_prince(plant, src, tab, t, h, y, y_new, lock, work)
+        if status != Status.OK:
+            return status, t_new, h_abs
+        err = 0.0
+        for i in range(m):
+            e = 0.0
+            for j in range(7):
+                e += k[j, i] * tab.E[j]
+            scale = tol.atol + max(abs(y[i]), abs(y_new[i])) * tol.rtol
+            err += (e * h / scale) ** 2
+        err = math.sqrt(err / m)
+        if err < 1.0:
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**-0.2)
+            if rejected:
+                factor = min(1.0, factor)
+            return Status.OK, t_new, h_abs * factor
+        shrink = SAFETY * err**-0.2 if math.isfinite(err) else MIN_FACTOR
+        h_abs *= max(MIN_FACTOR, shrink)
+        rejected = True
+
+
+@jit
+def dense_samples(tab, T, t, t_end, y, y_new, k, T_OUT, Y_OUT, b, r, Q):
+    """The samples of T in (t, t_end] from scipy's quartic dense output (``Q = K^T P``, (m,
+    4) scratch), or the step's end when T is empty, into ``T_OUT[b, r..]``, ``Y_OUT[b,
+    r..]``. The step ends at ``t_end`` itself (the duration for the last one), as scipy's
+    does, not at ``t + h``, which can round past it. Returns the next free row, or -1 when
+    the output is full."""
+    m = y.shape[0]
+    h = t_end - t
+    if T.shape[0] == 0:
+        if r >= T_OUT.shape[1]:
+            return -1
+        T_OUT[b, r] = t_end
+        for i in range(m):
+            Y_OUT[b, r, i] = y_new[i]
+        return r + 1
+    if r < T.shape[0] and T[r] <= t_end:
+        for i in range(m):
+            for c in range(4):
+                acc = 0.0
+                for j in range(7):
+                    acc += k[j, i] * tab.P[j, c]
+                Q[i, c] = acc
+    while r < T.shape[0] and T[r] <= t_end:
+        T_OUT[b, r] = T[r]
+        if T[r] == t_end:
+            for i in range(m):
+                Y_OUT[b, r, i] = y_new[i]
+        else:
+            x = (T[r] - t) / h
+            for i in range(m):
+                p, acc = x, 0.0
+                for c in range(4):
+                    acc += Q[i, c] * p
+                    p *= x
+                Y_OUT[b, r, i] = y[i] + h * acc
+        r += 1
+    return r
+
+
+@jit
+def rk45_start(plant, src, tol, t, y, f, lock, work):
+    """A run (re)starting at t, as a new solver does: held joints let go where their stops
+    would pull, the rate f, scipy's first step. Returns ``(status, joint, h_abs)``."""
+    if any_held(lock):
+        let_go = release(plant, src, t, y, lock, work)
+        if let_go >= 0:
+            return Status.RELEASED, let_go, 0.0
+    status = rates(plant, src, t, y, lock, f, work.rates)
+    if status != Status.OK:
+        return status, -1, 0.0
+    return Status.OK, -1, initial_step(plant, src, t, y, f, tol, lock, work)
+
+
 @jit(nogil=True)
-def adaptive_run(plant, src, tab, limits, mode, max_speed, tol, T, Y, LOCK, STATE, FS, NEXT,
-                 budget, OUT, INFO):  # fmt: skip
+def adaptive_run(plant, src, integrator, guard, tol, T, Y, LOCK, STATE, FS, NEXT, budget, T_OUT,
+                 Y_OUT, END):  # fmt: skip
     """scipy's RK45 (Dormand-Prince 5(4), its step-size control and quartic dense output),
-    compiled: for every member b (rows of Y, LOCK, STATE, FS, NEXT, OUT, INFO) from time
-    ``STATE[b, 0]`` (state ``Y[b]``, rate ``FS[b]``; step length ``STATE[b, 1]``, 0 to start
-    afresh as a new solver does) up to ``tol = (duration, rtol, atol)``'s duration, at most
-    ``budget`` steps this call (``STATE[b, 3]`` counts them all). Samples: the dense output
-    at each time of ``T`` passed (``OUT[b, NEXT[b]]``), or every step's end when ``T`` is
-    empty (FULL when OUT is full). Stops early as ``run`` does (``INFO[b] = (status, -1,
-    joint)``; a LIMIT or BLOWUP leaves the state before the step and ``STATE[b, 2]`` = the
-    end of the step that crossed); TOO_SMALL when the step falls below scipy's minimum."""
-    duration, rtol, atol = tol
-    P, E = tab[4], tab[3]
-    B_, m = Y.shape
-    n = (m - 2) // 2
-    work = work_arrays(Y, n)
-    k = work[8]
-    y_new, scale, Q = np.empty(m), np.empty(m), np.empty((m, 4))
-    cap = OUT.shape[1]
-    for b in range(B_):
-        y, lock, f = Y[b], LOCK[b], FS[b]
-        INFO[b, 0], INFO[b, 1], INFO[b, 2] = OK, -1, -1
-        t, h_abs = STATE[b, 0], STATE[b, 1]
-        taken = 0
-        if t >= duration:
+    compiled: for every member b (rows of Y, LOCK, STATE, FS, NEXT, T_OUT, Y_OUT, END) from
+    ``STATE[b].t`` (state ``Y[b]``, rate ``FS[b]``; ``_simlayout.RK45_STATE``) up to the
+    duration, at most ``budget`` steps this call. Samples: the dense output at each time of
+    ``T`` passed, or every step's end when ``T`` is empty (FULL when the output is full),
+    from row ``NEXT[b]`` on. Stops early as ``run`` does (``END[b]``); a LIMIT or BLOWUP
+    leaves the state before the step, ``STATE[b].t_end`` the end of the step that crossed."""
+    plant, src, integrator = named(plant, src, integrator)
+    guard, tol, tab = Guard(*guard), Tolerance(*tol), integrator
+    m = Y.shape[1]
+    work = work_arrays(Y, joints(m))
+    y_new, Q = np.empty(m), np.empty((m, 4))
+    for b in range(Y.shape[0]):
+        y, lock, f, state = Y[b], LOCK[b], FS[b], STATE[b]
+        END[b].status, END[b].step, END[b].joint = Status.OK, -1, -1
+        t, h_abs, taken = state.t, state.h, 0
+        if t >= tol.duration:
             continue
-        if h_abs == 0.0:  # a fresh start: the rate here, and scipy's first step
-            if any_held(lock):
-                let_go = release(plant, src, t, y, lock, work)
-                if let_go >= 0:
-                    INFO[b, 0], INFO[b, 2] = RELEASED, let_go
-                    continue
-            if rates(plant, src, t, y, lock, f, work) != OK:
-                INFO[b, 0] = SINGULAR
+        if h_abs == 0.0:
+            status, joint, h_abs = rk45_start(plant, src, tol, t, y, f, lock, work)
+            if status != Status.OK:
+                END[b].status, END[b].joint = status, joint
                 continue
-            h_abs = initial_step(plant, src, t, y, f, duration, rtol, atol, lock, work)
-        while t < duration and taken < budget:
-            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
-            h_abs = max(h_abs, min_step)
-            accepted, rejected = False, False
-            status = OK
-            h, t_new = 0.0, t
-            while not accepted:
-                if h_abs < min_step:
-                    status = TOO_SMALL
-                    break
-                t_new = min(t + h_abs, duration)
-                h = t_new - t
-                h_abs = abs(h)
-                for i in range(m):
-                    k[0, i] = f[i]
-                status = dormand_prince(plant, src, tab, t, h, y, y_new, lock, work)
-                if status != OK:
-                    break
-                for i in range(m):
-                    scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                err = 0.0
-                for i in range(m):
-                    e = 0.0
-                    for j in range(7):
-                        e += k[j, i] * E[j]
-                    err += (e * h / scale[i]) ** 2
-                err = math.sqrt(err / m)
-                if err < 1.0:
-                    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**-0.2)
-                    if rejected:
-                        factor = min(1.0, factor)
-                    h_abs *= factor
-                    accepted = True
-                else:
-                    shrink = SAFETY * err**-0.2 if math.isfinite(err) else MIN_FACTOR
-                    h_abs *= max(MIN_FACTOR, shrink)
-                    rejected = True
+        while t < tol.duration and taken < budget:
+            status, t_new, h_next = rk45_step(plant, src, tab, tol, t, h_abs, y, f, lock, y_new,
+                                              work)  # fmt: skip
             joint = -1
-            if status == OK:
-                status, joint = check_state(y_new, n, lock, limits, mode, max_speed)
-            if status != OK:
-                INFO[b, 0], INFO[b, 2] = status, joint
-                STATE[b, 2] = t_new
+            if status == Status.OK:
+                status, joint = check_state(y_new, lock, guard)
+            if status != Status.OK:
+                END[b].status, END[b].joint = status, joint
+                state.t_end = t_new
                 break
-            # samples in (t, t_new]: scipy's quartic dense output, Q = K^T P. The step ends
-            # at t_new itself (the duration for the last one), as scipy's does, not at t + h,
-            # which can round past it
-            t_end = t_new
-            if T.shape[0] == 0:
-                r = int(NEXT[b])
-                if r >= cap:
-                    INFO[b, 0] = FULL
-                    break
-                OUT[b, r, 0] = t_end
-                for i in range(m):
-                    OUT[b, r, 1 + i] = y_new[i]
-                NEXT[b] = r + 1
-            else:
-                if NEXT[b] < T.shape[0] and T[int(NEXT[b])] <= t_end:
-                    for i in range(m):
-                        for c in range(4):
-                            acc = 0.0
-                            for j in range(7):
-                                acc += k[j, i] * P[j, c]
-                            Q[i, c] = acc
-                while NEXT[b] < T.shape[0] and T[int(NEXT[b])] <= t_end:
-                    r = int(NEXT[b])
-                    OUT[b, r, 0] = T[r]
-                    if T[r] == t_end:
-                        for i in range(m):
-                            OUT[b, r, 1 + i] = y_new[i]
-                    else:
-                        x = (T[r] - t) / h
-                        for i in range(m):
-                            p, acc = x, 0.0
-                            for c in range(4):
-                                acc += Q[i, c] * p
-                                p *= x
-                            OUT[b, r, 1 + i] = y[i] + h * acc
-                    NEXT[b] = r + 1
+            r = dense_samples(tab, T, t, t_new, y, y_new, work.stages, T_OUT, Y_OUT, b, NEXT[b], Q)
+            if r < 0:
+                END[b].status = Status.FULL
+                break
+            NEXT[b] = r
             for i in range(m):
                 y[i] = y_new[i]
-                f[i] = k[6, i]
-            t = t_end
+                f[i] = work.stages[6, i]
+            t, h_abs = t_new, h_next
             taken += 1
-            if any_held(lock) and t < duration:
+            if any_held(lock) and t < tol.duration:
                 let_go = release(plant, src, t, y, lock, work)
                 if let_go >= 0:
-                    INFO[b, 0], INFO[b, 2] = RELEASED, let_go
+                    END[b].status, END[b].joint = Status.RELEASED, let_go
                     h_abs = 0.0
                     break
-        STATE[b, 0], STATE[b, 1] = t, h_abs
-        STATE[b, 3] += taken
+        state.t, state.h = t, h_abs
+        state.steps += taken
     return 0
 
 

@@ -4,7 +4,9 @@ demo``."""
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+import warnings
 from typing import Any
 
 import numpy as np
@@ -12,6 +14,7 @@ import numpy as np
 from .._expr import compile_expression, split_top_level
 from ..errors import InputError, brief
 from ..model import Robot
+from ..trajectory import FIXED, StoppedEarlyWarning, Trajectory
 from ._common import (
     UsageError,
     add_output,
@@ -29,57 +32,47 @@ CONTROLLERS = ("pd", "pd-gravity", "computed-torque")
 METHODS = ("RK45", "DOP853", "RK23", "Radau", "BDF", "LSODA", "rk4", "semi-implicit-euler")
 
 
+HELP = "q(t) from tau(t): solve D(q) qdd + C qd + g = tau from q0, qd0 (notes §5)"
+DESCRIPTION = (
+    "Solve the equations of motion from q(0) = Q0, qd(0) = QD0 over --duration seconds with "
+    "the joint torques of --tau (expressions of t, q1..qn, qd1..qdn) or a controller; print "
+    "the final state and the energy check. The model's armature and friction act (Coulomb "
+    "friction smoothed over --coulomb-speed; --no-friction leaves friction out)."
+)
+#: The options after the robot: (flags, argparse keywords); --tau and --controller exclude
+#: each other.
+OPTIONS: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("--q0", dict(required=True, metavar="Q", help="initial joint values (--q0=... if negative)")),
+    ("--qd0", dict(metavar="QD", help="initial joint velocities (default 0)")),
+    ("--duration", dict(required=True, metavar="T", help="seconds to simulate")),
+    ("--tau", dict(metavar="EXPR,...", help="n joint torques: numbers or expressions of t, "
+                   "q1..qn, qd1..qdn with + - * / ** and sin cos tan exp sqrt abs tanh, e.g. "
+                   "--tau '0, 5*sin(2*t), -qd3, 0, 0, 0'")),
+    ("--controller", dict(choices=CONTROLLERS, help="a controller (needs --target)")),
+    ("--target", dict(metavar="Q", help="the controller's set point q_d")),
+    ("--kp", dict(metavar="K", help="proportional gain(s): one number or n (default 100)")),
+    ("--kd", dict(metavar="K", help="derivative gain(s): one number or n (default 20)")),
+    ("--tau-max", dict(metavar="T", help="saturate the controller's torques at +-T")),
+    ("--method", dict(default="RK45", choices=METHODS, help="default RK45")),
+    ("--dt", dict(metavar="S", help="sample spacing (the step of rk4, semi-implicit-euler)")),
+    ("--rtol", dict(metavar="R", default="1e-9", help="adaptive methods (default 1e-9)")),
+    ("--atol", dict(metavar="A", default="1e-9", help="adaptive methods (default 1e-9)")),
+    ("--limits", dict(choices=["stop", "clamp", "ignore"], default="stop", help="a joint "
+                      "reaching its limit stops the run (default), is held there, or nothing")),
+    ("--no-friction", dict(action="store_true", help="leave the model's friction out")),
+    ("--coulomb-speed", dict(metavar="V", help="smoothing of Coulomb friction (default 0.01)")),
+    ("--csv", dict(metavar="FILE", help="write the samples to FILE (CSV)")),
+    ("--out", dict(metavar="FILE", help="a picture: .png/.svg/.pdf the time series of q, qd, "
+                   "tau and energy; .gif/.mp4 an animation of the arm")),
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "simulate",
-        help="q(t) from tau(t): solve D(q) qdd + C qd + g = tau from q0, qd0 (notes §5)",
-        description="Solve the equations of motion from q(0) = Q0, qd(0) = QD0 over "
-        "--duration seconds with the joint torques of --tau (expressions of t, q1..qn, "
-        "qd1..qdn) or a controller; print the final state and the energy check. The "
-        "model's armature and friction act (Coulomb friction smoothed over "
-        "--coulomb-speed; --no-friction leaves friction out).",
-    )
+    p = sub.add_parser("simulate", help=HELP, description=DESCRIPTION)
     add_robot(p)
-    p.add_argument(
-        "--q0", required=True, metavar="Q", help="initial joint values (--q0=... if negative)"
-    )
-    p.add_argument("--qd0", metavar="QD", help="initial joint velocities (default 0)")
-    p.add_argument("--duration", required=True, metavar="T", help="seconds to simulate")
     torque = p.add_mutually_exclusive_group()
-    torque.add_argument(
-        "--tau",
-        metavar="EXPR,...",
-        help="n joint torques: numbers or expressions of t, q1..qn, qd1..qdn with + - * / ** "
-        "and sin cos tan exp sqrt abs tanh, e.g. --tau '0, 5*sin(2*t), -qd3, 0, 0, 0'",
-    )
-    torque.add_argument("--controller", choices=CONTROLLERS, help="a controller (needs --target)")
-    p.add_argument("--target", metavar="Q", help="the controller's set point q_d")
-    p.add_argument("--kp", metavar="K", help="proportional gain(s): one number or n (default 100)")
-    p.add_argument("--kd", metavar="K", help="derivative gain(s): one number or n (default 20)")
-    p.add_argument("--tau-max", metavar="T", help="saturate the controller's torques at +-T")
-    p.add_argument("--method", default="RK45", choices=METHODS, help="default RK45")
-    p.add_argument(
-        "--dt", metavar="S", help="sample spacing (the step of rk4, semi-implicit-euler)"
-    )
-    p.add_argument("--rtol", metavar="R", default="1e-9", help="adaptive methods (default 1e-9)")
-    p.add_argument("--atol", metavar="A", default="1e-9", help="adaptive methods (default 1e-9)")
-    p.add_argument(
-        "--limits",
-        choices=["stop", "clamp", "ignore"],
-        default="stop",
-        help="a joint reaching its limit stops the run (default), is held there, or nothing",
-    )
-    p.add_argument("--no-friction", action="store_true", help="leave the model's friction out")
-    p.add_argument(
-        "--coulomb-speed", metavar="V", help="smoothing of Coulomb friction (default 0.01)"
-    )
-    p.add_argument("--csv", metavar="FILE", help="write the samples to FILE (CSV)")
-    p.add_argument(
-        "--out",
-        metavar="FILE",
-        help="a picture: .png/.svg/.pdf the time series of q, qd, tau and energy; "
-        ".gif/.mp4 an animation of the arm",
-    )
+    for flag, options in OPTIONS:
+        (torque if flag in ("--tau", "--controller") else p).add_argument(flag, **options)
     add_output(p)
     p.set_defaults(func=cmd_simulate)
 
@@ -139,7 +132,7 @@ def torque_arg(text: str, robot: Robot) -> Any:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from ..simulate import PD, ComputedTorque, PDGravity, simulate
+    from ..simulate import simulate
 
     out = None
     if args.out:
@@ -148,46 +141,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         kind = "animation" if args.out.lower().endswith((".gif", ".mp4")) else "picture"
         out = (kind, out_arg(args.out, kind))
     robot = robot_arg(args)
-    deg = args.deg
-    q0 = joint_arg(robot, args.q0, deg, "--q0")
-    qd0 = joint_arg(robot, args.qd0, deg, "--qd0") if args.qd0 else None
-    duration = _positive(args.duration, "--duration")
-    dt = _positive(args.dt, "--dt")
-    rtol, atol = _positive(args.rtol, "--rtol"), _positive(args.atol, "--atol")
-    speed = 1e-2
-    if args.coulomb_speed is not None:
-        speed = float(vector_arg(args.coulomb_speed, "--coulomb-speed", 1)[0])
-        if not (np.isfinite(speed) and speed >= 0):
-            got = brief(args.coulomb_speed)
-            raise UsageError(f"--coulomb-speed must be a number >= 0; got {got}")
-    if dt is not None and dt > duration:
-        raise UsageError(f"--dt {dt:g} is longer than --duration {duration:g}")
-    for opt in ("target", "kp", "kd", "tau_max"):
-        if getattr(args, opt) is not None and args.controller is None:
-            raise UsageError(f"--{opt.replace('_', '-')} goes with --controller")
-    tau: Any = None
-    if args.tau is not None:
-        tau = torque_arg(args.tau, robot)
-    elif args.controller is not None:
-        if args.target is None:
-            raise UsageError(f"--controller {args.controller} needs --target (the set point q_d)")
-        target = joint_arg(robot, args.target, deg, "--target")
-        kp, kd = _gains(args.kp, robot, "--kp", 100.0), _gains(args.kd, robot, "--kd", 20.0)
-        tau_max = None if args.tau_max is None else _gains(args.tau_max, robot, "--tau-max", 0)
-        if tau_max is not None and (tau_max <= 0).any():
-            raise UsageError("--tau-max must be > 0")
-        cls = {"pd": PD, "pd-gravity": PDGravity, "computed-torque": ComputedTorque}
-        tau = cls[args.controller](kp=kp, kd=kd, target=target, tau_max=tau_max)
+    q0 = joint_arg(robot, args.q0, args.deg, "--q0")
+    qd0 = joint_arg(robot, args.qd0, args.deg, "--qd0") if args.qd0 else None
+    options = numbers(args)
+    tau = torque_option(args, robot)
     try:
-        tr = simulate(
-            robot, q0, qd0, duration=duration, tau=tau, method=args.method, dt=dt,
-            rtol=rtol, atol=atol, friction=not args.no_friction, coulomb_speed=speed,
-            joint_limits=args.limits,
-        )  # fmt: skip
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            tr = simulate(robot, q0, qd0, tau=tau, method=args.method,
+                          friction=not args.no_friction, joint_limits=args.limits,
+                          **options)  # fmt: skip
     except InputError as e:
         if "returned" in str(e) or "raised" in str(e):  # an expression failed at some t
             raise
         raise UsageError(str(e)) from None
+    for w in caught:
+        if issubclass(w.category, StoppedEarlyWarning):
+            print(f"armkit: warning: {stopped_early(tr, options['duration'])}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if args.csv:
         tr.to_csv(args.csv)
     if out is not None:
@@ -197,37 +169,63 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             plot.animate(tr, out[1], robot=robot)
         else:
             plot.save(tr.plot(), out[1])
+    report(args, robot, tr, out)
+    return 0 if tr.status[0] in ("completed", "joint limit") else 1
+
+
+def numbers(args: argparse.Namespace) -> dict[str, Any]:
+    """``simulate``'s duration, dt, rtol, atol and coulomb_speed from the options."""
+    duration = _positive(args.duration, "--duration")
+    dt = _positive(args.dt, "--dt")
+    speed = 1e-2
+    if args.coulomb_speed is not None:
+        speed = float(vector_arg(args.coulomb_speed, "--coulomb-speed", 1)[0])
+        if not (np.isfinite(speed) and speed >= 0):
+            got = brief(args.coulomb_speed)
+            raise UsageError(f"--coulomb-speed must be a number >= 0; got {got}")
+    if dt is not None and dt > duration:
+        raise UsageError(f"--dt {dt:g} is longer than --duration {duration:g}")
+    return dict(duration=duration, dt=dt, rtol=_positive(args.rtol, "--rtol"),
+                atol=_positive(args.atol, "--atol"), coulomb_speed=speed)  # fmt: skip
+
+
+def torque_option(args: argparse.Namespace, robot: Robot) -> Any:
+    """``tau=`` from --tau or --controller (with --target, --kp, --kd, --tau-max)."""
+    from ..simulate import PD, ComputedTorque, PDGravity
+
+    for opt in ("target", "kp", "kd", "tau_max"):
+        if getattr(args, opt) is not None and args.controller is None:
+            raise UsageError(f"--{opt.replace('_', '-')} goes with --controller")
+    if args.tau is not None:
+        return torque_arg(args.tau, robot)
+    if args.controller is None:
+        return None
+    if args.target is None:
+        raise UsageError(f"--controller {args.controller} needs --target (the set point q_d)")
+    target = joint_arg(robot, args.target, args.deg, "--target")
+    kp, kd = _gains(args.kp, robot, "--kp", 100.0), _gains(args.kd, robot, "--kd", 20.0)
+    tau_max = None if args.tau_max is None else _gains(args.tau_max, robot, "--tau-max", 0)
+    if tau_max is not None and (tau_max <= 0).any():
+        raise UsageError("--tau-max must be > 0")
+    cls = {"pd": PD, "pd-gravity": PDGravity, "computed-torque": ComputedTorque}
+    return cls[args.controller](kp=kp, kd=kd, target=target, tau_max=tau_max)
+
+
+def report(args: argparse.Namespace, robot: Robot, tr: Trajectory, out: Any) -> None:
+    """The final state, the energy check and the events (text, or --json)."""
+    deg = args.deg
     unit = "deg" if deg else "rad"
     bal = tr.energy_balance
+    balance = {k: getattr(bal, k) for k in ("passive", "drift", "relative", "tolerance", "ok")}
     data: dict[str, Any] = {
-        "robot": robot.name,
-        "method": tr.method,
-        "status": tr.status[0],
-        "message": tr.message,
-        "t": float(tr.t[-1]),
-        "q": joint_out(robot, tr.q[-1], deg),
-        "qd": joint_out(robot, tr.qd[-1], deg),
-        "units": unit,
-        "samples": len(tr.t),
-        "steps": tr.steps,
-        "energy": float(tr.energy[-1]),
-        "work": float(tr.work[-1]),
-        "dissipated": float(tr.dissipated[-1]),
-        "energy_balance": {
-            "passive": bal.passive,
-            "drift": bal.drift,
-            "relative": bal.relative,
-            "tolerance": bal.tolerance,
-            "ok": bal.ok,
-        },
-        "events": [str(e) for e in tr.events],
-        "elapsed": tr.elapsed,
-    }
-    how = (
-        f"dt = {tr.dt:g} s"
-        if tr.method in ("rk4", "semi-implicit-euler")
-        else f"rtol = {tr.rtol:g}"
-    )
+        "robot": robot.name, "method": tr.method, "status": tr.status[0], "message": tr.message,
+        "t": float(tr.t[-1]), "q": joint_out(robot, tr.q[-1], deg),
+        "qd": joint_out(robot, tr.qd[-1], deg), "units": unit, "samples": len(tr.t),
+        "steps": tr.steps, "energy": float(tr.energy[-1]), "work": float(tr.work[-1]),
+        "dissipated": float(tr.dissipated[-1]), "energy_balance": balance,
+        "events": [str(e) for e in tr.events], "elapsed": tr.elapsed,
+    }  # fmt: skip
+    how = f"dt = {tr.dt:g} s" if tr.method in FIXED else f"rtol = {tr.rtol:g}"
     lines = [
         f"{robot.name}: {tr.method} ({how}), {len(tr.t)} samples, {tr.steps} steps, "
         f"{tr.elapsed:.2f} s",
@@ -245,7 +243,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if out is not None:
         lines.append(f"{out[0]} written to {out[1]}")
     emit(args, data, "\n".join(lines))
-    return 0 if tr.status[0] in ("completed", "joint limit") else 1
+
+
+def stopped_early(tr: Trajectory, duration: float) -> str:
+    """The run stopped at a joint limit before --duration, said in the CLI's options."""
+    stops = [e for e in tr.events if e.what == "stopped"]
+    where = ", ".join(f"joint {e.joint} at its {e.side} limit" for e in stops)
+    return (
+        f"the run stopped at t = {tr.t[-1]:.6g} s, before --duration {duration:g}: {where}; "
+        "--limits clamp holds a joint at its limit and goes on, --limits ignore runs through it"
+    )
 
 
 # ------------------------------------------------------------------------ armkit demo
