@@ -531,3 +531,18 @@ def test_the_energy_balance_pass_equals_numpy_and_keeps_a_nan():
     assert per_sample == (drift, scale, peak)
     P[4] = np.nan
     assert np.isnan(integrate.energy_balance(K, P, W, Wf, E0, k, E, resid)[0])
+
+
+def test_compiled_rk45_on_its_own_steps_takes_scipys_steps_past_its_first_output():
+    """Without sample times the compiled RK45 returns its own steps, and makes room for more
+    than its first 256 as it goes, without losing or redoing a step: the same steps as
+    scipy's RK45 (driven through a Python torque), 362 of them for 1 s of the PUMA with its
+    friction."""
+    robot = armkit.load("puma560")
+    q0 = np.array([0, np.pi / 4, -np.pi, 0, np.pi / 4, 0])
+    compiled = armkit.simulate(robot, q0, duration=1.0, joint_limits="ignore")
+    scipy_run = armkit.simulate(robot, q0, duration=1.0, joint_limits="ignore",
+                                tau=lambda t, q, qd: np.zeros(6))  # fmt: skip
+    assert compiled.steps == scipy_run.steps > 256 and len(compiled.t) == compiled.steps + 1
+    assert np.abs(compiled.t - scipy_run.t).max() < 1e-9
+    assert np.abs(compiled.q - scipy_run.q).max() < 1e-9

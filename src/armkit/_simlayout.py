@@ -151,7 +151,7 @@ class Tolerance(NamedTuple):
 def plain(*named: tuple) -> tuple[tuple, ...]:
     """The named tuples as plain tuples, for a kernel's arguments (their codes are ints,
     ``int(Status.OK)``: numba's dispatcher types an enum member slowly too)."""
-    return tuple(tuple(x) for x in named)
+    return tuple(map(tuple, named))
 
 
 # -------------------------------------------------------------------------- where things are

@@ -155,9 +155,10 @@ def python_source(token, t, y):
 def pd_law(src, t, Q, QD, V):
     """``V = Kp e + Kd ed`` (1, n) with ``e = q_d - q``, ``ed = qd_d - qd`` from the target,
     plus ``qdd_d`` for computed torque (the acceleration asked for)."""
+    knots, coef, gains = src.knots, src.coef, src.gains  # once (references)
     for j in range(Q.shape[1]):
-        q_d, qd_d, qdd_d = target_at(src.knots, src.coef, t, j)
-        V[0, j] = src.gains[0, j] * (q_d - Q[0, j]) + src.gains[1, j] * (qd_d - QD[0, j])
+        q_d, qd_d, qdd_d = target_at(knots, coef, t, j)
+        V[0, j] = gains[0, j] * (q_d - Q[0, j]) + gains[1, j] * (qd_d - QD[0, j])
         if src.kind == TorqueLaw.COMPUTED_TORQUE:
             V[0, j] += qdd_d
 
@@ -166,8 +167,9 @@ def pd_law(src, t, Q, QD, V):
 def computed_torque(src, cmodel, speed, Q, QD, V, tau, A, F):
     """``tau += D(q) v + C qd + g + tau_f`` on the controller's model: Newton-Euler at
     ``qdd = v`` (``V``), with its friction; ``A`` is scratch, ``F`` zeros."""
+    cfriction = src.cfriction
     for j in range(Q.shape[1]):
-        tau[j] += friction_torque(src.cfriction, j, speed, QD[0, j])
+        tau[j] += friction_torque(cfriction, j, speed, QD[0, j])
     dynamics.inverse_dynamics(cmodel, Q, QD, V, F, A)
     for j in range(Q.shape[1]):
         tau[j] += A[0, j]
@@ -202,8 +204,9 @@ def source_torque(src, cmodel, speed, t, y, Q, QD, out, V, A, F):
                 tau[j] += V[0, j]
         elif src.kind == TorqueLaw.COMPUTED_TORQUE:
             computed_torque(src, cmodel, speed, Q, QD, V, tau, A, F)
+    tau_max = src.tau_max
     for j in range(n):
-        tau[j] = min(max(tau[j], -src.tau_max[j]), src.tau_max[j])
+        tau[j] = min(max(tau[j], -tau_max[j]), tau_max[j])
     return Status.OK
 
 
@@ -248,15 +251,22 @@ class RatesWork(NamedTuple):
     at: Any
 
 
+class Start(NamedTuple):
+    """What a step's first stage leaves for the sample at its start (``keep_start``)."""
+
+    tau: Any  # (n,)
+    K: Any  # (1,)
+    P: Any  # (1,)
+
+
 class Work(NamedTuple):
-    """Scratch of one run: the rates', the stages of a step (7, state), and what a step's
-    first stage leaves for the sample at its start (``keep_start``: the torque, K and P)."""
+    """Scratch of one run: the rates', the stages of a step (7, state) and its Start. The
+    loops take these out once and pass them on: numba counts a reference to every array of
+    a tuple each time one is taken out of its tuple (4% of a step, per step)."""
 
     rates: RatesWork
     stages: Any
-    start_tau: Any
-    start_K: Any
-    start_P: Any
+    start: Start
 
 
 @jit
@@ -272,7 +282,7 @@ def work_arrays(X, n):
         zeros_for(X, (n,)), zeros_for(X, (3,)),
     )  # fmt: skip
     stages = empty_for(X, (7, columns(n).state))
-    return Work(rates, stages, zeros_for(X, (n,)), zeros_for(X, (1,)), zeros_for(X, (1,)))
+    return Work(rates, stages, Start(zeros_for(X, (n,)), zeros_for(X, (1,)), zeros_for(X, (1,))))
 
 
 @jit(inline="always")
@@ -350,36 +360,40 @@ def rates(plant, src, t, y, lock, dy, work):
     """``dy = d/dt [q; qd; W; W_f]`` at (t, y) (module docstring), on the scratch ``work``
     (a RatesWork). Returns OK; SINGULAR when D (with the held joints held) is not positive
     definite; CALLBACK when a Python torque raised."""
-    Q, QD, TAU, NET, QDD = work.Q, work.QD, work.TAU, work.NET, work.QDD
+    # every array named here, once (taken out of its tuple in a branch instead, as the
+    # scratch of forward dynamics is, it costs numba reference counts: 10% of a step)
+    model, friction, speed, rubbing = plant.model, plant.friction, plant.speed, plant.rubbing
+    Q, QD, TAU, NET, QDD, V, F = work.Q, work.QD, work.TAU, work.NET, work.QDD, work.V, work.F
+    lam, at, fd = work.lam, work.at, work.fd
     n = Q.shape[1]
     c = columns(n)
     for j in range(n):
         Q[0, j] = y[c.q + j]
         QD[0, j] = y[c.qd + j]
     held = hold(QD, lock)
-    constant = src.kind == TorqueLaw.TABLE and src.values.shape[0] == 1
+    values = src.values
+    constant = src.kind == TorqueLaw.TABLE and values.shape[0] == 1
     if constant and not has_python(src.callback):  # a constant: no call
         for j in range(n):
-            TAU[0, j] = src.values[0, j]
+            TAU[0, j] = values[0, j]
     else:  # NET: scratch until below
-        status = source_torque(src, src.cmodel, plant.speed, t, y, Q, QD, TAU, work.V, NET,
-                               work.F)  # fmt: skip
+        status = source_torque(src, src.cmodel, speed, t, y, Q, QD, TAU, V, NET, F)
         if status != Status.OK:
             return status
     power, loss = 0.0, 0.0
     for j in range(n):
-        tau_f = friction_torque(plant.friction, j, plant.speed, QD[0, j]) if plant.rubbing else 0.0
+        tau_f = friction_torque(friction, j, speed, QD[0, j]) if rubbing else 0.0
         NET[0, j] = TAU[0, j] - tau_f
         power += QD[0, j] * TAU[0, j]
         loss += QD[0, j] * tau_f
     if lock is not None:  # (not compiled for runs in lanes)
-        if held and not held_dynamics(plant.model, Q, QD, NET, work.F, lock, QDD, work.lam):
+        if held and not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
             return Status.SINGULAR
     if not held:
-        solved, P = accelerations(plant.model, Q, QD, NET, work.F, QDD, work.fd)
+        solved, P = accelerations(model, Q, QD, NET, F, QDD, fd)
         if not solved:
             return Status.SINGULAR
-        work.at[0], work.at[1], work.at[2] = P
+        at[0], at[1], at[2] = P
     for j in range(n):
         dy[c.q + j] = QD[0, j]
         dy[c.qd + j] = QDD[0, j]
@@ -390,60 +404,60 @@ def rates(plant, src, t, y, lock, dy, work):
 
 # ----------------------------------------------------------------------------- one step
 @jit(inline="always")
-def keep_start(model, work):
+def keep_start(model, rw, start):
     """What a step's first stage leaves for the sample at its start: the stage's torque and,
     from its walk, K and P (``dynamics.walk_energies``; meaningless when a joint is held:
     the walk did not run, and the sample does not take them then)."""
-    r = work.rates
-    for j in range(r.QD.shape[1]):
-        work.start_tau[j] = r.TAU[0, j]
-    P = (r.at[0], r.at[1], r.at[2])
-    K, V = dynamics.walk_energies(model, r.QD, np.int64(0), r.fd.D, r.fd.M, P)
-    work.start_K[0], work.start_P[0] = K, V
+    QD, TAU, at, fd = rw.QD, rw.TAU, rw.at, rw.fd
+    for j in range(QD.shape[1]):
+        start.tau[j] = TAU[0, j]
+    P = (at[0], at[1], at[2])
+    start.K[0], start.P[0] = dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, P)
 
 
 @jit
-def dormand_prince(plant, src, tab, t, h, y, out, lock, work):
+def dormand_prince(plant, src, tab, t, h, y, out, lock, k, rw):
     """One Dormand-Prince 5(4) step (scipy's RK45 tableau) from (t, y) with ``k[0] = f(t,
     y)`` already in the stages: ``out`` = the fifth-order solution, ``k[6] = f(t + h,
-    out)``. Returns the status of the rates."""
-    k = work.stages
+    out)``, on the stages k and the rates' scratch rw. Returns the status of the rates."""
+    A, B, C = tab.A, tab.B, tab.C
     m = y.shape[0]
     for s in range(1, 6):
         for i in range(m):
             acc = 0.0
             for j in range(s):
-                acc += tab.A[s, j] * k[j, i]
+                acc += A[s, j] * k[j, i]
             out[i] = y[i] + h * acc
-        status = rates(plant, src, t + tab.C[s] * h, out, lock, k[s], work.rates)
+        status = rates(plant, src, t + C[s] * h, out, lock, k[s], rw)
         if status != Status.OK:
             return status
     for i in range(m):
         acc = 0.0
         for j in range(6):
-            acc += tab.B[j] * k[j, i]
+            acc += B[j] * k[j, i]
         out[i] = y[i] + h * acc
-    return rates(plant, src, t + h, out, lock, k[6], work.rates)
+    return rates(plant, src, t + h, out, lock, k[6], rw)
 
 
 @jit
-def step(plant, src, integrator, t, h, y, lock, out, work):
+def step(plant, src, integrator, t, h, y, lock, out, k, rw, start):
     """``out = y(t + h)`` by one step of the method from ``y = y(t)``: classic RK4 (four
     rates, weights 1/6, 1/3, 1/3, 1/6), semi-implicit (symplectic) Euler, ``qd += h qdd;
     q += h qd`` with the new qd, or Dormand-Prince's fifth-order solution (no error control:
-    a step of a chosen length, for locating events). Returns the status of the rates."""
+    a step of a chosen length, for locating events), on the stages k, the rates' scratch rw
+    and the Start (of a Work: the caller takes them out of it once). Returns the status of
+    the rates."""
     method = integrator.method
-    k = work.stages
     m = y.shape[0]
     n = joints(m)
     c = columns(n)
     if method == Method.DORMAND_PRINCE or method == Method.SEMI_IMPLICIT_EULER:
-        status = rates(plant, src, t, y, lock, k[0], work.rates)
+        status = rates(plant, src, t, y, lock, k[0], rw)
         if status != Status.OK:
             return status
-        keep_start(plant.model, work)
+        keep_start(plant.model, rw, start)
         if method == Method.DORMAND_PRINCE:
-            return dormand_prince(plant, src, integrator, t, h, y, out, lock, work)
+            return dormand_prince(plant, src, integrator, t, h, y, out, lock, k, rw)
         for i in range(m):
             out[i] = y[i] + h * k[0, i]
         for j in range(n):
@@ -457,11 +471,11 @@ def step(plant, src, integrator, t, h, y, lock, out, work):
         else:
             for i in range(m):
                 out[i] = y[i] + a * h * k[s - 1, i]
-        status = rates(plant, src, t + a * h, out, lock, k[s], work.rates)
+        status = rates(plant, src, t + a * h, out, lock, k[s], rw)
         if status != Status.OK:
             return status
         if s == 0:
-            keep_start(plant.model, work)
+            keep_start(plant.model, rw, start)
     for i in range(m):
         out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
     return Status.OK
@@ -504,22 +518,23 @@ def check_state(y, lock, guard):
         if abs(y[c.qd + j]) > guard.max_speed:
             return Status.BLOWUP, j
     if guard.mode != LimitMode.IGNORE:
+        limits = guard.limits
         for j in range(n):
             q = y[c.q + j]
-            if is_free(lock, j) and (q < guard.limits[j, 0] or q > guard.limits[j, 1]):
+            if is_free(lock, j) and (q < limits[j, 0] or q > limits[j, 1]):
                 return Status.LIMIT, j
     return Status.OK, -1
 
 
 @jit
-def release(plant, src, t, y, lock, work):
+def release(plant, src, t, y, lock, k, rw):
     """Let go of the held joints whose stop would have to pull (``lock[j] lam[j] > 0``):
     they move away from the limit from here. Returns the first joint let go, or -1."""
-    if rates(plant, src, t, y, lock, work.stages[0], work.rates) != Status.OK:
+    if rates(plant, src, t, y, lock, k[0], rw) != Status.OK:
         return -1
-    first = -1
+    first, lam = -1, rw.lam
     for j in range(lock.shape[0]):
-        if lock[j] * work.rates.lam[j] > 0.0:
+        if lock[j] * lam[j] > 0.0:
             lock[j] = 0.0
             first = j if first < 0 else first
     return first
@@ -552,17 +567,17 @@ def store_states(OUT, b, r, y):
 
 
 @jit(inline="always")
-def store_rates(OUT, b, r, views, held):
-    """Sample r of runs b, b + 1, ...: qdd, tau (and K, P unless a joint is held) from the
-    first stage of the step that leaves it."""
-    n = views.start_tau.shape[0]
+def store_rates(OUT, b, r, stages, start_tau, start_K, start_P, held):
+    """Sample r of runs b, b + 1, ... (the last axis of the arrays): qdd, tau (and K, P
+    unless a joint is held) from the first stage of the step that leaves it."""
+    n = start_tau.shape[0]
     c = columns(n)
-    for lane in range(views.y.shape[1]):
+    for lane in range(start_tau.shape[1]):
         for j in range(n):
-            OUT[b + lane, r, c.qdd + j] = views.stages[0, c.qd + j, lane]
-            OUT[b + lane, r, c.tau + j] = views.start_tau[j, lane]
-        OUT[b + lane, r, c.kinetic] = np.nan if held else views.start_K[0, lane]
-        OUT[b + lane, r, c.potential] = np.nan if held else views.start_P[0, lane]
+            OUT[b + lane, r, c.qdd + j] = stages[0, c.qd + j, lane]
+            OUT[b + lane, r, c.tau + j] = start_tau[j, lane]
+        OUT[b + lane, r, c.kinetic] = np.nan if held else start_K[0, lane]
+        OUT[b + lane, r, c.potential] = np.nan if held else start_P[0, lane]
 
 
 @jit
@@ -584,10 +599,11 @@ def advance(plant, src, integrator, guard, grid, y, y_next, lock, k, until, OUT,
     qdd, tau, K and P from the first stage of the step that leaves it. Stops before a step
     that is not OK (the state and k stay before it), or after letting a held joint go
     (RELEASED). Returns ``(k, status, joint)``."""
-    n = views.start_tau.shape[0]
-    m = columns(n).state
+    ys, ys_next, stages, start_tau, start_K, start_P = views  # once (references)
+    k_stages, rw, start = work.stages, work.rates, work.start
+    m = columns(start_tau.shape[0]).state
     if k == 0:  # the start is sample 0
-        store_states(OUT, b, 0, views.y)
+        store_states(OUT, b, 0, ys)
     while k < until:
         t = k * grid.h
         t_next = grid.duration if k + 1 >= grid.steps else (k + 1) * grid.h
@@ -595,23 +611,23 @@ def advance(plant, src, integrator, guard, grid, y, y_next, lock, k, until, OUT,
         if lock is not None:
             held = any_held(lock)
             if held:
-                let_go = release(plant, src, t, y, lock, work)
+                let_go = release(plant, src, t, y, lock, k_stages, rw)
                 if let_go >= 0:
                     return k, Status.RELEASED, let_go
-        status = step(plant, src, integrator, t, t_next - t, y, lock, y_next, work)
+        status = step(plant, src, integrator, t, t_next - t, y, lock, y_next, k_stages, rw, start)
         if status != Status.OK:
             return k, status, -1
         if k % grid.stride == 0:  # the sample at step k: qdd, tau, K, P
-            store_rates(OUT, b, k // grid.stride, views, held)
-        status, joint = check_states(views.y_next, lock, guard)
+            store_rates(OUT, b, k // grid.stride, stages, start_tau, start_K, start_P, held)
+        status, joint = check_states(ys_next, lock, guard)
         if status != Status.OK:
             return k, status, joint
-        for lane in range(views.y.shape[1]):
+        for lane in range(ys.shape[1]):
             for i in range(m):
-                views.y[i, lane] = views.y_next[i, lane]
+                ys[i, lane] = ys_next[i, lane]
         k += 1
         if k % grid.stride == 0 or k == grid.steps:
-            store_states(OUT, b, -(-k // grid.stride), views.y)
+            store_states(OUT, b, -(-k // grid.stride), ys)
     return k, Status.OK, -1
 
 
@@ -636,8 +652,8 @@ def advance_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT):
     y, y_next = np.empty((m, LANES)), np.empty((m, LANES))
     y_l, y_next_l = lane_array(y), lane_array(y_next)
     work = work_arrays(y_l, n)
-    views = Views(y, y_next, work.stages.data, work.start_tau.data, work.start_K.data,
-                  work.start_P.data)  # fmt: skip
+    start = work.start
+    views = Views(y, y_next, work.stages.data, start.tau.data, start.K.data, start.P.data)
     src_l = lane_source(src)
     for b in range(0, B - B % LANES, LANES):
         together = True
@@ -674,11 +690,12 @@ def members(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END):
     B, m = Y.shape
     n = joints(m)
     work = work_arrays(Y, n)
+    stages, start = work.stages, work.start
     y_next = np.empty(m)
     for b in range(B):
-        views = Views(Y[b].reshape((m, 1)), y_next.reshape((m, 1)),
-                      work.stages.reshape((7, m, 1)), work.start_tau.reshape((n, 1)),
-                      work.start_K.reshape((1, 1)), work.start_P.reshape((1, 1)))  # fmt: skip
+        views = Views(Y[b].reshape((m, 1)), y_next.reshape((m, 1)), stages.reshape((7, m, 1)),
+                      start.tau.reshape((n, 1)), start.K.reshape((1, 1)),
+                      start.P.reshape((1, 1)))  # fmt: skip
         k, status, joint = advance(plant, src, integrator, guard, grid, Y[b], y_next, LOCK[b],
                                    K[b], until, OUT, b, work, views)  # fmt: skip
         END[b].status, END[b].step, END[b].joint = status, k, joint
@@ -717,7 +734,8 @@ def run_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END)
 def step_entry(plant, src, integrator, t, h, y, lock, out):
     """One step from Python (events): ``out = y(t + h)``; returns the status."""
     plant, src, integrator = named(plant, src, integrator)
-    return step(plant, src, integrator, t, h, y, lock, out, work_arrays(y, joints(y.shape[0])))
+    work = work_arrays(y, joints(y.shape[0]))
+    return step(plant, src, integrator, t, h, y, lock, out, work.stages, work.rates, work.start)
 
 
 @jit(nogil=True)
@@ -727,9 +745,11 @@ def rates_entry(plant, src, t, y, lock, dy, lam):
     n = joints(y.shape[0])
     work = work_arrays(y, n)
     plant, src = Plant(*plant), Source(*src)
-    status = rates(plant, src, t, y, lock, dy, work.rates)
+    rw = work.rates
+    status = rates(plant, src, t, y, lock, dy, rw)
+    held = rw.lam
     for j in range(n):
-        lam[j] = work.rates.lam[j]
+        lam[j] = held[j]
     return status
 
 
@@ -744,13 +764,15 @@ def sample_rates(plant, src, T, Y, LOCK, QDD, TAU):
     work = work_arrays(Y, n)
     dy = np.empty(m)
     plant, src = Plant(*plant), Source(*src)
+    rw = work.rates
+    TAU_ = rw.TAU
     for b in range(N):
-        status = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, work.rates)
+        status = rates(plant, src, T[b, 0], Y[b], LOCK[b], dy, rw)
         if status != Status.OK and status != Status.SINGULAR:
             return status
         for j in range(n):
             QDD[b, j] = dy[c.qd + j] if status == Status.OK else np.nan
-            TAU[b, j] = work.rates.TAU[0, j]
+            TAU[b, j] = TAU_[0, j]
     return 0
 
 
@@ -765,7 +787,7 @@ def rms(x, scale):
 
 
 @jit
-def initial_step(plant, src, t, y, f, tol, lock, work):
+def initial_step(plant, src, t, y, f, tol, lock, k, rw):
     """scipy's ``select_initial_step`` for an error of order 4 (Hairer, Norsett and Wanner,
     II.4)."""
     m = y.shape[0]
@@ -780,8 +802,8 @@ def initial_step(plant, src, t, y, f, tol, lock, work):
     h0 = min(h0, length)
     for i in range(m):
         y1[i] = y[i] + h0 * f[i]
-    f1 = work.stages[1]
-    if rates(plant, src, t + h0, y1, lock, f1, work.rates) != Status.OK:
+    f1 = k[1]
+    if rates(plant, src, t + h0, y1, lock, f1, rw) != Status.OK:
         return h0
     for i in range(m):
         y1[i] = f1[i] - f[i]
@@ -794,53 +816,13 @@ def initial_step(plant, src, t, y, f, tol, lock, work):
 
 
 @jit
-def rk45_step(plant, src, tab, tol, t, h_abs, y, f, lock, y_new, work):
-    """One accepted step of scipy's RK45 from (t, y) with rate f, trying ``h_abs`` first and
-    shrinking it until the error estimate is within the tolerance: ``y_new`` and the stages
-    (``k[6]`` the rate at its end). Returns ``(status, t_new, h_abs)``: where the step
-    ended and the length to try next; TOO_SMALL when it would be below scipy's smallest."""
-    k = work.stages
-    m = y.shape[0]
-    min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
-    h_abs = max(h_abs, min_step)
-    rejected = False
-    while True:
-        if h_abs < min_step:
-            return Status.TOO_SMALL, t, h_abs
-        t_new = min(t + h_abs, tol.duration)
-        h = t_new - t
-        h_abs = abs(h)
-        for i in range(m):
-            k[0, i] = f[i]
-        status = dormand_prince(plant, src, tab, t, h, y, y_new, lock, work)
-        if status != Status.OK:
-            return status, t_new, h_abs
-        err = 0.0
-        for i in range(m):
-            e = 0.0
-            for j in range(7):
-                e += k[j, i] * tab.E[j]
-            scale = tol.atol + max(abs(y[i]), abs(y_new[i])) * tol.rtol
-            err += (e * h / scale) ** 2
-        err = math.sqrt(err / m)
-        if err < 1.0:
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**-0.2)
-            if rejected:
-                factor = min(1.0, factor)
-            return Status.OK, t_new, h_abs * factor
-        shrink = SAFETY * err**-0.2 if math.isfinite(err) else MIN_FACTOR
-        h_abs *= max(MIN_FACTOR, shrink)
-        rejected = True
-
-
-@jit
 def dense_samples(tab, T, t, t_end, y, y_new, k, T_OUT, Y_OUT, b, r, Q):
     """The samples of T in (t, t_end] from scipy's quartic dense output (``Q = K^T P``, (m,
     4) scratch), or the step's end when T is empty, into ``T_OUT[b, r..]``, ``Y_OUT[b,
     r..]``. The step ends at ``t_end`` itself (the duration for the last one), as scipy's
     does, not at ``t + h``, which can round past it. Returns the next free row, or -1 when
     the output is full."""
-    m = y.shape[0]
+    m, P = y.shape[0], tab.P
     h = t_end - t
     if T.shape[0] == 0:
         if r >= T_OUT.shape[1]:
@@ -854,7 +836,7 @@ def dense_samples(tab, T, t, t_end, y, y_new, k, T_OUT, Y_OUT, b, r, Q):
             for c in range(4):
                 acc = 0.0
                 for j in range(7):
-                    acc += k[j, i] * tab.P[j, c]
+                    acc += k[j, i] * P[j, c]
                 Q[i, c] = acc
     while r < T.shape[0] and T[r] <= t_end:
         T_OUT[b, r] = T[r]
@@ -874,17 +856,87 @@ def dense_samples(tab, T, t, t_end, y, y_new, k, T_OUT, Y_OUT, b, r, Q):
 
 
 @jit
-def rk45_start(plant, src, tol, t, y, f, lock, work):
+def rk45_start(plant, src, tol, t, y, f, lock, k, rw):
     """A run (re)starting at t, as a new solver does: held joints let go where their stops
     would pull, the rate f, scipy's first step. Returns ``(status, joint, h_abs)``."""
     if any_held(lock):
-        let_go = release(plant, src, t, y, lock, work)
+        let_go = release(plant, src, t, y, lock, k, rw)
         if let_go >= 0:
             return Status.RELEASED, let_go, 0.0
-    status = rates(plant, src, t, y, lock, f, work.rates)
+    status = rates(plant, src, t, y, lock, f, rw)
     if status != Status.OK:
         return status, -1, 0.0
-    return Status.OK, -1, initial_step(plant, src, t, y, f, tol, lock, work)
+    return Status.OK, -1, initial_step(plant, src, t, y, f, tol, lock, k, rw)
+
+
+@jit
+def rk45_member(plant, src, tab, guard, tol, T, y, lock, f, state, budget, T_OUT, Y_OUT, b,
+                NEXT, k, rw, y_new, Q):  # fmt: skip
+    """One member of ``adaptive_run``: at most ``budget`` steps of scipy's RK45 from
+    ``state.t`` (state y, rate f; ``state.h`` the next step's length, 0 to start afresh);
+    each step tries ``h_abs`` and shrinks it until the error estimate is within the
+    tolerance, as scipy's ``RK45._step_impl`` does. Returns ``(status, joint)``."""
+    m, E = y.shape[0], tab.E
+    t, h_abs, taken = state.t, state.h, 0
+    if h_abs == 0.0:
+        status, joint, h_abs = rk45_start(plant, src, tol, t, y, f, lock, k, rw)
+        if status != Status.OK:
+            return status, joint
+    status, joint = Status.OK, -1
+    while t < tol.duration and taken < budget:
+        if T.shape[0] == 0 and NEXT[b] >= T_OUT.shape[1]:  # no room for the step's end
+            status = Status.FULL
+            break
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        h_abs, rejected, t_new = max(h_abs, min_step), False, t
+        while status == Status.OK:  # until a step is accepted (or fails)
+            if h_abs < min_step:
+                status = Status.TOO_SMALL
+                break
+            t_new = min(t + h_abs, tol.duration)
+            h = t_new - t
+            h_abs = abs(h)
+            for i in range(m):
+                k[0, i] = f[i]
+            status = dormand_prince(plant, src, tab, t, h, y, y_new, lock, k, rw)
+            if status != Status.OK:
+                break
+            err = 0.0
+            for i in range(m):
+                e = 0.0
+                for j in range(7):
+                    e += k[j, i] * E[j]
+                err += (e * h / (tol.atol + max(abs(y[i]), abs(y_new[i])) * tol.rtol)) ** 2
+            err = math.sqrt(err / m)
+            if err < 1.0:
+                factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**-0.2)
+                h_abs *= min(1.0, factor) if rejected else factor
+                break
+            h_abs *= max(MIN_FACTOR, SAFETY * err**-0.2 if math.isfinite(err) else MIN_FACTOR)
+            rejected = True
+        if status == Status.OK:
+            status, joint = check_state(y_new, lock, guard)
+        if status != Status.OK:
+            state.t_end = t_new
+            break
+        r = dense_samples(tab, T, t, t_new, y, y_new, k, T_OUT, Y_OUT, b, NEXT[b], Q)
+        if r < 0:
+            status = Status.FULL
+            break
+        NEXT[b] = r
+        for i in range(m):
+            y[i] = y_new[i]
+            f[i] = k[6, i]
+        t = t_new
+        taken += 1
+        if any_held(lock) and t < tol.duration:
+            joint = release(plant, src, t, y, lock, k, rw)
+            if joint >= 0:
+                status, h_abs = Status.RELEASED, 0.0
+                break
+    state.t, state.h = t, h_abs
+    state.steps += taken
+    return status, joint
 
 
 @jit(nogil=True)
@@ -893,54 +945,43 @@ def adaptive_run(plant, src, integrator, guard, tol, T, Y, LOCK, STATE, FS, NEXT
     """scipy's RK45 (Dormand-Prince 5(4), its step-size control and quartic dense output),
     compiled: for every member b (rows of Y, LOCK, STATE, FS, NEXT, T_OUT, Y_OUT, END) from
     ``STATE[b].t`` (state ``Y[b]``, rate ``FS[b]``; ``_simlayout.RK45_STATE``) up to the
-    duration, at most ``budget`` steps this call. Samples: the dense output at each time of
-    ``T`` passed, or every step's end when ``T`` is empty (FULL when the output is full),
-    from row ``NEXT[b]`` on. Stops early as ``run`` does (``END[b]``); a LIMIT or BLOWUP
-    leaves the state before the step, ``STATE[b].t_end`` the end of the step that crossed."""
+    duration, at most ``budget`` steps this call (``rk45_member``). Samples: the dense output
+    at each time of ``T`` passed, or every step's end when ``T`` is empty (FULL when the
+    output is full), from row ``NEXT[b]`` on. Stops early as ``run`` does (``END[b]``); a
+    LIMIT or BLOWUP leaves the state before the step, ``STATE[b].t_end`` the end of the
+    step that crossed."""
     plant, src, integrator = named(plant, src, integrator)
-    guard, tol, tab = Guard(*guard), Tolerance(*tol), integrator
+    guard, tol = Guard(*guard), Tolerance(*tol)
     m = Y.shape[1]
     work = work_arrays(Y, joints(m))
+    k, rw = work.stages, work.rates  # once (references)
     y_new, Q = np.empty(m), np.empty((m, 4))
     for b in range(Y.shape[0]):
-        y, lock, f, state = Y[b], LOCK[b], FS[b], STATE[b]
         END[b].status, END[b].step, END[b].joint = Status.OK, -1, -1
-        t, h_abs, taken = state.t, state.h, 0
-        if t >= tol.duration:
+        if STATE[b].t >= tol.duration:
             continue
-        if h_abs == 0.0:
-            status, joint, h_abs = rk45_start(plant, src, tol, t, y, f, lock, work)
-            if status != Status.OK:
-                END[b].status, END[b].joint = status, joint
-                continue
-        while t < tol.duration and taken < budget:
-            status, t_new, h_next = rk45_step(plant, src, tab, tol, t, h_abs, y, f, lock, y_new,
-                                              work)  # fmt: skip
-            joint = -1
-            if status == Status.OK:
-                status, joint = check_state(y_new, lock, guard)
-            if status != Status.OK:
-                END[b].status, END[b].joint = status, joint
-                state.t_end = t_new
-                break
-            r = dense_samples(tab, T, t, t_new, y, y_new, work.stages, T_OUT, Y_OUT, b, NEXT[b], Q)
-            if r < 0:
-                END[b].status = Status.FULL
-                break
-            NEXT[b] = r
-            for i in range(m):
-                y[i] = y_new[i]
-                f[i] = work.stages[6, i]
-            t, h_abs = t_new, h_next
-            taken += 1
-            if any_held(lock) and t < tol.duration:
-                let_go = release(plant, src, t, y, lock, work)
-                if let_go >= 0:
-                    END[b].status, END[b].joint = Status.RELEASED, let_go
-                    h_abs = 0.0
-                    break
-        state.t, state.h = t, h_abs
-        state.steps += taken
+        status, joint = rk45_member(
+            plant,
+            src,
+            integrator,
+            guard,
+            tol,
+            T,
+            Y[b],
+            LOCK[b],
+            FS[b],
+            STATE[b],
+            budget,
+            T_OUT,
+            Y_OUT,
+            b,
+            NEXT,
+            k,
+            rw,
+            y_new,
+            Q,
+        )
+        END[b].status, END[b].joint = status, joint
     return 0
 
 

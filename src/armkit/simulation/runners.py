@@ -290,7 +290,8 @@ class CompiledRK45(CompiledRun):
         (self.tol,) = plain(Tolerance(float(plan.duration), float(plan.rtol), float(plan.atol)))
         self.T = np.zeros(0) if T_eval is None else np.ascontiguousarray(T_eval)
         cap = 256 if T_eval is None else len(T_eval)
-        self.T_OUT, self.Y_OUT = np.full((B, cap), np.nan), np.full((B, cap, m), np.nan)
+        # rows past a member's count are never read (the result pads them with NaN)
+        self.T_OUT, self.Y_OUT = np.empty((B, cap)), np.empty((B, cap, m))
         self.NEXT = np.zeros(B, dtype=np.int64)
         self.Y = plan.start.copy()
         if T_eval is None or T_eval[0] == 0.0:
@@ -346,8 +347,7 @@ class CompiledRK45(CompiledRun):
         elif status == Status.RELEASED:
             self.limits.released(record, t, self.Y[b], int(self.END[b]["joint"]), b)
         elif status == Status.FULL:  # one run on its own steps: more room
-            self.T_OUT = np.concatenate([self.T_OUT, np.full_like(self.T_OUT, np.nan)], axis=1)
-            self.Y_OUT = np.concatenate([self.Y_OUT, np.full_like(self.Y_OUT, np.nan)], axis=1)
+            self.grow()
         elif status == Status.LIMIT:
             self.event_step(b, t, float(self.STATE[b]["t_end"]))
         else:
@@ -377,11 +377,15 @@ class CompiledRK45(CompiledRun):
         if t1 >= self.duration:
             self.finish(b)
 
+    def grow(self) -> None:
+        """Twice the room for samples (a run on its own steps)."""
+        self.T_OUT = np.concatenate([self.T_OUT, np.empty_like(self.T_OUT)], axis=1)
+        self.Y_OUT = np.concatenate([self.Y_OUT, np.empty_like(self.Y_OUT)], axis=1)
+
     def put(self, b: int, t: float, y: Array) -> None:
         r = int(self.NEXT[b])
         if r >= self.T_OUT.shape[1]:
-            self.T_OUT = np.concatenate([self.T_OUT, np.full_like(self.T_OUT, np.nan)], axis=1)
-            self.Y_OUT = np.concatenate([self.Y_OUT, np.full_like(self.Y_OUT, np.nan)], axis=1)
+            self.grow()
         self.T_OUT[b, r], self.Y_OUT[b, r] = t, y
         self.NEXT[b] = r + 1
 

@@ -68,11 +68,13 @@ class Member:
         self.ys: list[Array] = []
         self.i = 0  # the next t_eval sample
 
-    def fun(self, t: float, y: Array) -> Array:
-        return self.system.rate(t, y, self.lock)
-
     def solver(self, t: float, y: Array) -> Any:
-        return self.solver_class(self.fun, t, y, self.plan.duration, rtol=self.plan.rtol,
+        rate, lock = self.system.rate, self.lock
+
+        def fun(tt: float, yy: Array) -> Array:  # the rate, called at every stage
+            return rate(tt, yy, lock)
+
+        return self.solver_class(fun, t, y, self.plan.duration, rtol=self.plan.rtol,
                                  atol=self.plan.atol)  # fmt: skip
 
     def emit(self, dense: Any, t_end: float, inclusive: bool, y_end: Array) -> None:

@@ -5,7 +5,9 @@ callable (run inside the compiled loops through armkit._simlayout)."""
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Callable
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -42,19 +44,30 @@ class System:
         self.integrator = Integrator(int(Method.of(method)), *tableau(method == "RK45"))
         self.passive = tau is None
         self.python: PythonSource | None = None
-        self._exit = contextlib.ExitStack()
+        self._exit: contextlib.ExitStack | None = None
         kind, table, target, controller = source_parts(self, tau, friction)
-        token = self._exit.enter_context(_simlayout.registered(self.python))
+        token = -1
+        if self.python is not None:  # reachable from the kernels while the System is open
+            self._exit = contextlib.ExitStack()
+            token = self._exit.enter_context(_simlayout.registered(self.python))
         self.source = Source(int(kind), *table, *target, *controller, token)
         # what every integrator kernel takes first, as plain tuples (_simlayout.plain)
         self.kernel_args = plain(self.plant, self.source, self.integrator)
         self.ig = integrate_kernels()
+        self._lam = np.empty(self.n)
 
     def __enter__(self) -> System:
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        self._exit.close()
+        if self._exit is not None:
+            self._exit.close()
+
+    @cached_property
+    def rate_args(self) -> tuple[tuple, ...]:
+        """The plant and the source for ``rates_entry`` (the Python callable is called
+        before it, from Python: ``rate``)."""
+        return self.quiet_args[:2]
 
     @property
     def quiet_args(self) -> tuple[tuple, ...]:
@@ -80,11 +93,17 @@ class System:
             raise Stop(SINGULAR, t, singular_message(t, y[self.cols.q : self.cols.q + self.n]))
 
     def rate(self, t: float, y: Array, lock: Array, lam: Array | None = None) -> Array:
-        """``dy`` at (t, y); ``lam`` gets the held joints' stop torques."""
+        """``dy`` at (t, y) (scipy's solvers' right-hand side, called from Python: the Python
+        callable, if any, is called here, before the kernel); ``lam`` gets the held joints'
+        stop torques."""
+        if self.python is not None:
+            self.python.put(float(t), y)  # (its errors raised here, as they are)
         dy = np.empty_like(y)
-        lam = np.empty(self.n) if lam is None else lam
-        status = self.ig.rates_entry(*self.kernel_args[:2], float(t), y, lock, dy, lam)
-        self.check(status, t, y)
+        plant, source = self.rate_args
+        status = self.ig.rates_entry(plant, source, float(t), y, lock, dy,
+                                     self._lam if lam is None else lam)  # fmt: skip
+        if status:  # not OK
+            self.check(status, t, y)
         return dy
 
     def step(self, t: float, h: float, y: Array, lock: Array) -> Array:
@@ -372,7 +391,8 @@ def tableau(rk45: bool) -> tuple[Array, ...]:
 
 def integrate_kernels() -> Any:
     """armkit._kernels.integrate (numba, and the kernels it calls, imported on first use)."""
-    kernels()
-    from .._kernels import integrate
-
+    integrate = sys.modules.get("armkit._kernels.integrate")
+    if integrate is None:
+        kernels()
+        from .._kernels import integrate
     return integrate
