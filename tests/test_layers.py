@@ -53,12 +53,13 @@ def test_no_private_name_crosses_a_module_boundary():
 
 #: What a kernel module may import besides the kernels: the packed layout, the names at the
 #: boundary and the shared numerics (none of them imports numba or an API module).
-BELOW_THE_KERNELS = {"armkit._packed", "armkit._boundary", "armkit._linalg"}
+BELOW_THE_KERNELS = {"armkit._packed", "armkit._boundary", "armkit._linalg", "armkit._simlayout"}
 
 
 def test_the_layers_point_one_way():
-    """Kernels import only kernels and the modules below them; nothing below the CLI imports
-    the CLI; the model imports no API module."""
+    """Kernels import only kernels and the modules below them (the packed layouts, the
+    robot's and the simulation's); nothing below the CLI imports the CLI; the model imports
+    no API module."""
     api = {"kinematics", "dynamics", "statics", "velocity", "singularity", "ik", "motion"}
     bad = []
     for path in MODULES:
