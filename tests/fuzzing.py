@@ -139,6 +139,9 @@ def arrays_like(valid: np.ndarray) -> Values:
         ("object mixed", np.array(["a", 1.0] + [0.0] * max(k - 2, 0), dtype=object)),
         ("None in a list", [None] * k),
         ("ragged list", [[0.0] * k, [0.0]]),
+        ("ragged: the last row short", [*valid.tolist()[:-1], valid.tolist()[-1][:-1]])
+        if valid.ndim >= 2
+        else ("ragged: a list in a row", [*valid.tolist()[:-1], [valid.tolist()[-1]] * 2]),
         ("one too few", valid[..., :-1]),
         ("one too many", np.concatenate([valid, valid[..., :1]], axis=-1)),
         ("scalar", 0.5),

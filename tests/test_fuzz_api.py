@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -233,6 +234,9 @@ def values(kind: str, c: Ctx, spec: Spec) -> list[tuple[str, Any]]:
             ("returns changing lengths", lambda q: np.zeros(1 + int(q[0] > 0.1))),
             ("returns complex", lambda q: q + 1j),
             ("returns 1e308", lambda q: q * 1e308 + 1e308),
+            ("returns (2, 3) then (3, 2)", Alternating((2, 3), (3, 2))),
+            ("returns (6,) then (2, 3)", Alternating((6,), (2, 3))),
+            ("returns a scalar then (1,)", Alternating((), (1,))),
             ("not callable", 3),
             ("None", None),
         ]
@@ -336,6 +340,33 @@ def _report_truth(label: str, a: dict[str, Any], rep: Any) -> None:
     assert isinstance(rep.explain(), str)
 
 
+def _ellipsoid_truth(label: str, a: dict[str, Any], fe: Any) -> None:
+    unbounded = bool(np.isinf(fe.radii).any())
+    if fe.is_singular != unbounded or fe.is_singular != (fe.rank < len(fe.radii)):
+        raise Bad(f"{label}: is_singular={fe.is_singular}, rank {fe.rank}, radii {fe.radii}")
+    if unbounded and "unbounded" not in fe.explain():
+        raise Bad(f"{label}: infinite radii that explain() does not mention")
+
+
+#: Values no function may take (the result would mean nothing), whatever the argument.
+MUST_REFUSE = {
+    "returns (2, 3) then (3, 2)",
+    "returns (6,) then (2, 3)",
+    "returns a scalar then (1,)",
+}
+
+
+class Alternating:
+    """A function whose value changes shape from one call to the next."""
+
+    def __init__(self, *shapes: tuple[int, ...]) -> None:
+        self.shapes, self.calls = shapes, 0
+
+    def __call__(self, q: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        return np.full(self.shapes[self.calls % len(self.shapes)], float(np.sum(q)))
+
+
 def _ik_truth(label: str, a: dict[str, Any], res: Any) -> None:
     check_ik(label, res, a["robot"], a["T_target"], a.get("link"), a.get("point"))
 
@@ -425,7 +456,13 @@ SPECS: dict[str, Spec] = {
                              kwargs=(*LP, "tau_max", "include_gravity"), truth=_capacity_truth),
     "force_capacity": Spec(armkit.force_capacity, robot="ur5", args=(R, Q, "direction"),
                            kwargs=(*LP, "tau_max", "include_gravity"), truth=_capacity_truth),
-    "force_ellipsoid": Spec(armkit.force_ellipsoid, args=(R, Q), kwargs=("rows", *LP, "rtol")),
+    "force_ellipsoid": Spec(armkit.force_ellipsoid, args=(R, Q), kwargs=("rows", *LP, "rtol"),
+                            truth=_ellipsoid_truth),
+    # at a singular configuration (the elbow stretched): unbounded radii, flagged
+    "force_ellipsoid@singular": Spec(armkit.force_ellipsoid, robot="planar-2r", args=(R, Q),
+                                     kwargs=("rows", *LP, "rtol"),
+                                     valid={"q": np.array([0.3, 0.0]), "rows": "x,y"},
+                                     truth=_ellipsoid_truth),
     "wrench_from_torques": Spec(armkit.wrench_from_torques, robot="panda", args=(R, Q, "tau"),
                                 kwargs=(*LP, "rows", "method", "rcond"), truth=_wrench_truth),
     "solve_velocity": Spec(armkit.solve_velocity, args=("J", "xdot"),
@@ -445,6 +482,10 @@ SPECS: dict[str, Spec] = {
     "manipulability_gradient": Spec(armkit.manipulability_gradient, args=(R, Q),
                                     kwargs=("rows", *LP, "step"), shape=joint((-1,)),
                                     batched=("q",)),
+    # the Stanford arm's prismatic joint: at q = 1e308 the product of the singular values
+    # is beyond float64's range
+    "singularity@stanford": Spec(armkit.singularity, robot="stanford", args=("source", "q"),
+                                 kwargs=("rows", *LP, "rcond"), truth=_report_truth),
     "singularity": Spec(armkit.singularity, args=("source", "q"), kwargs=("rows", *LP, "rcond"),
                         truth=_report_truth),
     "singular_values": Spec(armkit.singular_values, args=("source", "q"), kwargs=("rows", *LP)),
@@ -871,6 +912,13 @@ def test_every_argument_with_every_class_of_value(name, tmp_path):
             try:
                 outcome = _call(name, spec, c, a, tmp_path)
                 check_outcome(name, spec, c, a, full, outcome)
+                if label in MUST_REFUSE and outcome[0] != "error":
+                    raise Bad("this is refused with an ArmkitError; it returned a result")
+                if kind == "flag" and not isinstance(value, (bool, np.bool_)):
+                    if outcome[0] != "error":  # "no" is not False, 1 is not True
+                        raise Bad("a boolean option took a value that is not True or False")
+                    if not re.search(r"\bTrue\b.*\bFalse\b", str(outcome[1])):
+                        raise Bad(f"the message does not say True or False: {outcome[1]}")
             except Bad as e:
                 raise Bad(f"{full}: {e}") from None
             tried += 1

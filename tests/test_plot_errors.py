@@ -172,3 +172,19 @@ def test_a_bad_trajectory_is_an_input_error_before_drawing(folder, tr):
 def test_other_mistakes_name_what_was_wrong(call, match):
     with nothing_drawn(), pytest.raises(armkit.InputError, match=match):
         call()
+
+
+def test_one_finiteness_check_for_the_api_and_the_pictures():
+    """Issue 20, item 6: the pictures check NaN and infinity with the API's own check (one
+    function, one message), led by the function's name."""
+    from armkit import _inputs
+    from armkit.plot import checks
+
+    assert checks.check_finite is _inputs.check_finite
+    with (
+        nothing_drawn(),
+        pytest.raises(
+            armkit.InputError, match=r"^armkit\.plot\.arm: q must be finite; q\[1\] is nan$"
+        ),
+    ):
+        plot.arm(armkit.load("planar-2r"), [0.3, math.nan])

@@ -139,16 +139,19 @@ def as_float_array(x: Any, name: str) -> np.ndarray:
     return out.reshape(arr.shape)
 
 
-def check_finite(arr: np.ndarray, name: str) -> None:
+def check_finite(arr: np.ndarray, name: str, what: str | None = None) -> None:
+    """An InputError naming the first NaN or infinity of ``arr`` (``name[i, j] is nan``),
+    its message led by ``what`` (the function) when given."""
     if not all_finite(arr):
-        raise nonfinite_error(arr, name)
+        raise nonfinite_error(arr, name, what)
 
 
-def nonfinite_error(arr: np.ndarray, name: str) -> InputError:
+def nonfinite_error(arr: np.ndarray, name: str, what: str | None = None) -> InputError:
     where = np.argwhere(~np.isfinite(arr))[0]
     idx = ", ".join(str(int(i)) for i in where)
     at = f"{name}[{idx}]" if arr.ndim else name
-    return InputError(f"{name} must be finite; {at} is {arr[tuple(where)]}")
+    message = f"{name} must be finite; {at} is {arr[tuple(where)]}"
+    return InputError(f"{what}: {message}" if what else message)
 
 
 def number(

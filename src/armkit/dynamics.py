@@ -353,7 +353,7 @@ def inverse_dynamics(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if wrench is payload is out is None and friction is armature is True:
+    if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
             tau = _INVERSE(robot.packed, q, qd, qdd)
             if tau is not None:
@@ -395,7 +395,7 @@ def forward_dynamics(
         SingularityError: ``D(q)`` is not positive definite (a joint that moves no
             inertia: a massless link and no armature), so ``qdd`` is not determined.
     """
-    if wrench is payload is out is None and friction is armature is True:
+    if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
             qdd = _FORWARD(robot.packed, q, qd, tau)
             if qdd is not None:

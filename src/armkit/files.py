@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from ._expr import parse_number
+from ._inputs import flag
 from .errors import (
     ChainError,
     FileFormatError,
@@ -424,8 +425,7 @@ def _parse(text: Any, source: str, strict: bool) -> tuple[Robot, list[str]]:
     if not isinstance(text, str):
         raise InputError(f"loads: text must be the text of a robot file (str); got "
                          f"{type(text).__name__}")  # fmt: skip
-    if not isinstance(strict, (bool, np.bool_)):
-        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    flag(strict, "strict")
     if len(text) > MAX_BYTES:
         raise FileFormatError(
             f"{source}: {len(text) / 2**20:.1f} MiB of text; robot files are at most "
@@ -542,8 +542,7 @@ def read_file(
     """:func:`load`, and notes on what the robot file left to defaults (a line each, for
     ``armkit info``): the robot and ``["the file gives no convention: standard DH, the
     default"]``, say."""
-    if not isinstance(strict, (bool, np.bool_)):
-        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    flag(strict, "strict")
     path, source, urdf = _open(name_or_path, tip, base)
     if urdf:
         from .urdf import load_urdf

@@ -225,18 +225,20 @@ def jacobian_of(
     bshape, n = Q.shape[:-1], Q.shape[-1]
     flat = Q.reshape(-1, n)
     m: int | None = None
+    first: tuple[int, ...] | None = None  # the shape of f's first value
 
     def call(x: Array) -> Array:
-        nonlocal m
+        nonlocal m, first
         y = as_float_array(f(x), "f(q)")
-        y = y.reshape(-1) if y.ndim else y.reshape(1)
-        if m is None:
-            m = y.shape[0]
-        if y.shape[0] != m or m == 0:
+        if first is None:
+            first = y.shape
+        if y.shape != first or y.size == 0:
             raise InputError(
-                f"f must return the same number (>= 1) of values at every q; got {y.shape[0]} "
-                f"after {m}"
+                f"f must return values of one shape (at least one value) at every q; got "
+                f"shape {y.shape} after {first}"
             )
+        y = y.reshape(-1) if y.ndim else y.reshape(1)
+        m = y.shape[0]
         if not np.all(np.isfinite(y)):
             raise InputError(f"f returned a NaN or an infinity at q = {brief(x.tolist())}")
         return y

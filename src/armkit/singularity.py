@@ -33,12 +33,14 @@ from ._inputs import (
     flag,
     joint_array,
     matrix_stack,
+    overflow_error,
     robot_error,
     row_labels,
     task_rows,
 )
 from ._linalg import CONDITION_CAP, EPS, condition, power_of_two, rcond_value
 from .errors import InputError
+from .kinematics import jacobian
 from .model import Robot
 
 __all__ = [
@@ -70,8 +72,6 @@ def _matrix(
     """(J restricted to ``rows``, the row indices, the number of rows before selection)
     from a robot and q, or from a matrix."""
     if isinstance(source, Robot):
-        from .kinematics import jacobian
-
         if q is None:
             raise InputError("q is needed with a robot: singularity(robot, q, ...)")
         J = jacobian(source, q, link=link, point=point)
@@ -288,13 +288,31 @@ def _signed(M: Array) -> Array:
     return M * np.where(big < 0, -1.0, 1.0)
 
 
-def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
-    m, n = J.shape
+#: A matrix whose largest singular value lies in this range is decomposed as it is (its
+#: entries are no larger, and none squared leaves float64's range); any other is divided
+#: first by a power of two near its largest entry, which is exact, and decomposed again.
+_UNSCALED = (1e-150, 1e150)
+
+
+def _svd(J: Array) -> tuple[Array, Array, Array, float]:
+    """``U, s, Vt`` of ``J / scale`` and the scale (1.0 for ordinary matrices)."""
+    U, s, Vt = np.linalg.svd(J)
+    if _UNSCALED[0] < s[0] < _UNSCALED[1]:
+        return U, s, Vt, 1.0
     big = float(np.abs(J).max())
     scale = math.ldexp(1.0, math.frexp(big)[1] - 1) if big > 0 else 1.0  # power_of_two
-    U, s, Vt = np.linalg.svd(J / scale, full_matrices=True)  # no entry squared overflows
-    k = min(m, n)
+    U, s, Vt = np.linalg.svd(J / scale)
+    return U, s, Vt, scale
+
+
+def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> SingularityReport:
+    """The report of one finite matrix ``J (m, n)``. One SVD; the rest is arithmetic on its
+    Python floats (a report is of one configuration: NumPy calls on a handful of numbers
+    would cost more than the SVD)."""
+    m, n = J.shape
+    U, s, Vt, scale = _svd(J)
     values = s.tolist()
+    k = len(values)
     tol = rcond_value(rcond, m, n) * values[0]
     rank = sum(v > tol for v in values)
     # the product of the singular values, by logarithms where a partial product overflows
@@ -303,20 +321,24 @@ def _report(J: Array, labels: tuple[str, ...], rcond: float | None) -> Singulari
     except OverflowError:
         w = math.inf
     if not math.isfinite(w) and all(v > 0 for v in values):
-        w = math.exp(sum(math.log(v) for v in values) + k * math.log(scale))
-    with np.errstate(over="ignore"):
-        s, tol = s * scale, tol * scale
-    finite_result(np.array([*s, w]), "singularity", {"J": J})
-    smax, smin = float(s[0]), float(s[-1])
+        logs = sum(math.log(v) for v in values) + k * math.log(scale)
+        w = math.exp(logs) if logs < 709.78 else math.inf  # past 1.8e308: refused below
+    if scale != 1.0:
+        with np.errstate(over="ignore"):
+            s = s * scale
+        tol, values = tol * scale, s.tolist()
+    if not (math.isfinite(w) and math.isfinite(values[0])):  # the largest first
+        raise overflow_error("singularity", {"J": J}, None)
+    smax, smin = values[0], values[-1]
     return SingularityReport(
         rows=labels,
-        rank=int(rank),
+        rank=rank,
         singular_values=s,
-        tolerance=float(tol),
-        manipulability=float(w),
+        tolerance=tol,
+        manipulability=w,
         condition=smax / smin if smin > smax * EPS else CONDITION_CAP,  # _linalg.condition
-        lost_directions=_signed(U[:, rank:].copy()),
-        null_motions=_signed(Vt[rank:].T.copy()),
+        lost_directions=_signed(U[:, rank:].copy()) if rank < m else U[:, m:],
+        null_motions=_signed(Vt[rank:].T.copy()) if rank < n else Vt[n:].T,
         ellipsoid_axes=U[:, :k] * s,
         jacobian=J,
         rcond=rcond,
@@ -347,11 +369,12 @@ def singularity(
             "(use manipulability, condition_number or is_singular on batches)"
         )
     labels = TWIST if idx == ALL_ROWS and m == 6 else tuple(row_labels(idx, m))
-    if labels == TWIST and not np.abs(J).max() < 1e100:
+    report = _report(J, labels, rcond)
+    if labels is TWIST and not report.singular_values[0] < 1e100:
         # the reports of J_v and J_w are made when read: they must not overflow then (with
         # entries below 1e100 a product of three singular values cannot)
         manipulability(J[:3]), manipulability(J[3:])
-    return _report(J, labels, rcond)
+    return report
 
 
 @dataclass(frozen=True, eq=False)
@@ -425,8 +448,6 @@ def nearest_singularity(
     segments on either side with a golden-section search, so that a singularity crossed
     between two samples is found too.
     """
-    from .kinematics import jacobian
-
     check_robot(robot)
     P, pshape = joint_array(robot, path, "path")
     if len(pshape) != 1 or P.shape[0] < 1:

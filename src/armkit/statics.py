@@ -491,11 +491,35 @@ class ForceEllipsoid:
             the joints do not feel (singular directions of ``J^T``): the structure holds
             any force there. Force and velocity ellipsoids share axes with inverse radii.
         rank: the rank of ``J``.
+        is_singular: ``rank < m``: some radius is ``inf`` (the configuration is singular
+            for these rows); :meth:`explain` says along which directions.
     """
 
     axes: Array
     radii: Array
     rank: int
+    is_singular: bool
+
+    def explain(self) -> str:
+        """The ellipsoid in words: its radii, and the directions without a bound."""
+        m = len(self.radii)
+        finite = self.radii[np.isfinite(self.radii)]
+        head = (
+            f"force ellipsoid (|tau| <= 1): radii {np.array2string(finite, precision=4)}"
+            if finite.size
+            else "force ellipsoid (|tau| <= 1): no finite radius"
+        )
+        if not self.is_singular:
+            return f"{head}; rank {self.rank} of {m}: every force direction is bounded"
+        free = self.axes[:, ~np.isfinite(self.radii)]
+        dirs = "; ".join(np.array2string(u, precision=4, suppress_small=True) for u in free.T)
+        return (
+            f"{head}; rank {self.rank} of {m}, SINGULAR: unbounded (radius inf) along {dirs}: "
+            "no joint feels a force there, the structure holds any force along it"
+        )
+
+    def __str__(self) -> str:
+        return self.explain()
 
 
 def force_ellipsoid(
@@ -522,7 +546,8 @@ def force_ellipsoid(
     with np.errstate(divide="ignore"):
         radii = np.where(sig > tol, 1.0 / np.where(sig > tol, sig, 1.0), np.inf)
     order = np.argsort(-radii, kind="stable")
-    return ForceEllipsoid(U[:, order], radii[order], int(np.sum(sig > tol)))
+    rank = int(np.sum(sig > tol))
+    return ForceEllipsoid(U[:, order], radii[order], rank, rank < m)
 
 
 # ---------------------------------------------------------------- inverse statics

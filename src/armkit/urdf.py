@@ -58,6 +58,7 @@ from typing import Any
 
 import numpy as np
 
+from ._inputs import flag
 from .errors import ChainError, FileFormatError, InputError, ModelError, brief
 from .model import (
     DEFAULT_GRAVITY,
@@ -604,8 +605,7 @@ def read_urdf(
     for what, v in (("tip", tip), ("base", base)):
         if v is not None and not isinstance(v, str):
             raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
-    if not isinstance(strict, (bool, np.bool_)):
-        raise InputError(f"strict must be True or False; got {brief(strict)}")
+    flag(strict, "strict")
     source = source if isinstance(source, str) else brief(source)
     if len(source) > 200:  # every message starts with it
         source = source[:97] + "..." + source[-100:]

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._inputs import as_float_array, number
+from .._inputs import as_float_array, check_finite, flag, number
 from ..errors import InputError, brief
 from ..model import Robot
 
@@ -42,13 +42,6 @@ def float_array(x: Any, name: str, what: str) -> np.ndarray:
         raise InputError(f"{what}: {e}") from None
 
 
-def check_finite(arr: np.ndarray, name: str, what: str) -> None:
-    if not np.all(np.isfinite(arr)):
-        where = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        idx = ", ".join(map(str, where))
-        raise InputError(f"{what}: {name} must be finite; {name}[{idx}] is {arr[where]}")
-
-
 def check_q(robot: Robot, q: Any, what: str) -> np.ndarray:
     """One configuration ``(n,)``, finite, as a float array."""
     arr = float_array(q, "q", what)
@@ -60,6 +53,12 @@ def check_q(robot: Robot, q: Any, what: str) -> np.ndarray:
         )
     check_finite(arr, "q", what)
     return arr
+
+
+def check_flag(value: Any, name: str, what: str) -> bool:
+    """True or False (Python or NumPy), nothing else: the API's one check of a boolean
+    option, its message led by ``what``."""
+    return flag(value, f"{what}: {name}")
 
 
 def check_choice(value: Any, name: str, choices: tuple[Any, ...], what: str) -> Any:

@@ -165,6 +165,8 @@ def animate(
     checks.check_positive(axes_length, "axes_length", WHAT)
     checks.check_choice(layout, "layout", ("auto", "side", "overlay"), WHAT)
     checks.check_text(title, "title", WHAT)
+    labels = checks.check_flag(labels, "labels", WHAT)
+    trace = checks.check_flag(trace, "trace", WHAT)
     checks.check_choice(view, "view", checks.VIEWS, WHAT)
     max_frames = checks.check_count(max_frames, "max_frames", WHAT, 1, 100_000)
     shown = check_frames(robot, frames, WHAT)

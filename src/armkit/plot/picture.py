@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..kinematics import jacobian
 from ..model import Robot
 from ..singularity import singularity
@@ -108,6 +108,8 @@ def arm(
     checks.check_positive(axes_length, "axes_length", WHAT)
     checks.check_positive(velocity_scale, "velocity_scale", WHAT)
     checks.check_positive(force_scale, "force_scale", WHAT)
+    jacobian_columns = checks.check_flag(jacobian_columns, "jacobian_columns", WHAT)
+    labels = checks.check_flag(labels, "labels", WHAT)
     if not isinstance(title, bool):
         checks.check_text(title, "title", WHAT)
     checks.check_positive(dpi, "dpi", WHAT, allow_none=False, maximum=1000)
@@ -153,9 +155,11 @@ def arm(
 
 
 def check_frames(robot: Robot, frames: Any, what: str) -> tuple[list[int], bool]:
-    if frames is True or frames is False or frames is None:
-        return frame_choice(robot, frames)
+    if frames is True or frames is False or isinstance(frames, np.bool_):
+        return frame_choice(robot, bool(frames))
     try:
+        if isinstance(frames, (str, bytes)):
+            raise TypeError
         items = list(frames)
     except TypeError:
         raise InputError(
@@ -164,7 +168,10 @@ def check_frames(robot: Robot, frames: Any, what: str) -> tuple[list[int], bool]
         ) from None
     for k in items:
         if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
-            raise InputError(f"{what}: frames must hold frame indices 0..{robot.n}; got {k!r}")
+            raise InputError(
+                f"{what}: frames must be True, False or a list of frame indices 0..{robot.n}; "
+                f"got {brief(frames)}"
+            )
         if not 0 <= int(k) <= robot.n:
             raise InputError(
                 f"{what}: frame {k} does not exist; {robot.name!r} has frames 0..{robot.n}"
@@ -415,6 +422,7 @@ def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.sa
     (the default), close it if pyplot manages it (an armkit figure needs no closing).
     Returns the path written, a ``Path``."""
     checks.check_figure(fig, what if isinstance(what, str) else "armkit.plot.save")
+    close = checks.check_flag(close, "close", what if isinstance(what, str) else "armkit.plot.save")
     p = checks.output_path(path, "picture", what)
     fig.savefig(p)
     if close:

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
+from .._inputs import flag
 from ..errors import InputError
 from ._llvm import cache_dir, compile_llvm
 from ._program import Program, Unsupported
@@ -353,6 +354,7 @@ def lambdify(
     """
     if backend not in BACKENDS:
         raise InputError(f"lambdify: backend must be one of {list(BACKENDS)}; got {backend!r}")
+    check = flag(check, "lambdify: check")
     if isinstance(expr, EquationsOfMotion):
         return _lambdify_eom(expr, values, backend, check)
     flat, shapes, structure = _flatten(expr)

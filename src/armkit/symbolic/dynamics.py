@@ -24,6 +24,7 @@ from typing import Any
 
 import sympy as sp
 
+from .._inputs import flag
 from ..errors import ModelError
 from ..model import Robot
 from ._tape import Tape
@@ -149,7 +150,7 @@ def dynamics(robot: SymbolicRobot, what: str) -> _Dynamics:
 
 
 def _with_armature(robot: SymbolicRobot, D: list, armature: bool) -> list:
-    if not armature:
+    if not flag(armature, "armature"):
         return D
     t = robot._cache["chain"].tape
     out = [list(row) for row in D]

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
+from .._inputs import flag
 from ..errors import InputError
 from ._numbers import to_expr, to_symbols
 from .eom import EquationsOfMotion
@@ -108,7 +109,7 @@ def euler_lagrange(
         )
     D = _quadratic_form(Ke, qds)
     n = len(qs)
-    simp = (lambda e: _simplify(e)) if simplify else (lambda e: e)
+    simp = (lambda e: _simplify(e)) if flag(simplify, "simplify") else (lambda e: e)
     L = Ke - Pe
     steps, tau = [], []
     for k in range(n):
