@@ -61,7 +61,7 @@ assert not result.equal and [d.index for d in result.differences] == [(1, 2)]
 
 # --- where is det J_v = 0?
 det = S.jacobian_det(arm)
-print(f"\ndet J_v = {det}")
+print(f"\n{det}  (rows {', '.join(det.rows)} of J)")
 assert sp.expand(det - (-5 * sp.sin(q3) * (9 + 5 * sp.cos(q3)))) == 0
 for factor, solutions in S.where_zero(det):
     if solutions == sp.S.EmptySet:

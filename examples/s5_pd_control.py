@@ -13,6 +13,8 @@ print(f"from q0 = {np.round(q0, 3)} to q_d = {np.round(q_d, 3)}, Kp = {kp:g}, Kd
 
 
 def run(ctrl):
+    # joint_limits="ignore": the moves stay well inside the arm's +-pi stops, and the
+    # closed-loop ODE compared below (e'' + Kd e' + Kp e = 0) has no stops in it either
     return armkit.simulate(robot, q0, duration=4.0, method="rk4", dt=1e-3, tau=ctrl,
                            joint_limits="ignore")  # fmt: skip
 

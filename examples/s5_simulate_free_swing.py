@@ -12,7 +12,9 @@ robot = armkit.load("planar-2r")
 q0 = np.array([0.0, 0.0])  # both links straight out along x, at rest: it falls
 print("q(0) =", q0, " qd(0) = [0 0]  tau(t) = 0 (released from rest)")
 
-# 1. The ODEs, solved: D(q) qdd + C(q, qd) qd + g(q) = 0
+# 1. The ODEs, solved: D(q) qdd + C(q, qd) qd + g(q) = 0. joint_limits="ignore": the
+# built-in arm has stops at +-pi (its elbow cannot fold through the upper arm), which this
+# swing reaches; the notes' equations, the reference below, know no stops.
 tr = armkit.simulate(robot, q0, duration=3.0, dt=0.01, rtol=1e-11, atol=1e-11,
                      joint_limits="ignore")  # fmt: skip
 print(f"\narmkit.simulate (RK45, rtol 1e-11): {len(tr.t)} samples, {tr.steps} steps")
@@ -45,7 +47,8 @@ print(f"\n{bal.explain()}")
 assert bal.passive and bal.ok and bal.relative < 1e-8
 print(f"K + P stays at {tr.energy[0]:.6f} J: energy is conserved in free motion")
 
-# 4. A compiled fixed-step integrator: classic RK4 at 1 ms, no Python per step
+# 4. A compiled fixed-step integrator: classic RK4 at 1 ms, no Python per step (the same
+# stops ignored, for the same reason)
 fast = armkit.simulate(robot, q0, duration=3.0, method="rk4", dt=1e-3, joint_limits="ignore")
 print(f"\nrk4 at dt = 1 ms: {fast.elapsed * 1e3:.1f} ms for {fast.steps} steps; "
       f"|q - q_RK45| at 3 s = {np.abs(fast.q[-1] - tr.q[-1]).max():.1e}")  # fmt: skip

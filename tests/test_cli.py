@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -146,11 +148,21 @@ def test_statics_command():
     assert "J^T F" in text and "way one" in text
 
 
+def test_statics_of_massless_links_says_so_in_a_note():
+    """Issue 21, item 4: a robot without inertial parameters is massless in statics; the
+    command says so in one note instead of refusing --gravity."""
+    out = run("statics", "scara", "--q", "0,0,0.1,0", "--gravity", "--payload", "1")
+    assert re.search(r"own weight g\(q\)\s+\[0.0000, 0.0000, 0.0000, 0.0000\]", out.stdout)
+    # the quill (joint 3) slides along -z with the 1 kg: it holds m g = 9.81 N
+    assert re.search(r"tau, total\s+\[0.0000, 0.0000, -9.8100, 0.0000\]", out.stdout)
+    notes = [line for line in out.stderr.splitlines() if line.startswith("armkit: note: ")]
+    assert len(notes) == 1 and "no inertial parameters" in notes[0] and "massless" in notes[0]
+
+
 @pytest.mark.parametrize(
     "args, fragments",
     [
         (["statics", "planar-2r", "--q", "0,0"], ["give --force"]),
-        (["statics", "scara", "--q", "0,0,0.1,0", "--gravity"], ["inertial parameters", "scara"]),
         (["statics", "planar-2r", "--q", "0,0", "--capacity"], ["no torque limit", "--tau-max"]),
         (["statics", "planar-2r", "--q", "0,0", "--payload", "-1"], ["mass must be"]),
         (["statics", "planar-2r", "--q", "0,0", "--force", "1,2"], ["--force needs 3 values"]),

@@ -483,7 +483,9 @@ def test_robot_without_inertial_parameters_is_refused():
         lambda: armkit.kinetic_energy(scara, z, z),
     ):
         with pytest.raises(
-            ModelError, match=r"needs the inertial parameters.*'scara'.*link\(s\) 1"
+            ModelError,
+            match=r"needs the inertial parameters.*'scara'.*links 1 \('inner'\), 2 .*: give "
+            r"each a mass \(kg\), com .*mass=0.0 makes a link massless",
         ):
             call()
 

@@ -572,6 +572,11 @@ def _methods(c: Ctx) -> dict[str, Spec]:
                               valid={"name": "r2", "gravity": np.zeros(3)}),
         "Robot.to_dh": Spec(lambda r: r.to_dh(), robot="panda-urdf", args=("robot",),
                             kinds={"robot": "anyrobot"}),
+        "Robot.to_symbolic": Spec(lambda parameters: robot.to_symbolic(parameters),
+                                  args=("parameters",), kinds={"parameters": "string"},
+                                  valid={"parameters": "symbolic"}),
+        "Robot.with_massless_links": Spec(lambda r: r.with_massless_links(), robot="scara",
+                                          args=("robot",), kinds={"robot": "anyrobot"}),
         "Robot.describe": Spec(lambda degrees: robot.describe(degrees=degrees),
                                args=("degrees",), kinds={"degrees": "flag"},
                                valid={"degrees": True}),
@@ -773,6 +778,7 @@ NOT_CALLED = {
     "RobotNotFoundError": "exceptions",
     "SingularityError": "exceptions",
     "PhysicallyImplausibleWarning": "a warning category",
+    "ModelWarning": "a warning category",
     "Capacity": "a result type (armkit makes it); its fields are checked on every result",
     "ForceEllipsoid": "a result type",
     "IKResult": "a result type",
@@ -1036,3 +1042,44 @@ def test_velocity_flags_do_not_depend_on_scale(k, j, seed, shape):
         sol.qdot, ref.qdot * (b / a), rtol=1e-9, atol=1e-12 * abs(b / a) + 1e-300
     )
     check_velocity_solution("solve_velocity", sol, a * J, b * x)
+
+
+# ------------------------------------------- the symbolic arguments of issue 21, fuzzed
+def test_the_symbolic_robots_new_arguments_take_any_value():
+    """to_robot(values), subs(expr, values), jacobian_det(rows=...) and a lambdified
+    function of one group, each argument given every class of value: an ArmkitError with a
+    short message, or a finite result."""
+    import sympy as sp
+
+    import armkit.symbolic as S
+    from fuzzing import STRING_VALUES, arrays_like
+
+    robot = ctx("planar-2r").robot
+    srobot = S.symbolic_robot(robot, "symbolic")
+    D = S.mass_matrix(robot, parameters="symbolic")
+    f = S.lambdify(S.fk(robot), args=srobot.q)
+    mappings = [
+        ("valid", {"a1": 2.0}),
+        ("a Symbol key", {sp.Symbol("lc1"): 0.3}),
+        ("an unknown name", {"c1x": 1.0}),
+        ("a joint symbol", {"q1": 1.0}),
+        ("a non-number", {"a1": "x"}),
+        ("nan", {"a1": float("nan")}),
+        ("inf", {"m1": float("inf")}),
+        ("an expression", {"a1": sp.Symbol("q1")}),
+        ("a number key", {3: 1.0}),
+        ("a list", [("a1", 1.0)]),
+        *junk(),
+    ]
+    rows = [*ROWS_VALUES, *STRING_VALUES, ("'x,y,wz'", "x,y,wz"), ("'x,x'", "x,x")]
+    calls = [(f"to_robot(values={label})", srobot.to_robot, (v,)) for label, v in mappings]
+    calls += [(f"subs(D, {label})", S.subs, (D, v)) for label, v in mappings]
+    calls += [(f"jacobian_det(rows={label})", S.jacobian_det, (robot, v)) for label, v in rows]
+    calls += [(f"f(q = {label})", f, (v,)) for label, v in arrays_like(np.array([0.3, 0.2]))]
+    for label, fn, args in calls:
+        kind, result = attempt(label, fn, *args)
+        if kind == "ok" and not isinstance(result, (armkit.Robot, sp.Basic, sp.MatrixBase)):
+            if isinstance(result, S.Determinant):
+                result = result.value
+            else:
+                check_finite(label, result)

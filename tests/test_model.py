@@ -234,3 +234,18 @@ def test_general_chain_fields_are_checked():
         Robot(links=(Link(placement=np.diag([2.0, 1, 1, 1])),), convention="general")
     with pytest.raises(ModelError, match="2 joint types for 1 placements"):
         Robot.from_placements([np.eye(4)], joints="RR")
+
+
+def test_a_table_shows_rounding_of_a_conversion_as_zero():
+    """Issue 21, item 8: a URDF's DH table showed `q1 + 2.06823e-13`; entries within 1e-9
+    of 0 are shown as 0 (the numbers themselves are kept as they are)."""
+    robot = armkit.Robot.from_dh(
+        [dict(theta=2.06823e-13, d=-3e-14, a=0.5), dict(a=1e-8, alpha=-1e-12)],
+        convention="standard",
+    )
+    text = robot.describe()
+    assert "2.06823e-13" not in text and "e-14" not in text and "e-12" not in text
+    row1, row2 = text.splitlines()[2:4]
+    assert row1.split()[3:7] == ["q1", "0", "0.5", "0"]
+    assert row2.split()[3:7] == ["q2", "0", "1e-08", "0"]  # 10 nm is a length: shown
+    assert robot.links[0].theta == 2.06823e-13

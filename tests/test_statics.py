@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -70,8 +73,6 @@ def test_mass_held_at_the_tip_of_a_planar_arm_by_hand():
 
 
 def test_non_physical_requests_are_rejected():
-    with pytest.raises(ModelError, match=r"gravity_torques needs the inertial parameters.*scara"):
-        armkit.gravity_torques(armkit.load("scara"), np.zeros(4))
     with pytest.raises(InputError, match="mass must be a finite number >= 0"):
         armkit.payload_torques(armkit.load("planar-2r"), [0, 0], -1.0)
     with pytest.raises(InputError, match=r"F must be a Wrench or a 6-vector"):
@@ -344,3 +345,95 @@ def test_gravity_large_batches_take_the_parallel_path_and_still_equal_the_loop()
     G = armkit.gravity_torques(robot, Q)
     for i in range(0, 130, 13):
         np.testing.assert_array_equal(G[i], armkit.gravity_torques(robot, Q[i]))
+
+
+# ------------------------------------------- issue 21: a textbook statics problem as typed
+def vertical_arm(**kw):
+    """Three massless links of 1, 1 and 0.5 m in the x-y plane (DH), as a student types a
+    vertical-plane problem: no masses, the default gravity."""
+    return armkit.Robot.from_dh(
+        [dict(a=1.0), dict(a=1.0), dict(a=0.5)], convention="standard", name="vertical", **kw
+    )
+
+
+Q3 = np.array([0.3, 0.4, 0.2])
+
+
+def held_by_hand(q, m, g=9.81):
+    """tau_i = m g times the horizontal distance from joint i to the hand (gravity -y)."""
+    angles = np.cumsum(q)
+    x = np.array([1.0, 1.0, 0.5]) * np.cos(angles)
+    return m * g * np.array([x.sum(), x[1:].sum(), x[2]])
+
+
+def test_gravity_along_every_joint_axis_is_warned_once_and_names_the_fix():
+    """Item 2: the default gravity -z of an arm in the x-y plane does no work on any joint;
+    a gravity-dependent quantity says so once (naming gravity= and replace) instead of
+    returning zeros without a word."""
+    arm = vertical_arm()
+    assert arm.idle_gravity and not arm.gravity_given
+    with pytest.warns(armkit.ModelWarning) as caught:
+        tau = armkit.payload_torques(arm, Q3, 2.0)
+    np.testing.assert_array_equal(tau, 0.0)
+    (w,) = caught
+    text = str(w.message)
+    assert "lies along every joint axis" in text and "payload_torques is 0 at every q" in text
+    assert "gravity=[0, -9.81, 0]" in text and "robot.replace(gravity=[0, -9.81, 0])" in text
+    assert w.filename == __file__  # the warning points at the caller's line
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # said once per robot: silent now
+        armkit.payload_torques(arm, Q3, 2.0)
+        armkit.payload_capacity(arm, Q3, tau_max=20, include_gravity=False)
+    for robot in (vertical_arm(gravity=[0, 0, -9.81]), armkit.load("planar-2r")):
+        assert not robot.idle_gravity  # given explicitly: a horizontal arm, or vertical
+    assert not any(armkit.load(name).idle_gravity for name in armkit.robots.names())
+    assert arm.replace(name="other").idle_gravity  # still the default
+    assert not arm.replace(gravity=[0, -9.81, 0]).idle_gravity
+
+
+def test_assigning_gravity_points_to_replace():
+    arm = vertical_arm()
+    with pytest.raises(dataclasses.FrozenInstanceError, match=r"robot = robot.replace\(gravity="):
+        arm.gravity = [0, -9.81, 0]
+    with pytest.raises(AttributeError, match=r"robot.replace\(links=\.\.\.\)"):
+        arm.links = ()
+    with pytest.raises(AttributeError, match=r"link = link.replace\(mass=\.\.\.\)"):
+        arm.links[0].mass = 1.0
+    np.testing.assert_array_equal(arm.gravity, [0, 0, -9.81])  # nothing changed
+
+
+def test_massless_links_hold_a_mass_in_a_vertical_plane():
+    """Item 4: links without inertial parameters are massless in statics (said once, in a
+    note); the numbers are the hand computation m g x_i; the capacity is tau_max over the
+    largest lever arm."""
+    arm = vertical_arm(gravity=[0, -9.81, 0])
+    np.testing.assert_allclose(armkit.payload_torques(arm, Q3, 2.0), held_by_hand(Q3, 2.0),
+                               rtol=1e-12)  # fmt: skip
+    with pytest.warns(armkit.ModelWarning, match=r"links 1 \('link1'\), 2 .* and 3 .* massless"):
+        g = armkit.gravity_torques(arm, Q3)
+    np.testing.assert_array_equal(g, 0.0)
+    cap = armkit.payload_capacity(arm, Q3, tau_max=20)  # include_gravity: the default
+    per_kg = held_by_hand(Q3, 1.0)
+    assert cap.value == pytest.approx(20 / per_kg[0], rel=1e-12) and cap.limiting_joint == 1
+    assert "massless" in cap.note and "massless" in str(cap)
+    np.testing.assert_allclose(cap.tau, cap.value * per_kg, rtol=1e-12)
+    full = vertical_arm(gravity=[0, -9.81, 0]).with_massless_links()
+    assert full.has_inertia and all(lk.mass == 0.0 for lk in full.links)
+    assert armkit.payload_capacity(full, Q3, tau_max=20).note == ""
+    with pytest.raises(ModelError) as e:
+        armkit.mass_matrix(arm, Q3)
+    text = str(e.value)
+    assert "include_gravity" not in text and "links 1 ('link1'), 2 ('link2') and 3" in text
+    assert "give each a mass (kg), com" in text and "mass=0.0 makes a link massless" in text
+
+
+def test_one_torque_limit_for_every_joint():
+    """Item 7: tau_max=20 is 20 N m at every joint (as the controllers take it)."""
+    arm = vertical_arm(gravity=[0, -9.81, 0]).with_massless_links()
+    for f, args in ((armkit.payload_capacity, ()), (armkit.force_capacity, ([0, -1, 0],))):
+        one = f(arm, Q3, *args, tau_max=20)
+        each = f(arm, Q3, *args, tau_max=[20, 20, 20])
+        assert one.value == each.value and np.array_equal(one.tau_max, [20.0] * 3)
+        assert f(arm, Q3, *args, tau_max=np.float32(20)).value == pytest.approx(one.value)
+        with pytest.raises(InputError, match=r"one number for every joint or one per joint"):
+            f(arm, Q3, *args, tau_max=[20, 20])

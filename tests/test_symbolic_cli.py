@@ -30,9 +30,39 @@ def rpr_file(tmp_path_factory):
 
 def test_det_of_the_rpr_arm_and_where_it_vanishes(rpr_file):
     out = run("derive", rpr_file, "--what", "det").stdout
-    assert "det J = -5*(5*cos(q3) + 9)*sin(q3)" in out
+    assert "det J_v = -5*(5*cos(q3) + 9)*sin(q3)" in out
+    assert "det J_v: the rows x, y, z of J = [J_v; J_w] (armkit's choice" in out
     assert "sin(q3) = 0: q3 in {0, pi}" in out
     assert "5*cos(q3) + 9 = 0: never (no real solution)" in out
+
+
+PLANAR_RPR = """\
+name: rpr-planar
+convention: standard
+links:
+  - {joint: revolute, d: 0.5, alpha: -pi/2}
+  - {joint: prismatic, alpha: pi/2}
+  - {joint: revolute, a: 0.3}
+"""
+
+
+def test_det_of_an_arm_in_a_plane_is_zero_for_every_q_and_says_why(tmp_path):
+    """Issue 21, item 1: an RPR arm moving in the plane z = 0.5. det J_v is 0 for every q
+    (its row z is 0): the output says so, names the rows, and points to the rows that are
+    not 0 (x, y, wz), whose determinant is -q2."""
+    path = tmp_path / "rpr.yaml"
+    path.write_text(PLANAR_RPR)
+    out = run("derive", str(path), "--what", "det").stdout
+    assert "det J_v: the rows x, y, z of J" in out
+    assert "det J_v = 0 for every q: row z of J is 0 at every q" in out
+    assert "--rows x,y,wz" in out
+    out = run("derive", str(path), "--what", "det", "--rows", "x,y,wz").stdout
+    assert "det J[x, y, wz] = -q2" in out and "q2 = 0: q2 in {0}" in out
+    data = json.loads(run("derive", str(path), "--what", "det", "--json").stdout)
+    assert data["det"] == "0" and data["zero_for_every_q"] is True
+    assert data["rows"] == ["x", "y", "z"] and data["block"] == "J_v"
+    help_text = run("derive", "--help").stdout
+    assert "J_v = x,y,z for 3" in " ".join(help_text.split())
 
 
 def test_dynamics_of_the_elbow_arm_as_json_and_christoffel_symbols_as_latex():
@@ -65,7 +95,7 @@ def test_symbolic_parameters_and_the_jacobian_of_a_point_as_text():
     "args, fragments, code",
     [
         (["derive", "planar-2r", "--what", "speed"], ["invalid choice"], 2),
-        (["derive", "planar-2r", "--what", "det", "--rows", "x,y,z"], ["square matrix"], 2),
+        (["derive", "planar-2r", "--what", "det", "--rows", "x,y,z"], ["square block"], 2),
         (["derive", "planar-2r", "--what", "fk", "--latex", "--json"], ["not allowed"], 2),
         (["derive", "nosuchrobot"], ["no built-in robot or file named 'nosuchrobot'"], 2),
     ],

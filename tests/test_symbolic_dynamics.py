@@ -75,17 +75,19 @@ def test_spong_elbow_arm_numeric_is_exact():
 
 
 def test_spong_elbow_arm_with_symbolic_parameters():
+    """Issue 21, item 5: the textbook's names. The file's centres of mass are at -l/2 in
+    frame {i} (its far end): armkit names the distance from joint i ``lc_i = a_i + c_ix``
+    and the moment about the joint axis ``I_i``, so D, C, g come out as Spong writes them."""
     robot = builtin("planar-2r")
     eom = S.equations_of_motion(robot, parameters="symbolic")
     p = {s.name: s for s in S.parameter_values(robot)}
-    lc1, lc2 = sp.symbols("lc1 lc2")
-    # the file's centres of mass are at -l/2 in frame {i} (its far end): lc_i = a_i + c_ix
-    back = {p["c1x"]: lc1 - p["a1"], p["c2x"]: lc2 - p["a2"]}
-    D, C, G = spong(p["a1"], lc1, lc2, p["m1"], p["m2"], p["I1zz"], p["I2zz"], p["g"])
-    assert is_zero(eom.D.xreplace(back) - D)
-    assert is_zero(eom.C.xreplace(back) - C)
-    assert is_zero(eom.g.xreplace(back) - G)
-    assert S.parameter_values(robot)[p["I1zz"]] == pytest.approx(1 / 12)
+    assert {"lc1", "lc2", "I1", "I2", "a1", "m1", "m2", "g"} <= set(p) and "c1x" not in p
+    D, C, G = spong(p["a1"], p["lc1"], p["lc2"], p["m1"], p["m2"], p["I1"], p["I2"], p["g"])
+    assert is_zero(eom.D - D) and is_zero(eom.C - C) and is_zero(eom.g - G)
+    assert not (eom.D.free_symbols & {p["a2"]})  # a2 cancels: lc2 says it all
+    values = S.parameter_values(robot)
+    assert values[p["I1"]] == pytest.approx(1 / 12) and values[p["lc1"]] == 0.5
+    assert S.latex(p["lc1"]) == r"\ell_{c1}"
 
 
 @pytest.mark.parametrize("name", armkit.robots.names())

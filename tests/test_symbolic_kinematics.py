@@ -33,6 +33,65 @@ def test_rpr_det_jv_is_the_textbook_form():
     assert zeros[5 * sp.cos(q3) + 9] == sp.EmptySet  # |cos q3| <= 1: never
 
 
+def planar_rpr() -> armkit.Robot:
+    """An RPR arm whose motion lies in the plane z = 0.5: joint 2 slides along a
+    horizontal axis, joints 1 and 3 turn about vertical ones."""
+    return armkit.Robot.from_dh(
+        [
+            dict(joint="revolute", d=0.5, alpha=-np.pi / 2),
+            dict(joint="prismatic", alpha=np.pi / 2),
+            dict(joint="revolute", a=0.3),
+        ],
+        convention="standard",
+        name="rpr-planar",
+    )
+
+
+def test_det_jv_of_an_arm_in_a_plane_is_zero_for_every_q():
+    """Issue 21, item 1: the notes' det J_v of a 3-joint arm whose J_v has a zero row is 0
+    for every q, and the result says which rows it took and why it vanishes (it took
+    x, y, wz silently before, and gave -q2)."""
+    det = S.jacobian_det(planar_rpr())
+    assert det.value == 0 and det.identically_zero and det == 0
+    assert det.rows == ("x", "y", "z") and det.block == "J_v" and det.chosen
+    assert det.zero_rows == ("z",) and det.nonzero_rows == ("x", "y", "wz")
+    assert str(det).startswith("det J_v = 0 for every q (row z of J is 0 at every q")
+    assert 'rows="x,y,wz"' in det.explain()
+    zeros = S.where_zero(det)
+    assert zeros.everywhere and str(zeros) == "0 for every q"
+    assert list(zeros) == [(0, sp.UniversalSet)]
+    assert S.where_zero(0).everywhere  # any expression 0 for every q
+    # numerically: J_v has rank 2 at every configuration
+    for q in planar_rpr().random_q(5, seed=1):
+        assert armkit.singularity(planar_rpr(), q, rows="position").rank == 2
+    # the rows the user names: x, y and wz, the arm's planar task
+    other = S.jacobian_det(planar_rpr(), rows="x,y,wz")
+    assert other.rows == ("x", "y", "wz") and other.block == "J[x, y, wz]" and not other.chosen
+    assert sp.expand(other.value + q2) == 0 and not other.identically_zero
+    assert [str(f) for f, _ in S.where_zero(other)] == ["q2"]
+    assert str(S.where_zero(other)) == "q2 = 0: q2 in {0}"
+
+
+def test_a_joint_that_moves_none_of_the_rows_makes_the_determinant_zero():
+    det = S.jacobian_det(planar_rpr(), rows="x,y,wz".replace("x", "z"))  # z, y, wz
+    assert det.identically_zero and det.zero_rows == ("z",)
+    # a turn about z, then a slide along z: the slide moves neither x nor y
+    rp = S.robot_from_dh([(0, 0, 1, 0), (0, 0, 0, 0)], joints="RP")
+    det = S.jacobian_det(rp, rows="x,y")
+    assert det.identically_zero and det.zero_rows == () and det.zero_columns == (2,)
+    assert det.why_zero() == "joint 2 moves none of these rows"
+
+
+def test_the_default_block_is_named_and_the_determinant_behaves_as_its_value():
+    det = S.jacobian_det(builtin("planar-2r"))
+    assert det.rows == ("x", "y") and det.block == "J[x, y]" and det.chosen
+    assert det == sp.sin(q2) and sp.expand(det - sp.sin(q2)) == 0 and det.subs(q2, 0) == 0
+    assert (2 * det).equals(2 * sp.sin(q2)) and S.latex(det) == r"\sin{\left(q_{2} \right)}"
+    assert str(det) == "det J[x, y] = sin(q2)"
+    with pytest.raises(armkit.InputError, match="say which 5 of them"):
+        S.jacobian_det(armkit.load("panda").replace(links=armkit.load("panda").links[:5]))
+
+
 def test_rpr_from_a_numeric_robot_in_degrees_is_exact():
     robot = armkit.Robot.from_dh(
         [

@@ -130,7 +130,7 @@ def test_arguments_values_and_scalars():
         (lambda f: f(np.array([1.0])), "shape (2,)"),
         (lambda f: f(np.array([1.0, np.nan])), "must be finite"),
         (lambda f: f(np.array([1.0, 2.0]), 3), "takes 1 argument"),
-        (lambda f: f(["x", 2]), "must be numbers"),
+        (lambda f: f(["x", 2]), "must be numeric"),
     ],
 )
 def test_bad_calls_are_clear_errors(call, fragment):

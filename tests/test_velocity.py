@@ -359,3 +359,24 @@ def test_near_the_puma_wrist_singularity(q5, method, exact):
         assert np.linalg.norm(sol.qdot) <= 0.1 / (2 * sol.damping) + 1e-12  # s/(s^2+l^2) <= 1/2l
         assert sol.damping == pytest.approx(1e-3 * s[0])
         assert sol.residual == pytest.approx(0.1, rel=1e-3)
+
+
+def test_the_first_solve_says_it_is_compiling():
+    """Issue 21, item 6: the first solve of one matrix compiles its kernel (20 s with an
+    empty cache) and said nothing; it is announced as every other first compile is. Here
+    the announcement's delay is 0, so even loading the cached kernel says so, once."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, armkit, armkit._dispatch as d\n"
+        "d.ANNOUNCE_AFTER = 0.0\n"
+        "J = np.array([[1.0, 2.0], [3.0, 4.0]])\n"
+        "for _ in range(3): armkit.solve_velocity(J, np.array([1.0, 0.0]))\n"
+    )
+    env = {k: v for k, v in __import__("os").environ.items() if k != "ARMKIT_QUIET"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, timeout=120)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    said = [x for x in proc.stderr.splitlines() if x.startswith("armkit: compiling solve_velocity")]
+    assert len(said) == 1 and said[0].startswith("armkit: compiling solve_velocity (only")

@@ -18,13 +18,14 @@ from __future__ import annotations
 import decimal
 import math
 import numbers
+import warnings
 from typing import Any
 
 import numpy as np
 
 from ._memory import empty
-from .errors import InputError, ModelError, brief
-from .model import Robot
+from .errors import InputError, ModelError, ModelWarning, brief
+from .model import Robot, caller_level
 from .transforms import transform
 
 
@@ -46,18 +47,74 @@ def robot_error(robot: Any) -> InputError:
     return InputError(f"robot must be an armkit.Robot, got {type(robot).__name__}{hint}")
 
 
-def require_masses(robot: Robot, what: str) -> None:
-    """A ModelError unless every link has inertial parameters."""
+def _links_without_inertia(robot: Robot) -> str:
+    """``"links 1 ('upper') and 2 ('fore')"``: the links that have no inertial parameters."""
     missing = [f"{i} ({brief(lk.name, 40)})" for i, lk in enumerate(robot.links, 1)
                if not lk.has_inertia]  # fmt: skip
-    if missing:
-        shown = ", ".join(missing[:8]) + (
-            f" and {len(missing) - 8} more" if len(missing) > 8 else ""
-        )
-        raise ModelError(
-            f"{what} needs the inertial parameters of every link; robot {brief(robot.name, 40)} "
-            f"has none for link(s) {shown} (give them mass, com and inertia)"
-        )
+    if len(missing) == 1:
+        return f"link {missing[0]}"
+    if len(missing) > 8:
+        return "links " + ", ".join(missing[:8]) + f" and {len(missing) - 8} more"
+    return "links " + ", ".join(missing[:-1]) + " and " + missing[-1]
+
+
+def require_masses(robot: Robot, what: str) -> None:
+    """A ModelError unless every link has inertial parameters, saying which have none and
+    how to give them."""
+    if robot.has_inertia:
+        return
+    raise ModelError(
+        f"{what} needs the inertial parameters of every link; robot {brief(robot.name, 40)} "
+        f"has none for {_links_without_inertia(robot)}: give each a mass (kg), com (its "
+        "centre of mass in frame {i}, m) and inertia (kg m^2, about the centre of mass), "
+        "e.g. Link(..., mass=1.0, com=[-0.5, 0, 0], inertia=[0, 0, 0.083]) or mass:, com:, "
+        "inertia: in the robot file; mass=0.0 makes a link massless"
+    )
+
+
+def massless_note(robot: Robot, what: str) -> str:
+    """For a robot some of whose links have no inertial parameters, which statics takes as
+    massless: the note saying so ("" when every link has them), warned once per robot
+    (:class:`armkit.ModelWarning`)."""
+    if robot.has_inertia:
+        return ""
+    note = (
+        f"robot {brief(robot.name, 40)}: {_links_without_inertia(robot)} "
+        f"{'have' if sum(not lk.has_inertia for lk in robot.links) > 1 else 'has'} no "
+        f"inertial parameters; {what} takes them as massless (give a link mass, com and "
+        "inertia to count its weight)"
+    )
+    _say_once(robot, "_massless_said", note)
+    return note
+
+
+def gravity_note(robot: Robot, what: str) -> None:
+    """Warn once per robot (:class:`armkit.ModelWarning`) that its gravity, the default,
+    does no work on any joint (``robot.idle_gravity``): ``what`` is 0 at every q."""
+    g = robot.gravity
+    u = g / np.linalg.norm(g)
+    # a direction across the joint axes, for the suggestion (y before x before z)
+    k = min((1, 0, 2), key=lambda i: abs(float(u[i])))
+    shown = [0.0, 0.0, 0.0]
+    shown[k] = -float(np.linalg.norm(g))
+    fix = "[" + ", ".join(f"{x:g}" for x in shown) + "]"
+    now = "[" + ", ".join(f"{x:g}" for x in g) + "]"
+    _say_once(
+        robot,
+        "_gravity_said",
+        f"robot {brief(robot.name, 40)}: its gravity is the default {now}, which lies along "
+        f"every joint axis, so it does no work on any joint and {what} is 0 at every q. For "
+        f"an arm in a vertical plane give its gravity: Robot.from_dh(..., gravity={fix}) or "
+        f"robot = robot.replace(gravity={fix}) (a Robot does not change: robot.gravity "
+        f"cannot be assigned); for a horizontal arm pass gravity={now} to say so",
+    )
+
+
+def _say_once(robot: Robot, mark: str, text: str) -> None:
+    if robot.__dict__.get(mark):
+        return
+    object.__setattr__(robot, mark, True)  # the robot's own: said once while it lives
+    warnings.warn(text, ModelWarning, stacklevel=caller_level())
 
 
 def point_target(robot: Robot, link: Any, point: Any) -> tuple[int, np.ndarray]:
@@ -387,6 +444,21 @@ def output(out: Any, shape: tuple[int, ...], what: str, *inputs: np.ndarray) -> 
     if any(np.may_share_memory(out, a) for a in inputs):
         raise InputError(f"{what}: out shares memory with an input; give a separate array")
     return out
+
+
+def per_joint(robot: Robot, x: Any, name: str) -> np.ndarray:
+    """A value for each joint, ``(n,)``: n numbers, or one number for every joint (as
+    the controllers' gains and ``tau_max`` take it)."""
+    arr = as_float_array(x, name)
+    if arr.ndim == 0:
+        arr = np.full(robot.n, float(arr))
+    elif arr.shape != (robot.n,):
+        raise InputError(
+            f"{name} must be one number for every joint or one per joint, shape ({robot.n},) "
+            f"for robot {brief(robot.name, 40)}; got shape {arr.shape}"
+        )
+    check_finite(arr, name)
+    return np.ascontiguousarray(arr)
 
 
 def vector(x: Any, size: int, name: str) -> np.ndarray:

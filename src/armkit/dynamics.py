@@ -52,6 +52,7 @@ from ._inputs import (
     check_robot,
     finite_result,
     flag,
+    gravity_note,
     joint_array,
     number,
     output,
@@ -182,6 +183,8 @@ def _energy(
     """K (when ``qd`` is given) or P, through the batch path; shape ``(...)``."""
     model = _model(robot, what, payload, True, armature)
     dyn = kernels().dynamics
+    if qd is None and robot.idle_gravity:
+        gravity_note(robot, what)
     if qd is None:
         Q, bshape = joint_array(robot, q)
         out = np.empty((Q.shape[0], 1))
@@ -214,6 +217,8 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
     origin; ``g`` is ``robot.gravity``, ``c_i`` the world centre of mass of link i.
     Shape ``(...)``."""
     if payload is None and isinstance(robot, Robot):
+        if robot.idle_gravity:
+            gravity_note(robot, "potential_energy")
         P = _POTENTIAL(robot.packed, q)
         if P is not None:
             return P
@@ -355,6 +360,8 @@ def inverse_dynamics(
     """
     if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
+            if robot.idle_gravity:
+                gravity_note(robot, "the gravity term of inverse_dynamics")
             tau = _INVERSE(robot.packed, q, qd, qdd)
             if tau is not None:
                 return tau
@@ -397,6 +404,8 @@ def forward_dynamics(
     """
     if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
+            if robot.idle_gravity:
+                gravity_note(robot, "the gravity term of forward_dynamics")
             qdd = _FORWARD(robot.packed, q, qd, tau)
             if qdd is not None:
                 return qdd
@@ -422,6 +431,8 @@ def _newton_euler(
     """The general path of inverse (``third = {"qdd": ...}``) and forward (``{"tau": ...}``)
     dynamics: validate, broadcast, run the kernel over the batch."""
     model = _model(robot, what, payload, friction, armature)
+    if robot.idle_gravity:
+        gravity_note(robot, f"the gravity term of {what}")
     (Q, QD, X), bshape, Fw = _joint_inputs(robot, wrench, applied, q=q, qd=qd, **third)
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)

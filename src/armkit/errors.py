@@ -54,6 +54,13 @@ class PhysicallyImplausibleWarning(UserWarning):
     """
 
 
+class ModelWarning(UserWarning):
+    """Something armkit assumed about a robot model, said once per robot: gravity that does
+    no work on any joint (the default ``[0, 0, -9.81]`` along every joint axis of an arm
+    drawn in the x-y plane: give its ``gravity=``), links without inertial parameters
+    taken as massless in statics. The message says what to change."""
+
+
 _REPR = reprlib.Repr()
 _REPR.maxlevel = 2
 _REPR.maxtuple = _REPR.maxlist = _REPR.maxarray = _REPR.maxset = _REPR.maxfrozenset = 6

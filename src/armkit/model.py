@@ -311,12 +311,18 @@ class Robot:
         base: ``T_world_0``, shape ``(4, 4)`` (default identity: world is frame {0}).
         tool: ``T_n_ee``, shape ``(4, 4)`` (default identity: the end effector is frame {n}).
         gravity: world-frame gravitational acceleration, shape ``(3,)``
-            (default ``[0, 0, -9.81]``).
+            (default, when None: ``[0, 0, -9.81]``).
         description: free text about the robot.
         sources: where the parameters come from (citations), one string each.
 
     ``T_world_ee = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool``. ``packed`` is the robot as the
     compiled kernels read it, a read-only ``(n + 1, WIDTH)`` array (armkit._packed).
+
+    A Robot does not change: ``robot.gravity = g`` is an error; ``robot.replace(gravity=g)``
+    is the robot with another gravity. ``idle_gravity`` is True when the gravity was left
+    to its default and does no work on any joint (every revolute axis along it, every
+    prismatic one across it: a planar arm in the x-y plane); the functions that depend on
+    gravity then warn once (:class:`armkit.ModelWarning`).
     """
 
     links: tuple[Link, ...]
@@ -324,7 +330,7 @@ class Robot:
     name: str = "robot"
     base: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
     tool: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
-    gravity: NDArray[np.float64] = field(default_factory=lambda: np.array(DEFAULT_GRAVITY))
+    gravity: NDArray[np.float64] | None = None
     description: str = ""
     sources: tuple[str, ...] = ()
 
@@ -366,13 +372,15 @@ class Robot:
             T = _readonly(getattr(self, what), (4, 4), f"{me}: {what}")
             _check_rigid(T, f"{me}: {what}")
             set_(self, what, T)
+        given = self.gravity is not None
         try:
-            g = _readonly(self.gravity, (3,), f"{me}: gravity")
+            g = _readonly(self.gravity if given else DEFAULT_GRAVITY, (3,), f"{me}: gravity")
         except ModelError:
             g = np.full(3, np.nan)
         if not np.all(np.isfinite(g)):
             raise ModelError(f"{me}: gravity must be 3 finite numbers; got {brief(self.gravity)}")
         set_(self, "gravity", g)
+        set_(self, "gravity_given", given)
         if not isinstance(self.description, str):
             raise ModelError(f"{me}: description must be a string; got {brief(self.description)}")
         src = self.sources
@@ -396,6 +404,38 @@ class Robot:
         packed = pack(self)
         packed.setflags(write=False)
         set_(self, "packed", packed)
+        set_(self, "idle_gravity", not self.gravity_given and self._gravity_does_no_work())
+
+    def _gravity_does_no_work(self) -> bool:
+        """Every revolute axis along the gravity and every prismatic one across it, at
+        q = 0; then at every q (a turn about an axis along g keeps the others' angles to g),
+        so gravity does no work on any joint and g(q) = 0."""
+        norm = float(np.linalg.norm(self.gravity))
+        if norm == 0.0:
+            return False
+        u = self.gravity / norm
+        pre, post = self._factors  # type: ignore[attr-defined]
+        T = self.base
+        for i, lk in enumerate(self.links):
+            joint = T @ pre[i]  # joint i's frame at q = 0: it moves about or along its z
+            along = abs(float(joint[:3, 2] @ u))
+            if (along < 1 - 1e-9) if lk.is_revolute else (along > 1e-9):
+                return False
+            T = joint @ post[i]
+        return True
+
+    def with_massless_links(self) -> Robot:
+        """This robot with mass 0 (no centre of mass or inertia) for every link that has no
+        inertial parameters: the massless links of a textbook statics problem. The robot
+        itself when every link has them. Made once."""
+        if self.has_inertia:
+            return self
+        made = self.__dict__.get("_massless")
+        if made is None:
+            links = tuple(lk if lk.has_inertia else lk.replace(mass=0.0) for lk in self.links)
+            made = self.replace(links=links)
+            object.__setattr__(self, "_massless", made)
+        return made  # type: ignore[no-any-return]
 
     @classmethod
     def from_dh(
@@ -441,7 +481,7 @@ class Robot:
             name=name,
             base=np.eye(4) if base is None else base,
             tool=np.eye(4) if tool is None else tool,
-            gravity=DEFAULT_GRAVITY if gravity is None else gravity,
+            gravity=gravity,
             description=description,
             sources=tuple(sources),
         )
@@ -589,14 +629,25 @@ class Robot:
         return self._factors  # type: ignore[attr-defined,no-any-return]
 
     def replace(self, **changes: Any) -> Robot:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again): ``robot.replace(gravity=[0,
+        -9.81, 0])``, ``robot.replace(name="mine")``."""
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
         if unknown:
             raise ModelError(
                 f"Robot.replace: unknown field(s) {brief(unknown)}; fields are "
                 f"{', '.join(f.name for f in dataclasses.fields(self))}"
             )
+        if not self.gravity_given:  # still the default unless changed
+            changes.setdefault("gravity", None)
         return dataclasses.replace(self, **changes)
+
+    def to_symbolic(self, parameters: str = "numeric") -> Any:
+        """The :class:`armkit.symbolic.SymbolicRobot` of this robot (sympy): its numbers,
+        exact where simple (``"numeric"``), or named (``"symbolic"``: ``a1``, ``m1``,
+        ``lc1``, ``I1``, ``g``, ...); :meth:`SymbolicRobot.to_robot` is the way back."""
+        from .symbolic import symbolic_robot
+
+        return symbolic_robot(self, parameters)
 
     def to_dh(self) -> Robot:
         """An equivalent standard DH table (the notes' convention): the same joints, FK,
@@ -758,7 +809,14 @@ class Robot:
         )
 
 
+#: A table entry this close to 0 is shown as 0: the rounding of a conversion (a URDF's DH
+#: table has offsets of 2e-13 rad), not a length or an angle anyone meant (1 nm, 6e-8 deg).
+SHOWN_AS_ZERO = 1e-9
+
+
 def _num(x: float) -> str:
+    if abs(x) < SHOWN_AS_ZERO:
+        return "0"
     return f"{x + 0.0:.6g}"  # + 0.0: no "-0"
 
 
@@ -767,7 +825,7 @@ def _vec(v: Sequence[float]) -> str:
 
 
 def _offset(var: str, off: float) -> str:
-    if off == 0:
+    if abs(off) < SHOWN_AS_ZERO:
         return var
     return f"{var} {'+' if off > 0 else '-'} {_num(abs(off))}"
 
@@ -881,11 +939,37 @@ def check_inertia(I: ArrayLike, where: str) -> None:
             "this; silence with warnings.filterwarnings('ignore', "
             "category=armkit.PhysicallyImplausibleWarning), refuse with strict=True",
             PhysicallyImplausibleWarning,
-            stacklevel=_caller_level(),
+            stacklevel=caller_level(),
         )
 
 
-def _caller_level() -> int:
+def _frozen(kind: str) -> Any:
+    """``__setattr__`` of an immutable model: an error that says how to make the changed
+    copy (``robot.replace(gravity=...)``)."""
+
+    def refuse(self: Any, name: str, value: Any) -> None:
+        names = [f.name for f in dataclasses.fields(self)]
+        me = kind.lower()
+        if name in names:
+            raise dataclasses.FrozenInstanceError(
+                f"a {kind} does not change: {me}.{name} cannot be assigned; make the changed "
+                f"copy with {me} = {me}.replace({name}=...)"
+                + (" (then its kernels, pictures and formulas use it)" if kind == "Robot" else "")
+            )
+        raise dataclasses.FrozenInstanceError(
+            f"a {kind} has no field {name!r} and does not change; fields: {', '.join(names)}"
+        )
+
+    return refuse
+
+
+Robot.__setattr__ = _frozen("Robot")  # type: ignore[method-assign]
+Robot.__delattr__ = lambda self, name: _frozen("Robot")(self, name, None)  # type: ignore[method-assign]
+Link.__setattr__ = _frozen("Link")  # type: ignore[method-assign]
+Link.__delattr__ = lambda self, name: _frozen("Link")(self, name, None)  # type: ignore[method-assign]
+
+
+def caller_level() -> int:
     """The ``stacklevel`` of the first frame outside armkit: a warning then names the line
     of the user's ``armkit.load(...)`` or ``Robot(...)``, not armkit's own."""
     import os

@@ -32,10 +32,12 @@ from ._inputs import (
     check_robot,
     finite_result,
     flag,
+    gravity_note,
     joint_array,
+    massless_note,
     number,
+    per_joint,
     point_target,
-    require_masses,
     task_rows,
     vector,
 )
@@ -304,14 +306,21 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     Returns:
         ``(..., n)``.
 
-    Raises:
-        ModelError: a link has no inertial parameters.
+    A link without inertial parameters counts as massless (said once:
+    :class:`armkit.ModelWarning`), as the links of a textbook statics problem.
     """
     check_robot(robot)
+    if robot.idle_gravity:
+        gravity_note(robot, "gravity_torques")
     g = _GRAVITY(robot.packed, q)
     if g is not None:
         return g
-    require_masses(robot, "gravity_torques")
+    if not robot.has_inertia:
+        massless_note(robot, "gravity_torques")
+        robot = robot.with_massless_links()
+        g = _GRAVITY(robot.packed, q)
+        if g is not None:
+            return g
     Q, bshape = joint_array(robot, q)
     out = np.empty((Q.shape[0], robot.n))
     call("gravity_torques", kernels().statics.gravity_torques, Q.shape[0], robot.packed, Q, out,
@@ -335,6 +344,8 @@ def payload_torques(
     """
     check_robot(robot)
     m = number(mass, "mass", minimum=0.0)
+    if robot.idle_gravity:
+        gravity_note(robot, "payload_torques")
     with np.errstate(over="ignore"):
         weight = np.concatenate([m * robot.gravity, np.zeros(3)])  # applied to the robot
     finite_result(weight, "payload_torques", {"mass": np.array([m])})
@@ -354,6 +365,8 @@ class Capacity:
         tau: the joint torques at that load, shape ``(n,)`` (gravity included if asked).
         tau_max: the limits used, shape ``(n,)``.
         feasible: False when the torques without any load already exceed a limit.
+        note: what was assumed, or "": links without inertial parameters taken as
+            massless (their weight is not in ``tau``).
     """
 
     value: float
@@ -361,12 +374,14 @@ class Capacity:
     tau: Array
     tau_max: Array
     feasible: bool
+    note: str = ""
 
     def __str__(self) -> str:
+        note = f" ({self.note})" if self.note else ""
         if not self.feasible:
-            return "infeasible: the arm cannot hold itself within its torque limits"
+            return f"infeasible: the arm cannot hold itself within its torque limits{note}"
         lim = f", limited by joint {self.limiting_joint}" if self.limiting_joint else ""
-        return f"{self.value:.6g}{lim}"
+        return f"{self.value:.6g}{lim}{note}"
 
 
 def _limits(robot: Robot, tau_max: ArrayLike | None) -> Array:
@@ -379,7 +394,7 @@ def _limits(robot: Robot, tau_max: ArrayLike | None) -> Array:
                 "tau_max to the robot file"
             )
         return np.array([lk.tau_max for lk in robot.links], dtype=float)
-    lim = vector(tau_max, robot.n, "tau_max")
+    lim = per_joint(robot, tau_max, "tau_max")
     if np.any(lim <= 0):
         raise InputError(f"tau_max must be positive; got {brief(lim.tolist())}")
     return lim
@@ -410,12 +425,15 @@ def _largest_scale(base: Array, per_unit: Array, lim: Array) -> tuple[float, int
     return s_max, joint, True
 
 
-def _capacity(robot: Robot, q: Any, per_unit: Array, tau_max: Any, gravity: bool) -> Capacity:
+def _capacity(
+    robot: Robot, q: Any, per_unit: Array, tau_max: Any, gravity: bool, what: str
+) -> Capacity:
     lim = _limits(robot, tau_max)
+    note = massless_note(robot, what) if gravity else ""
     base = gravity_torques(robot, q) if gravity else np.zeros(robot.n)
     s, joint, ok = _largest_scale(base, per_unit, lim)
     tau = base + (s if np.isfinite(s) else 0.0) * per_unit
-    return Capacity(s, joint, tau, lim, ok)
+    return Capacity(s, joint, tau, lim, ok, note.split(": ", 1)[-1])
 
 
 def _single_q(robot: Robot, q: Any) -> Array:
@@ -441,14 +459,16 @@ def payload_capacity(
     at ``point`` of ``link``) without any joint exceeding ``|tau_i| <= tau_max_i``.
 
     The holding torques are ``g(q) + m * payload_torques(q, 1 kg)`` (``g`` only when
-    ``include_gravity``: the arm's own weight uses up part of each joint's torque).
-    ``tau_max`` defaults to the robot's ``tau_max`` limits.
+    ``include_gravity``: the arm's own weight uses up part of each joint's torque; links
+    without inertial parameters count as massless, as ``note`` says). ``tau_max``: a
+    limit per joint ``(n,)`` or one for all; default the robot's ``tau_max`` limits.
     """
     q1 = _single_q(robot, q)
-    if flag(include_gravity, "include_gravity"):
-        require_masses(robot, "payload_capacity with include_gravity=True")
+    gravity = flag(include_gravity, "include_gravity")
+    if robot.idle_gravity:
+        gravity_note(robot, "payload_capacity")
     per_kg = payload_torques(robot, q1, 1.0, link=link, point=point)
-    return _capacity(robot, q1, per_kg, tau_max, include_gravity)
+    return _capacity(robot, q1, per_kg, tau_max, gravity, "payload_capacity")
 
 
 def force_capacity(
@@ -465,8 +485,9 @@ def force_capacity(
     length) at the end effector or a link point, within ``|tau_i| <= tau_max_i``.
 
     ``tau = J_v^T (s u)`` for the unit direction ``u`` (plus ``g(q)`` when
-    ``include_gravity``). ``inf`` means no joint feels that force: the structure takes
-    it (a singular direction of ``J_v^T``).
+    ``include_gravity``, links without inertial parameters massless). ``inf`` means no
+    joint feels that force: the structure takes it (a singular direction of ``J_v^T``).
+    ``tau_max``: as in :func:`payload_capacity`.
     """
     q1 = _single_q(robot, q)
     u = vector(direction, 3, "direction")
@@ -474,11 +495,12 @@ def force_capacity(
     norm = np.linalg.norm(u)
     if norm == 0:
         raise InputError("direction must be a nonzero 3-vector")
-    if flag(include_gravity, "include_gravity"):
-        require_masses(robot, "force_capacity with include_gravity=True")
+    gravity = flag(include_gravity, "include_gravity")
+    if gravity and robot.idle_gravity:
+        gravity_note(robot, "force_capacity with include_gravity=True")
     F = np.concatenate([u / norm, np.zeros(3)])
     per_newton = joint_torques(robot, q1, F, link=link, point=point)
-    return _capacity(robot, q1, per_newton, tau_max, include_gravity)
+    return _capacity(robot, q1, per_newton, tau_max, gravity, "force_capacity")
 
 
 @dataclass(frozen=True)

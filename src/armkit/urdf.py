@@ -61,7 +61,6 @@ import numpy as np
 from ._inputs import flag
 from .errors import ChainError, FileFormatError, InputError, ModelError, brief
 from .model import (
-    DEFAULT_GRAVITY,
     Link,
     Robot,
     check_inertia,
@@ -901,7 +900,7 @@ def _lump(
 
 def _armkit_extras(root: _El, c: _Ctx) -> tuple[Any, str | None, list[str] | None]:
     g_el = c.one(root, "armkit:gravity", "robot")
-    gravity = DEFAULT_GRAVITY if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
+    gravity = None if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
     d_el = c.one(root, "armkit:description", "robot")
     if d_el is None:  # not written by armkit: say where the robot comes from
         return gravity, None, None

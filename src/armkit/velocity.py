@@ -32,7 +32,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._dispatch import kernels, run_batch
+from ._dispatch import announce, kernels, run_batch
 from ._inputs import (
     as_float_array,
     check_robot,
@@ -344,7 +344,7 @@ def _solve_one(
     zc = _NO_Z if zz is None else np.array(zz, order="C")
     out = np.empty(2 * n + k + 7)  # qdot, its null-space part, singular values, info
     qd, qn, sv, info = out[:n], out[n : 2 * n], out[2 * n : 2 * n + k], out[2 * n + k :]
-    bad = kernels().velocity.solve_into(
+    bad = _solve(
         Jc, xc, zc, code, rc, cond_max, lam_in, DEFAULT_DAMPING, EXACT_RTOL, qd, qn, sv, info
     )
     if bad:
@@ -363,6 +363,20 @@ def _solve_one(
         singular_values=sv,
         qdot_null=qn,
     )
+
+
+def _first_solve(*args: Any) -> int:
+    """The compiled solve of one matrix, its first call (which compiles it, 20 s with an
+    empty cache) announced on stderr; then ``_solve`` is the kernel itself."""
+    global _solve
+    with announce("solve_velocity"):
+        kernel = kernels().velocity.solve_into
+        status = int(kernel(*args))
+    _solve = kernel
+    return status
+
+
+_solve: Any = _first_solve
 
 
 def _nonfinite(status: int, J: Array, xdot: Array, z: Array | None) -> InputError:

@@ -20,7 +20,7 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from ..errors import ArmkitError, PhysicallyImplausibleWarning
+from ..errors import ArmkitError, ModelWarning, PhysicallyImplausibleWarning
 from ._common import UsageError
 
 COMMAND_MODULES = (
@@ -107,6 +107,8 @@ def _warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
         text = str(message).split("; the dynamics use it as given")[0]
         print(f"armkit: warning: {_line(text)}; the dynamics use it as given (strict: true in "
               "the robot file refuses it)", file=sys.stderr)  # fmt: skip
+    elif issubclass(category, ModelWarning):  # what armkit assumed of the model: a note
+        print(f"armkit: note: {_line(message)}", file=sys.stderr)
     else:
         print(f"armkit: warning ({category.__name__}): {_line(message)}", file=sys.stderr)
 

@@ -45,8 +45,9 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--rows",
         metavar="R",
-        help="det: the rows of J to use, e.g. x,y,z (default: all six for 6 joints, J_v for "
-        "3, else the nonzero rows)",
+        help="det: the rows of J = [J_v; J_w] to take, names among x,y,z,wx,wy,wz, as many as "
+        "joints (default: all six for 6 joints; J_v = x,y,z for 3; else the rows that are "
+        "not 0 at every q, when there are as many as joints); the output names the rows",
     )
     p.add_argument("--no-simplify", action="store_true", help="print the formulas as derived")
     p.add_argument("--full", action="store_true", help="print long formulas in full")
@@ -68,8 +69,6 @@ def _link(text: str | None) -> Any:
 
 def cmd_derive(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
-    import sympy as sp
-
     from .. import symbolic as S
 
     params = "symbolic" if args.symbolic_parameters else "numeric"
@@ -110,24 +109,33 @@ def cmd_derive(args: argparse.Namespace) -> int:
             latex = lambda: rf"J = {S.latex(J)}"  # noqa: E731
         elif args.what == "det":
             det = S.jacobian_det(srobot, args.rows, simplify=not args.no_simplify)
-            results.append(("det", ["det J"], det))
-            latex = lambda: rf"\det J = {S.latex(det)}"  # noqa: E731
+            name = f"det {det.block}"
+            lines.append(
+                f"{name}: the rows {', '.join(det.rows)} of J = [J_v; J_w]"
+                + (" (armkit's choice; --rows takes others)" if det.chosen else "")
+            )
+            results.append(("det", [name], det.value))
+            data.update(rows=list(det.rows), block=det.block)
+            latex = lambda: rf"\det {det.block} = {S.latex(det)}"  # noqa: E731
             zeros = S.where_zero(det)
+            data["zero_for_every_q"] = zeros.everywhere
             data["zero_when"] = [
                 {"factor": str(f), "solutions": None if sol is None else str(sol)}
                 for f, sol in zeros
+                if not zeros.everywhere
             ]
-            if zeros:
-                after.append("det J = 0 when:")
-            for f, sol in zeros:
-                if sol is None:
-                    after.append(f"  {f} = 0")
-                elif sol == sp.S.EmptySet:
-                    after.append(f"  {f} = 0: never (no real solution)")
-                else:
-                    after.append(f"  {f} = 0: {next(iter(f.free_symbols))} in {sol}")
-            if not zeros:
-                after.append("det J is never 0" if det != 0 else "det J is 0 everywhere")
+            if zeros.everywhere:
+                after.append(f"{name} = 0 for every q: {det.why_zero()}; singular everywhere")
+                if det.zero_rows and len(det.nonzero_rows) == len(det.rows):
+                    after.append(
+                        f"  the rows of J that are not 0 are {', '.join(det.nonzero_rows)}: "
+                        f"--rows {','.join(det.nonzero_rows)} takes their determinant"
+                    )
+            elif zeros:
+                after.append(f"{name} = 0 when:")
+                after += [f"  {line}" for line in zeros.explain().splitlines()]
+            else:
+                after.append(f"{name} is never 0")
         elif args.what == "dynamics":
             eom = S.equations_of_motion(srobot, simplify=simplify)
             lines.append("D(q) qdd + C(q, qd) qd + g(q) = tau (notes §5):")

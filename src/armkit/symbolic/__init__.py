@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from ._numbers import exact
 from ._tape import cse, operation_count
-from .check import Comparison, Difference, compare
+from .check import Comparison, Difference, compare, subs
 from .codegen import CompiledFunction, DynamicsFunction, LambdifyCheckError, lambdify
 from .dynamics import (
     christoffel,
@@ -53,7 +53,16 @@ from .dynamics import (
 )
 from .energies import KineticEnergyWarning, euler_lagrange
 from .eom import EquationsOfMotion
-from .kinematics import fk, fk_all, jacobian, jacobian_det, jacobian_of, where_zero
+from .kinematics import (
+    Determinant,
+    Zeros,
+    fk,
+    fk_all,
+    jacobian,
+    jacobian_det,
+    jacobian_of,
+    where_zero,
+)
 from .model import (
     JointSymbols,
     SymbolicLink,
@@ -69,6 +78,7 @@ from .trig import simplify
 __all__ = [
     "Comparison",
     "CompiledFunction",
+    "Determinant",
     "Difference",
     "DynamicsFunction",
     "EquationsOfMotion",
@@ -77,6 +87,7 @@ __all__ = [
     "LambdifyCheckError",
     "SymbolicLink",
     "SymbolicRobot",
+    "Zeros",
     "christoffel",
     "compare",
     "coriolis_matrix",
@@ -101,6 +112,7 @@ __all__ = [
     "potential_energy",
     "robot_from_dh",
     "simplify",
+    "subs",
     "symbolic_robot",
     "where_zero",
 ]

@@ -191,6 +191,8 @@ def to_expr(x: Any, where: str) -> sp.Expr:
         e = parse(x, where)
     elif isinstance(x, sp.Basic):
         e = x
+    elif callable(getattr(type(x), "_sympy_", None)):  # an object that stands for one
+        e = x._sympy_()
     else:
         raise InputError(
             f"{where}: expected a number, a sympy expression or a formula as text; got "

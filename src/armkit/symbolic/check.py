@@ -22,7 +22,51 @@ from ._numbers import to_expr
 from ._tape import array_items, free_symbols, operation_count
 from .trig import TooBig, TrigPolynomial
 
-__all__ = ["Comparison", "Difference", "compare"]
+__all__ = ["Comparison", "Difference", "compare", "names_to_symbols", "subs"]
+
+
+def names_to_symbols(values: Any, symbols: Any, where: str) -> dict[sp.Symbol, sp.Expr]:
+    """``values`` (``{symbol or name: number or expression}``) as ``{symbol: value}`` for
+    the ``symbols`` of the same names: a user's plain ``sympy.Symbol("lc1")`` is armkit's
+    ``lc1`` (which is real and positive). Names that none of them has are left out (as
+    ``parameter_values`` gives more than an entry uses), but when no name at all matches
+    (nothing would change: sympy's ``.subs`` then says nothing) it is an InputError."""
+    if not hasattr(values, "items"):
+        raise InputError(f"{where}: values must be a mapping {{symbol or name: value}}; got "
+                         f"{type(values).__name__}")  # fmt: skip
+    by_name = {s.name: s for s in symbols}
+    out, unknown = {}, []
+    for key, v in values.items():
+        name = key.name if isinstance(key, sp.Symbol) else key
+        if not isinstance(name, str) or name not in by_name:
+            unknown.append(name if isinstance(name, str) else repr(key))
+            continue
+        out[by_name[name]] = to_expr(v, f"{where}: the value of {name}")
+    if unknown and not out:
+        listed = ", ".join(sorted(by_name)) or "none"
+        raise InputError(
+            f"{where}: {', '.join(map(repr, unknown[:8]))} "
+            f"{'is not a symbol' if len(unknown) == 1 else 'are not symbols'} of the "
+            f"expression, so nothing would change; its symbols are {listed}"
+        )
+    return out
+
+
+def subs(expr: Any, values: Any) -> Any:
+    """``expr`` (an expression, a matrix, an array, a list of them, a determinant) with
+    symbols replaced, matched by name: ``subs(eom.D, {"lc1": 0.5, sympy.Symbol("m1"):
+    1})``. A name that ``expr`` does not use is an InputError (sympy's own ``.subs``
+    silently leaves a symbol of the same name but other assumptions in place)."""
+    if isinstance(expr, (list, tuple)):
+        syms = free_symbols(*[sp.sympify(e) for e in expr])
+        rep = names_to_symbols(values, syms, "subs")
+        return type(expr)(sp.sympify(e).xreplace(rep) for e in expr)
+    if hasattr(expr, "_sympy_") and not isinstance(expr, sp.Basic):
+        expr = expr._sympy_()
+    if not isinstance(expr, (sp.Basic, sp.MatrixBase, sp.NDimArray)):
+        expr = to_expr(expr, "subs")
+    rep = names_to_symbols(values, free_symbols(expr), "subs")
+    return expr.xreplace(rep) if not isinstance(expr, sp.NDimArray) else expr.subs(rep)
 
 
 @dataclass(frozen=True)

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from .._inputs import flag
+from .._inputs import all_finite, as_float_array, check_finite, flag
 from ..errors import InputError
 from ._llvm import cache_dir, compile_llvm
 from ._program import Program, Unsupported
@@ -156,25 +156,36 @@ class CompiledFunction:
 
     # ---------------------------------------------------------------- calling
     def _inputs(self, values: Sequence[Any]) -> tuple[list[np.ndarray], tuple[int, ...]]:
+        k = len(self.args)
+        if len(values) == 1 and k > 1 and all(size == 1 for _, size in self.args):
+            # scalar arguments (args=robot.q: q1, q2, q3) given as one array f(q), (..., k)
+            try:
+                group = as_float_array(values[0], "the argument")
+            except InputError:
+                group = None
+            if group is not None and group.ndim and group.shape[-1] == k:
+                values = [group[..., i] for i in range(k)]
         if len(values) != len(self.args):
             names = ", ".join(n for n, _ in self.args)
+            one = (
+                f", or one array of {len(self.args)}"
+                if len(self.args) > 1 and all(s == 1 for _, s in self.args)
+                else ""
+            )
             raise InputError(
-                f"this function takes {len(self.args)} argument(s) ({names}); got {len(values)}"
+                f"this function takes {len(self.args)} argument(s) ({names}){one}; got "
+                f"{len(values)}"
             )
         arrays, shapes = [], []
         for (name, size), v in zip(self.args, values, strict=True):
-            try:
-                a = np.asarray(v, dtype=float)
-            except (TypeError, ValueError):
-                raise InputError(f"{name} must be numbers; got {v!r}") from None
+            a = as_float_array(v, name)  # armkit's check: numbers, no bool, text, complex
             if size == 1 and (a.ndim == 0 or a.shape[-1] != 1):
                 a = a[..., None]
             if a.ndim == 0 or a.shape[-1] != size:
                 raise InputError(
                     f"{name} must have shape ({size},) or (..., {size}); got shape {a.shape}"
                 )
-            if not np.all(np.isfinite(a)):
-                raise InputError(f"{name} must be finite; got {v!r}")
+            check_finite(a, name)
             arrays.append(a)
             shapes.append(a.shape[:-1])
         try:
@@ -194,13 +205,19 @@ class CompiledFunction:
         N = math.prod(bshape)
         X = (
             np.concatenate(
-                [np.broadcast_to(a, (*bshape, a.shape[-1])).reshape(N, -1) for a in arrays], axis=1
+                [
+                    np.broadcast_to(a, (*bshape, a.shape[-1])).reshape(N, a.shape[-1])
+                    for a in arrays
+                ],
+                axis=1,
             )
             if arrays
             else np.zeros((N, 1))
         )
         X = np.ascontiguousarray(X)
         Y = np.empty((N, max(self.nout, 1)))
+        if N == 0:  # an empty batch: an empty result of its shape
+            return Y[:, : self.nout], bshape
         self._many(X, Y, N)
         return Y[:, : self.nout], bshape
 
@@ -218,6 +235,8 @@ class CompiledFunction:
         if fast is not None:
             return fast
         y, bshape = self._raw(*values)
+        if not all_finite(y):
+            raise self._nonfinite(values)
         parts = self._split(y, bshape)
         if self._structure == "one":
             return parts[0]
@@ -242,11 +261,23 @@ class CompiledFunction:
                 return None
             self._one()
             y = self._y[: self.nout].copy()
+        s = y.dot(y)
+        if s - s != 0.0 and not all_finite(y):  # a NaN or an infinity (or 1e200 squared)
+            raise self._nonfinite(values)
         if self._structure == "one":
             shape = self._shapes[0]
             return y.reshape(shape) if shape else float(y[0])
         out = [y[a:b].reshape(shape) if shape else float(y[a]) for a, b, shape in self._slices]
         return tuple(out) if self._structure == "tuple" else out
+
+    def _nonfinite(self, values: tuple) -> InputError:
+        big = max((float(np.max(np.abs(as_float_array(v, "x")), initial=0.0))
+                   for v in values), default=0.0)  # fmt: skip
+        return InputError(
+            f"this function's result is NaN or beyond float64's range (|x| > 1.8e308) for "
+            f"inputs up to {big:.3g} in size; scale them down (an angle of 1e308 rad has no "
+            "meaningful sine)"
+        )
 
     def __repr__(self) -> str:
         args = ", ".join(f"{n}: ({s},)" for n, s in self.args)

@@ -19,14 +19,15 @@ seconds; simplification then gives small arms their textbook forms.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import sympy as sp
 
 from .._inputs import flag
-from ..errors import ModelError
-from ..model import Robot
+from ..errors import ModelError, ModelWarning
+from ..model import Robot, caller_level
 from ._tape import Tape
 from .eom import EquationsOfMotion
 from .kinematics import Chain, chain, finish, jacobian_columns
@@ -97,9 +98,13 @@ class _Dynamics:
 def _require_inertia(robot: SymbolicRobot, what: str) -> None:
     missing = [f"{i} ({lk.name!r})" for i, lk in enumerate(robot.links, 1) if lk.mass is None]
     if missing:
+        many = len(missing) > 1
         raise ModelError(
             f"{what} needs the inertial parameters of every link; robot {robot.name!r} has "
-            f"none for link(s) {', '.join(missing)} (give them mass, com and inertia)"
+            f"none for link{'s' if many else ''} {', '.join(missing)}: give each row a mass, "
+            "com and inertia (robot_from_dh([dict(a='l1', mass='m1', com=['lc1 - l1', 0, 0], "
+            "inertia=[0, 0, 'I1']), ...]), or an armkit.Robot's links), mass=0 for a "
+            "massless link"
         )
 
 
@@ -160,9 +165,52 @@ def _with_armature(robot: SymbolicRobot, D: list, armature: bool) -> list:
     return out
 
 
+#: The quantities gravity enters: a robot whose gravity does no work warns with them.
+_GRAVITY_DEPENDENT = ("gravity_torques", "potential_energy", "lagrangian", "equations_of_motion")
+
+
 def _setup(robot: Any, parameters: str | None, what: str) -> tuple[SymbolicRobot, _Dynamics]:
     srobot = symbolic_robot(robot, parameters)
-    return srobot, dynamics(srobot, what)
+    dyn = dynamics(srobot, what)
+    if what in _GRAVITY_DEPENDENT and idle_gravity(srobot):
+        if not srobot._cache.get("gravity said"):
+            srobot._cache["gravity said"] = True
+            g = "[" + ", ".join(sp.sstr(x, full_prec=False) for x in srobot.gravity) + "]"
+            warnings.warn(
+                f"robot {srobot.name!r}: its gravity is the default {g}, which lies along every "
+                f"joint axis, so it does no work on any joint and g(q) = 0 in {what}. For an "
+                "arm in a vertical plane give its gravity: robot_from_dh(..., gravity=[0, -g, "
+                "0]), or for an armkit.Robot robot.replace(gravity=[0, -9.81, 0]); for a "
+                "horizontal arm pass the gravity to say so",
+                ModelWarning,
+                stacklevel=caller_level(),
+            )
+    return srobot, dyn
+
+
+def idle_gravity(robot: SymbolicRobot) -> bool:
+    """The gravity was left to its default and does no work on any joint: every revolute
+    axis along it and every prismatic one across it at q = 0 (so at every q; see
+    :attr:`armkit.Robot.idle_gravity`). False when an axis or the gravity has symbols."""
+    if robot.gravity_given:
+        return False
+    got = robot._cache.get("idle gravity")
+    if got is None:
+        ch = chain(robot)
+        zero = {q: 0 for q in robot.q}
+        g = sp.Matrix(robot.gravity)
+        got = bool(g.free_symbols == set() and g.norm() != 0)
+        for j, lk in enumerate(robot.links):
+            if not got:
+                break
+            z = sp.Matrix([ch.tape.full(x).xreplace(zero) for x in ch.z[j]])
+            if z.free_symbols:
+                got = False
+                break
+            cos = abs(float(z.dot(g) / (z.norm() * g.norm())))
+            got = cos > 1 - 1e-9 if lk.is_revolute else cos < 1e-9
+        robot._cache["idle gravity"] = got
+    return bool(got)
 
 
 def mass_matrix(

@@ -127,8 +127,14 @@ class EquationsOfMotion:
         )
 
     def subs(self, values: Any) -> EquationsOfMotion:
-        """The equations with some symbols replaced (e.g. ``parameter_values(robot)``)."""
-        f = lambda M: M.xreplace(dict(values)) if hasattr(M, "xreplace") else M  # noqa: E731
+        """The equations with some symbols replaced (e.g. ``parameter_values(robot)``),
+        matched by name: ``{"lc1": 0.5}`` or a plain ``sympy.Symbol("lc1")`` is the
+        equations' ``lc1``. A name they do not use is an InputError."""
+        from ._tape import free_symbols
+        from .check import names_to_symbols
+
+        rep = names_to_symbols(values, free_symbols(self.D, self.g, self.P), "subs")
+        f = lambda M: M.xreplace(rep) if hasattr(M, "xreplace") else M  # noqa: E731
         return EquationsOfMotion(
             D=f(self.D),
             C=f(self.C),

@@ -19,14 +19,23 @@ from typing import Any
 
 import sympy as sp
 
-from ..errors import InputError
+from ..errors import InputError, brief
 from ..model import Robot
 from ._numbers import to_expr, to_symbols
 from ._tape import Tape
 from .model import SymbolicRobot, link_number, symbolic_robot
 from .trig import simplify_matrix
 
-__all__ = ["fk", "fk_all", "jacobian", "jacobian_det", "jacobian_of", "where_zero"]
+__all__ = [
+    "Determinant",
+    "Zeros",
+    "fk",
+    "fk_all",
+    "jacobian",
+    "jacobian_det",
+    "jacobian_of",
+    "where_zero",
+]
 
 Frame = str
 _ROWS = ("x", "y", "z", "wx", "wy", "wz")
@@ -278,7 +287,7 @@ def _point(robot: SymbolicRobot, point: Any) -> list[sp.Expr]:
     if point is None:
         return [sp.S.Zero] * 3
     if isinstance(point, (str, sp.Basic)) and not isinstance(point, sp.MatrixBase):
-        raise InputError(f"point must have 3 entries; got {point!r}")
+        raise InputError(f"point must have 3 entries; got {brief(point)}")
     items = list(point)
     if len(items) != 3:
         raise InputError(f"point must have 3 entries; got {len(items)}")
@@ -307,7 +316,7 @@ def jacobian(
     if frame not in ("world", "ee", "local"):
         raise InputError(
             f"frame must be one of ['ee', 'local', 'world'] (the axes J is expressed in); "
-            f"got {frame!r}"
+            f"got {brief(frame)}"
         )
     ch = chain(srobot)
     tape = ch.tape
@@ -363,14 +372,155 @@ def jacobian_of(f: Any, q: Any) -> sp.ImmutableMatrix:
 def _row_indices(rows: Any, where: str) -> list[int]:
     if isinstance(rows, str):
         rows = [r.strip() for r in rows.split(",") if r.strip()]
+    elif not isinstance(rows, (list, tuple)):
+        raise InputError(f"{where}: rows are names among {', '.join(_ROWS)}; got {brief(rows)}")
     out = []
     for r in rows:
         if r not in _ROWS:
-            raise InputError(f"{where}: rows are named {', '.join(_ROWS)}; got {r!r}")
+            raise InputError(f"{where}: rows are named {', '.join(_ROWS)}; got {brief(r)}")
         out.append(_ROWS.index(r))
     if len(set(out)) != len(out):
-        raise InputError(f"{where}: each row may be named once; got {rows!r}")
+        raise InputError(f"{where}: each row may be named once; got {brief(rows)}")
     return out
+
+
+#: The usual names of blocks of ``J = [J_v; J_w]``.
+_BLOCKS = {(0, 1, 2): "J_v", (3, 4, 5): "J_w", (0, 1, 2, 3, 4, 5): "J"}
+
+
+def _names(items: Any) -> str:
+    items = [str(x) for x in items]
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+@dataclass(frozen=True, eq=False)
+class Determinant:
+    """``det`` of a square block of the Jacobian, and which block it is.
+
+    It stands for its value wherever sympy takes an expression (``sp.expand(det - x)``,
+    ``det.subs(q3, 0)``, ``det == 0``, :func:`where_zero`, :func:`armkit.symbolic.latex`);
+    ``str(det)`` names the rows (``det J_v = ...``), :meth:`explain` says why a determinant
+    is 0 for every q.
+
+    Attributes:
+        value: the determinant, simplified and factored.
+        rows: the rows of ``J = [J_v; J_w]`` it is taken on, by name (``x y z wx wy wz``).
+        block: ``"J_v"``, ``"J_w"``, ``"J"`` or ``"J[x, y, wz]"``.
+        chosen: True when armkit chose the rows (``rows=None``; see
+            :func:`jacobian_det`), False when they were given.
+        zero_rows: rows of the block that are 0 at every q (the arm never moves along
+            them).
+        zero_columns: joints (1..n) that move none of the block's rows.
+        nonzero_rows: the rows of the whole J that are not 0 at every q.
+    """
+
+    value: sp.Expr
+    rows: tuple[str, ...]
+    block: str
+    chosen: bool
+    zero_rows: tuple[str, ...]
+    zero_columns: tuple[int, ...]
+    nonzero_rows: tuple[str, ...]
+
+    @property
+    def identically_zero(self) -> bool:
+        """0 for every q: the block is singular at every configuration."""
+        return self.value == 0
+
+    def why_zero(self) -> str:
+        """Why it is 0 for every q ("" when it is not)."""
+        if not self.identically_zero:
+            return ""
+        if self.zero_rows:
+            many = len(self.zero_rows) > 1
+            return (
+                f"row{'s' if many else ''} {_names(self.zero_rows)} of J "
+                f"{'are' if many else 'is'} 0 at every q (the arm never moves along "
+                f"{_names(self.zero_rows)})"
+            )
+        if self.zero_columns:
+            many = len(self.zero_columns) > 1
+            return (
+                f"joint{'s' if many else ''} {_names(self.zero_columns)} "
+                f"move{'' if many else 's'} none of these rows"
+            )
+        return "these rows of J are dependent at every q"
+
+    def explain(self) -> str:
+        """The determinant, the rows it is taken on, and why it is 0 when it is."""
+        head = f"det {self.block}"
+        if self.block != f"J[{', '.join(self.rows)}]":
+            head += f" (rows {', '.join(self.rows)})"
+        if not self.identically_zero:
+            text = f"{head} = {self.value}"
+        else:
+            text = f"{head} = 0 for every q: {self.why_zero()}, so it is singular everywhere"
+            if self.zero_rows and len(self.nonzero_rows) == len(self.rows):
+                rows = ",".join(self.nonzero_rows)
+                text += (
+                    f"; the rows of J that are not 0 are {', '.join(self.nonzero_rows)}: "
+                    f'jacobian_det(robot, rows="{rows}") is their determinant'
+                )
+        if self.chosen:
+            text += "; rows chosen by armkit (jacobian_det(robot, rows=...) takes others)"
+        return text
+
+    def _sympy_(self) -> sp.Expr:
+        return self.value
+
+    def __eq__(self, other: object) -> bool:
+        return bool(self.value == (other.value if isinstance(other, Determinant) else other))
+
+    def __hash__(self) -> int:
+        return hash(self.value)
+
+    def __getattr__(self, name: str) -> Any:  # subs, free_symbols, atoms, ...: the value's
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self.value, name)
+
+    def __neg__(self) -> sp.Expr:
+        return -self.value
+
+    def __add__(self, other: Any) -> sp.Expr:
+        return self.value + sp.sympify(other)
+
+    __radd__ = __add__
+
+    def __sub__(self, other: Any) -> sp.Expr:
+        return self.value - sp.sympify(other)
+
+    def __rsub__(self, other: Any) -> sp.Expr:
+        return sp.sympify(other) - self.value
+
+    def __mul__(self, other: Any) -> sp.Expr:
+        return self.value * sp.sympify(other)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other: Any) -> sp.Expr:
+        return self.value / sp.sympify(other)
+
+    def __pow__(self, other: Any) -> sp.Expr:
+        return self.value ** sp.sympify(other)
+
+    def __float__(self) -> float:
+        return float(self.value)
+
+    def __str__(self) -> str:
+        if self.identically_zero:
+            return f"det {self.block} = 0 for every q ({self.why_zero()})"
+        return f"det {self.block} = {self.value}"
+
+    def __repr__(self) -> str:
+        return f"Determinant({self})"
+
+    def _repr_latex_(self) -> str:
+        return f"$\\det {self.block} = {sp.latex(self.value)}$"
+
+
+def _block_name(idx: list[int]) -> str:
+    return _BLOCKS.get(tuple(idx)) or f"J[{', '.join(_ROWS[r] for r in idx)}]"
 
 
 def jacobian_det(
@@ -379,51 +529,111 @@ def jacobian_det(
     *,
     parameters: str | None = None,
     simplify: Any = True,
-) -> sp.Expr:
-    """``det`` of the square Jacobian (or of the rows asked for), simplified and factored:
-    "where is det J = 0". ``rows``: names among ``x, y, z, wx, wy, wz`` (text
-    ``"x,y,z"`` or a list). By default: all six rows for 6 joints; else the rows of
-    ``J_v`` that are not identically zero when there are n of them (x, y of a planar arm);
-    else all the nonzero rows when there are n of them; else ``J_v`` for 3 joints."""
+) -> Determinant:
+    """``det`` of a square block of the Jacobian ``J = [J_v; J_w]``, simplified and
+    factored: "where is det J = 0". :func:`where_zero` answers it.
+
+    Args:
+        rows: the rows to take, names among ``x, y, z, wx, wy, wz`` (text ``"x,y,wz"`` or a
+            list), as many as the robot has joints. By default: all six for 6 joints;
+            ``J_v`` (x, y, z) for 3 joints, zero rows and all (the notes' ``det J_v``);
+            otherwise the rows of ``J_v`` that are not 0 at every q when there are n of
+            them (x, y of a planar arm), else the nonzero rows of J when there are n
+            (x, y, z, wz of a SCARA); else an InputError asks for ``rows``.
+
+    Returns:
+        A :class:`Determinant`: the expression, the rows it was taken on (``.rows``,
+        ``.block``), and, when it is 0 at every q, why (a row of the block is 0 at every q:
+        the arm never moves along it; or a joint moves none of these rows).
+    """
     srobot = _robot(robot, parameters)
     J = jacobian(srobot, simplify=simplify)
     n = srobot.n
+    nonzero = [r for r in range(6) if any(J[r, c] != 0 for c in range(n))]
     if rows is None:
-        nonzero = [r for r in range(6) if any(J[r, c] != 0 for c in range(n))]
         linear = [r for r in nonzero if r < 3]
         if n == 6:
             idx = list(range(6))
-        elif len(linear) == n:  # J_v of a planar arm (x, y), of a 3-joint arm (x, y, z)
-            idx = linear
-        elif len(nonzero) == n:  # x, y, wz of a planar 3-joint arm
-            idx = nonzero
         elif n == 3:
             idx = [0, 1, 2]
+        elif len(linear) == n:  # J_v of a planar arm (x, y)
+            idx = linear
+        elif len(nonzero) == n:  # x, y, z, wz of a SCARA
+            idx = nonzero
         else:
+            shown = ", ".join(_ROWS[r] for r in nonzero)
             raise InputError(
-                f"jacobian_det: J of robot {srobot.name!r} is 6 x {n} with {len(nonzero)} "
-                f"nonzero rows; say which {n} rows to use (rows x, y, z, wx, wy, wz)"
+                f"jacobian_det: J of robot {brief(srobot.name, 40)} is 6 x {n}, its rows "
+                f"{shown} not 0; "
+                f"say which {n} of them make the square block: jacobian_det(robot, "
+                f'rows="...") with names among x, y, z, wx, wy, wz'
             )
     else:
         idx = _row_indices(rows, "jacobian_det")
         if len(idx) != n:
             raise InputError(
                 f"jacobian_det: {len(idx)} rows for {n} joints; the determinant needs a square "
-                f"matrix ({n} rows)"
+                f"block ({n} rows); to judge a non-square one use armkit.singularity(robot, q, "
+                "rows=...) (its rank at q)"
             )
     sub = J.extract(idx, list(range(n)))
-    det = sub.det(method="berkowitz")
-    return simplify_matrix(sp.ImmutableMatrix([det]), simplify, collect=srobot.masses, what="det")[
-        0
-    ]
+    zero_rows = tuple(_ROWS[r] for r in idx if r not in nonzero)
+    zero_cols = tuple(c + 1 for c in range(n) if all(sub[r, c] == 0 for r in range(len(idx))))
+    if zero_rows or zero_cols:
+        det: sp.Expr = sp.S.Zero
+    else:
+        det = sub.det(method="berkowitz")
+        det = simplify_matrix(
+            sp.ImmutableMatrix([det]), simplify, collect=srobot.masses, what="det"
+        )[0]
+    return Determinant(det, tuple(_ROWS[r] for r in idx), _block_name(idx), rows is None,
+                       zero_rows, zero_cols, tuple(_ROWS[r] for r in nonzero))  # fmt: skip
 
 
-def where_zero(expr: Any) -> list[tuple[sp.Expr, Any]]:
-    """The factors of ``expr`` that depend on symbols, each with where it vanishes:
-    ``[(factor, solutions)]``, ``solutions`` a sympy set over ``(-pi, pi]`` for a factor of
-    one joint angle (``EmptySet`` when it never vanishes), else ``None`` (the factor = 0 is
-    the condition)."""
-    e = to_expr(expr, "where_zero")
+class Zeros(list):
+    """What :func:`where_zero` returns: a list of ``(factor, solutions)``, and in words
+    (``str``, :meth:`explain`): "0 for every q", "never 0", or each factor with where it
+    vanishes."""
+
+    def __init__(self, items: Any, expr: sp.Expr) -> None:
+        super().__init__(items)
+        self.expr = expr
+
+    @property
+    def everywhere(self) -> bool:
+        """The expression is 0 for every q."""
+        return self.expr == 0
+
+    def explain(self) -> str:
+        if self.everywhere:
+            return "0 for every q"
+        if not self:
+            return "never 0 (no factor depends on a symbol)"
+        lines = []
+        for f, sol in self:
+            if sol is None:
+                syms = ", ".join(sorted(map(str, f.free_symbols)))
+                lines.append(f"{f} = 0 (a condition on {syms})")
+            elif sol == sp.S.EmptySet:
+                lines.append(f"{f} = 0: never (no real solution)")
+            else:
+                lines.append(f"{f} = 0: {next(iter(f.free_symbols))} in {sol}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.explain()
+
+
+def where_zero(expr: Any) -> Zeros:
+    """Where ``expr`` (a :class:`Determinant` or any expression) vanishes: its factors
+    that depend on symbols, each with where it vanishes: ``[(factor, solutions)]``,
+    ``solutions`` a sympy set over ``(-pi, pi]`` for a factor of one joint angle
+    (``EmptySet`` when it never vanishes), else ``None`` (the factor = 0 is the condition).
+    An expression that is 0 for every q gives ``[(0, UniversalSet)]``; ``str()`` of the
+    result says it in words ("0 for every q", "never 0", ...)."""
+    e = expr.value if isinstance(expr, Determinant) else to_expr(expr, "where_zero")
+    if e == 0:
+        return Zeros([(sp.S.Zero, sp.S.UniversalSet)], e)
     floats = {x: sp.Dummy() for x in e.atoms(sp.Float)}  # kept as they are (see trig._factor)
     back = {d: x for x, d in floats.items()}
     _, factors = sp.factor_list(sp.factor(e.xreplace(floats)))
@@ -444,4 +654,4 @@ def where_zero(expr: Any) -> list[tuple[sp.Expr, Any]]:
             if sol is not None and isinstance(sol, sp.ConditionSet):
                 sol = None
         out.append((f, sol))
-    return out
+    return Zeros(out, e)

@@ -17,7 +17,14 @@ Parameter names (``parameters="symbolic"``), link i counting from 1:
 ``theta{i}``                variable are its offset, as in the table)
 ``a{i-1}, alpha{i-1}``      modified DH (Craig's row i holds ``a_{i-1}, alpha_{i-1}``)
 ``m{i}``                    mass of link i (positive)
-``c{i}x, c{i}y, c{i}z``     centre of mass in frame {i}
+``lc{i}``                   the textbook's distance from joint i to the centre of mass,
+                            when it lies on the link's x axis: the centre of mass is
+                            ``[lc{i} - a{i}, 0, 0]`` in frame {i} (standard DH, frame {i}
+                            at the link's far end), ``[lc{i}, 0, 0]`` (modified DH)
+``c{i}x, c{i}y, c{i}z``     centre of mass in frame {i}, otherwise
+``I{i}``                    the textbook's moment of inertia about the joint axis direction
+                            (``I{i}zz``) of a planar arm's link (every ``alpha`` 0) whose
+                            tensor is diagonal
 ``I{i}xx ... I{i}yz``       inertia tensor about the centre of mass, frame {i} axes
 ``Ia{i}``                   armature (motor inertia reflected to joint i)
 ``g`` or ``gx, gy, gz``     gravity: ``g`` (positive) when it lies along one axis
@@ -25,6 +32,14 @@ Parameter names (``parameters="symbolic"``), link i counting from 1:
 
 Zero entries stay 0; base, tool and a general chain's placements stay numbers (exact
 where simple). Joint symbols are ``q1..qn``, ``qd1..qdn``, ``qdd1..qddn`` (real).
+
+Symbols are matched by name wherever armkit takes values for them
+(:meth:`SymbolicRobot.to_robot`, :func:`armkit.symbolic.subs`,
+:meth:`EquationsOfMotion.subs`, ``lambdify(values=)``, ``compare``): a plain
+``sympy.Symbol("lc1")`` is armkit's ``lc1`` (which carries assumptions: real, positive).
+:meth:`SymbolicRobot.to_robot` turns a symbolic robot back into an :class:`armkit.Robot`
+with numbers for its symbols, to simulate or draw; :meth:`armkit.Robot.to_symbolic` is
+the other way.
 """
 
 from __future__ import annotations
@@ -36,7 +51,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import sympy as sp
 
-from ..errors import InputError, ModelError
+from ..errors import InputError, ModelError, brief
 from ..model import Robot
 from ._numbers import exact, exact_matrix, joint_name_clash, to_expr
 
@@ -100,6 +115,8 @@ class SymbolicRobot:
         values: ``{symbol: number}`` for symbolic parameters that stand for a robot's
             numbers (``parameters="symbolic"``); empty otherwise.
         source: the :class:`armkit.Robot` it was made from, if any.
+        gravity_given: False when the gravity is the default ``[0, 0, -9.81]`` nobody
+            gave (then a gravity that does no work on any joint is warned of).
     """
 
     name: str
@@ -111,6 +128,7 @@ class SymbolicRobot:
     values: Mapping[sp.Symbol, float] = field(default_factory=dict)
     source: Robot | None = None
     _cache: dict = field(default_factory=dict, repr=False)
+    gravity_given: bool = True
 
     @property
     def n(self) -> int:
@@ -160,6 +178,73 @@ class SymbolicRobot:
         """The symbols that stand for link masses (the simplifier collects on them)."""
         return tuple(lk.mass for lk in self.links if lk.mass is not None and lk.mass.is_Symbol)
 
+    def to_robot(
+        self, values: Mapping[Any, Any] | None = None, *, name: str | None = None
+    ) -> Robot:
+        """The numeric :class:`armkit.Robot` of this model, to simulate or draw: every
+        symbol given a number.
+
+        Args:
+            values: ``{symbol or name: number}`` for the model's parameters, matched by
+                name (a plain ``sympy.Symbol("lc1")`` or ``"lc1"`` is the model's
+                ``lc1``); the model's own ``values`` (``parameters="symbolic"``) fill in
+                the rest.
+            name: the robot's name (default the model's).
+
+        A model made from a Robot keeps that robot's joint limits, friction and torque
+        and speed limits; a table's gets none. Raises InputError naming any parameter
+        left without a number, and any name that is not one of the model's parameters.
+        """
+        given = _by_name(values or {}, self.parameters, f"{brief(self.name, 40)}.to_robot")
+        numbers = {**self.values, **given}
+        where = f"{brief(self.name, 40)}.to_robot"
+        missing = sorted(s.name for s in self.parameters if s not in numbers)
+        if missing:
+            raise InputError(
+                f"{where}: give a number for {', '.join(missing)} "
+                "(values={name: number}); every parameter needs one"
+            )
+        subs = {s: sp.Float(v) for s, v in numbers.items()}
+
+        def num(e: Any, what: str) -> Any:
+            if isinstance(e, sp.MatrixBase):
+                return np.array([[num(x, what) for x in r] for r in e.tolist()]).reshape(e.shape)
+            x = sp.sympify(e).xreplace(subs)
+            try:
+                return float(x)
+            except TypeError:
+                raise InputError(f"{where}: {what} = {x} is not a number") from None
+
+        src = self.source.links if self.source is not None else None
+        rows = []
+        for i, lk in enumerate(self.links):
+            arm = num(lk.armature, f"link {i + 1} armature")
+            row: dict[str, Any] = {"joint": lk.joint, "name": lk.name, "armature": arm}
+            if self.convention == "general":
+                row["placement"] = num(lk.placement, f"link {i + 1} placement")
+                row["axis"] = num(lk.axis, f"link {i + 1} axis").ravel()
+            else:
+                for f in ("a", "alpha", "d", "theta"):
+                    row[f] = num(getattr(lk, f), f"link {i + 1} {f}")
+            if lk.mass is not None:
+                row["mass"] = num(lk.mass, f"link {i + 1} mass")
+                row["com"] = num(lk.com, f"link {i + 1} com").ravel()
+                row["inertia"] = num(lk.inertia, f"link {i + 1} inertia")
+            if src is not None and len(src) == self.n:
+                for f in ("qlim", "viscous", "coulomb", "qd_max", "tau_max"):
+                    row[f] = getattr(src[i], f)
+            rows.append(row)
+        return Robot.from_dh(
+            rows,
+            convention=self.convention,  # type: ignore[arg-type]
+            name=self.name if name is None else name,
+            base=num(self.base, "base"),
+            tool=num(self.tool, "tool"),
+            gravity=num(self.gravity, "gravity").ravel() if self.gravity_given else None,
+            description=self.source.description if self.source is not None else "",
+            sources=self.source.sources if self.source is not None else (),
+        )
+
     def __repr__(self) -> str:
         conv = {
             "standard": "standard DH (Spong, the notes: joint i about z_{i-1})",
@@ -198,7 +283,7 @@ def joint_symbols(robot: Robot | SymbolicRobot | int) -> JointSymbols:
         return _joint_symbols(robot.n)
     if isinstance(robot, (int, np.integer)) and not isinstance(robot, bool) and robot >= 1:
         return _joint_symbols(int(robot))
-    raise InputError(f"joint_symbols needs a robot or a number of joints >= 1; got {robot!r}")
+    raise InputError(f"joint_symbols needs a robot or a number of joints >= 1; got {brief(robot)}")
 
 
 # -------------------------------------------------------------------------- from Robot
@@ -217,7 +302,8 @@ def symbolic_robot(robot: Robot | SymbolicRobot, parameters: str | None = None) 
     if isinstance(robot, SymbolicRobot):
         if parameters not in (None, "numeric"):
             raise InputError(
-                f"parameters={parameters!r} applies to an armkit.Robot; robot {robot.name!r} "
+                f"parameters={brief(parameters)} applies to an armkit.Robot; robot "
+                f"{brief(robot.name, 40)} "
                 "is already a SymbolicRobot (its entries are what they are)"
             )
         return robot
@@ -228,7 +314,7 @@ def symbolic_robot(robot: Robot | SymbolicRobot, parameters: str | None = None) 
         )
     parameters = "numeric" if parameters is None else parameters
     if parameters not in _PARAMETERS:
-        raise InputError(f"parameters must be 'numeric' or 'symbolic'; got {parameters!r}")
+        raise InputError(f"parameters must be 'numeric' or 'symbolic'; got {brief(parameters)}")
     key = ("symbolic_robot", id(robot), parameters)
     cached = _CACHE.get(key)
     if cached is not None and cached.source is robot:
@@ -253,6 +339,7 @@ def _from_robot(robot: Robot, symbolic: bool) -> SymbolicRobot:
         values[s] = float(x)
         return s
 
+    planar = robot.convention != "general" and all(lk.alpha == 0.0 for lk in robot.links)
     links = []
     for i, lk in enumerate(robot.links, 1):
         row: dict[str, Any] = {"joint": lk.joint, "name": lk.name}
@@ -267,15 +354,16 @@ def _from_robot(robot: Robot, symbolic: bool) -> SymbolicRobot:
             row["theta"] = param(lk.theta, f"theta{i}")
         if lk.mass is not None:
             row["mass"] = param(lk.mass, f"m{i}", positive=True)
-            row["com"] = sp.ImmutableMatrix(
-                [param(c, f"c{i}{ax}") for c, ax in zip(lk.com, "xyz", strict=True)]
-            )
+            row["com"] = _com(lk, i, robot.convention, row, param, symbolic)
             I = lk.inertia
             names = [["xx", "xy", "xz"], ["xy", "yy", "yz"], ["xz", "yz", "zz"]]
+            diagonal = not (I[0, 1] or I[0, 2] or I[1, 2])
             entries = {}
             for r in range(3):
                 for c in range(r, 3):
-                    entries[(r, c)] = param(I[r, c], f"I{i}{names[r][c]}", positive=r == c)
+                    textbook = planar and diagonal and r == c == 2  # the moment about z
+                    name = f"I{i}" if textbook else f"I{i}{names[r][c]}"
+                    entries[(r, c)] = param(I[r, c], name, positive=r == c)
             row["inertia"] = sp.ImmutableMatrix(
                 [[entries[min(r, c), max(r, c)] for c in range(3)] for r in range(3)]
             )
@@ -301,7 +389,48 @@ def _from_robot(robot: Robot, symbolic: bool) -> SymbolicRobot:
         gravity=gravity,
         values=values,
         source=robot,
+        gravity_given=robot.gravity_given,
     )
+
+
+def _com(lk: Any, i: int, convention: str, row: dict, param: Any, symbolic: bool) -> Matrix:
+    """The centre of mass of link i: ``lc{i}`` (the textbook's distance from joint i) when
+    it lies on the link's x axis of a DH link, else ``c{i}x, c{i}y, c{i}z``."""
+    cx, cy, cz = (float(c) for c in lk.com)
+    along = cy == 0.0 and cz == 0.0 and convention != "general"
+    if convention == "standard":  # frame {i} sits at the far end: joint i is a_i behind
+        along = along and lk.a != 0.0
+        if symbolic and along and lk.a + cx != 0.0:
+            return sp.ImmutableMatrix([param(lk.a + cx, f"lc{i}", True) - row["a"], 0, 0])
+    elif symbolic and along and cx != 0.0:  # modified DH: frame {i} sits on joint i
+        return sp.ImmutableMatrix([param(cx, f"lc{i}", True), 0, 0])
+    return sp.ImmutableMatrix([param(c, f"c{i}{ax}") for c, ax in zip(lk.com, "xyz", strict=True)])
+
+
+def _by_name(values: Mapping[Any, Any], symbols: Any, where: str) -> dict[sp.Symbol, float]:
+    """``values`` keyed by symbols or names -> ``{symbol of symbols: float}``, matched by
+    name; an InputError for a name that is none of them or a value that is not a number."""
+    if not isinstance(values, Mapping):
+        raise InputError(f"{where}: values must be a mapping {{name: number}}; got {brief(values)}")
+    known = {s.name: s for s in symbols}
+    out = {}
+    for key, v in values.items():
+        name = key.name if isinstance(key, sp.Symbol) else key
+        if not isinstance(name, str) or name not in known:
+            listed = ", ".join(sorted(known)) or "none"
+            raise InputError(
+                f"{where}: {brief(name)} is not a parameter of the model; they are: {listed}"
+            )
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"{where}: the value of {name} must be a number; got {brief(v)}"
+            ) from None
+        if not np.isfinite(x):
+            raise InputError(f"{where}: the value of {name} must be finite; got {brief(v)}")
+        out[known[name]] = x
+    return out
 
 
 def parameter_values(robot: Robot | SymbolicRobot) -> dict[sp.Symbol, float]:
@@ -352,7 +481,7 @@ def robot_from_dh(
     """
     if convention not in _COLUMNS:
         raise InputError(
-            f"robot_from_dh: convention must be 'standard' or 'modified'; got {convention!r}"
+            f"robot_from_dh: convention must be 'standard' or 'modified'; got {brief(convention)}"
         )
     rows = list(rows)
     if not rows:
@@ -373,12 +502,12 @@ def robot_from_dh(
             if j not in letters:
                 raise InputError(
                     f"robot_from_dh: joint {i + 1} must be 'R', 'P', 'revolute' or "
-                    f"'prismatic'; got {j!r}"
+                    f"'prismatic'; got {brief(j)}"
                 )
             kinds[i] = letters[j]
     links = []
     for i, row in enumerate(rows, 1):
-        where = f"robot {name!r}, row {i}"
+        where = f"robot {brief(name)}, row {i}"
         if isinstance(row, Mapping):
             unknown = sorted(set(row) - set(_ROW_FIELDS))
             if unknown:
@@ -394,25 +523,30 @@ def robot_from_dh(
                 )
             fields = dict(zip(_COLUMNS[convention], row, strict=True))
         else:
-            raise InputError(f"{where}: expected a mapping of fields or a 4-tuple; got {row!r}")
+            raise InputError(
+                f"{where}: expected a mapping of fields or a 4-tuple; got {brief(row)}"
+            )
         joint = fields.pop("joint", None)
         if kinds[i - 1] is not None:
             if joint is not None and joint != kinds[i - 1]:
-                raise InputError(f"{where}: joint {joint!r} disagrees with joints[{i - 1}]")
+                raise InputError(f"{where}: joint {brief(joint)} disagrees with joints[{i - 1}]")
             joint = kinds[i - 1]
         joint = joint or "revolute"
         if joint not in ("revolute", "prismatic"):
-            raise InputError(f"{where}: joint must be 'revolute' or 'prismatic'; got {joint!r}")
+            raise InputError(
+                f"{where}: joint must be 'revolute' or 'prismatic'; got {brief(joint)}"
+            )
         links.append(_symbolic_link(fields, joint, i, where))
     srobot = SymbolicRobot(
         name=name,
         convention=convention,
         links=tuple(links),
-        base=_transform(base, f"robot {name!r}: base"),
-        tool=_transform(tool, f"robot {name!r}: tool"),
+        base=_transform(base, f"robot {brief(name)}: base"),
+        tool=_transform(tool, f"robot {brief(name)}: tool"),
         gravity=_vector(
-            [0, 0, -9.81] if gravity is None else gravity, 3, f"robot {name!r}: gravity"
+            [0, 0, -9.81] if gravity is None else gravity, 3, f"robot {brief(name)}: gravity"
         ),
+        gravity_given=gravity is not None,
     )
     return srobot
 
@@ -431,11 +565,11 @@ def _checked(x: Any, where: str) -> sp.Expr:
 
 def _vector(x: Any, size: int, where: str) -> Matrix:
     if isinstance(x, (str, sp.Basic)) and not isinstance(x, sp.MatrixBase):
-        raise InputError(f"{where}: expected {size} entries; got {x!r}")
+        raise InputError(f"{where}: expected {size} entries; got {brief(x)}")
     try:
         items = list(np.asarray(x, dtype=object).reshape(-1))
     except (TypeError, ValueError):
-        raise InputError(f"{where}: expected {size} entries; got {x!r}") from None
+        raise InputError(f"{where}: expected {size} entries; got {brief(x)}") from None
     if len(items) != size:
         raise InputError(f"{where}: expected {size} entries; got {len(items)}")
     return sp.ImmutableMatrix([_checked(v, f"{where}[{k}]") for k, v in enumerate(items)])
@@ -532,13 +666,15 @@ def link_number(robot: SymbolicRobot, link: Any) -> int:
         if link in robot.link_names:
             return robot.link_names.index(link) + 1
         raise InputError(
-            f"robot {robot.name!r} has no link named {link!r}; links: {list(robot.link_names)}"
+            f"robot {brief(robot.name, 40)} has no link named {brief(link)}; links: "
+            f"{brief(list(robot.link_names), 200)}"
         )
     if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)):
-        raise InputError(f"link must be a link number 1..{robot.n} or a name; got {link!r}")
+        raise InputError(f"link must be a link number 1..{robot.n} or a name; got {brief(link)}")
     if not 0 <= int(link) <= robot.n:
         raise InputError(
-            f"link must be between 1 and {robot.n} for robot {robot.name!r} (0 is the base); "
+            f"link must be between 1 and {robot.n} for robot {brief(robot.name, 40)} "
+            "(0 is the base); "
             f"got {link}"
         )
     return int(link)

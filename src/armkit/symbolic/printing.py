@@ -18,6 +18,7 @@ _NAMES = [
     (re.compile(r"I(\d+)(xx|yy|zz|xy|xz|yz)"), r"I_{{{0},{1}}}"),
     (re.compile(r"Ia(\d+)"), r"I_{{a,{0}}}"),
     (re.compile(r"c(\d+)([xyz])"), r"c_{{{0},{1}}}"),
+    (re.compile(r"lc(\d+)"), r"\ell_{{c{0}}}"),
     (re.compile(r"g([xyz])"), r"g_{{{0}}}"),
 ]
 
