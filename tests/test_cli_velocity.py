@@ -34,7 +34,9 @@ def test_singular_json_at_the_puma_wrist_singularity():
     assert len(data["lost_directions"]) == 1 and len(data["null_motions"]) == 1
     assert data["linear"]["rank"] == 3 and data["angular"]["rank"] == 3
     text = run("singular", "puma560", "--q=0.3,0.7,-2.5,0.4,0,-0.2").stdout
-    assert "SINGULAR" in text and "lost task direction" in text and "J_w (angular rows)" in text
+    assert "SINGULAR" in text and "lost task direction" in text
+    # the reports of J_v and J_w once each (issue 21, item 8: they were printed twice)
+    assert text.count("J_v (linear rows") == 1 and text.count("J_w (angular rows") == 1
 
 
 def test_ik_solves_and_reports():

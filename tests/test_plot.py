@@ -9,9 +9,11 @@ NumPy, and pixels through the figure's own transforms.
 from __future__ import annotations
 
 import gc
+import re
 import subprocess
 import sys
 import weakref
+from pathlib import Path
 
 import matplotlib
 
@@ -43,6 +45,25 @@ from pixels import (
 Q_PUMA = np.array([0.0, np.pi / 4, -np.pi, 0.0, np.pi / 4, 0.0])
 Q_STANFORD = np.array([0.2, 0.9, 0.6, 0.3, 0.5, 0.1])
 Q_PANDA = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, np.pi / 4])
+
+
+def frame_names(fig) -> set[str]:
+    """The frames the labels name: "{0, 1}" (frames at one point share a label) is {0} and
+    {1}; "world, {0}" is world and {0}."""
+    out = set()
+    for t in gid_artists(fig, "frame-label"):
+        text = t.get_text()
+        if text.startswith("{") and text.endswith("}"):
+            out |= {f"{{{x.strip()}}}" for x in text[1:-1].split(",")}
+        else:
+            out |= {x.strip() for x in text.split(",")}
+    return out
+
+
+def legend_texts(fig) -> list[str]:
+    """The legend's entries (below the picture, in the figure)."""
+    (legend,) = fig.legends
+    return [t.get_text() for t in legend.get_texts()]
 
 
 def fd_velocities(robot, q, h=1e-6):
@@ -200,8 +221,7 @@ def test_links_pass_through_the_frames_and_the_dh_corners(name):
     assert on_path(armkit.fk(robot, q)[:3, 3])  # and the tool point
     if name == "random-standard":  # base moved: the line starts at the world origin
         assert np.allclose(P[0], 0.0)
-        labels = {t.get_text() for t in gid_artists(fig, "frame-label")}
-        assert {"world", "ee", "{0}", f"{{{robot.n}}}"} <= labels
+        assert {"world", "ee", "{0}", f"{{{robot.n}}}"} <= frame_names(fig)
 
 
 def test_revolute_and_prismatic_joints_are_drawn_differently():
@@ -226,7 +246,7 @@ def test_the_tool_frame_and_end_effector_of_the_panda():
     p_ee = armkit.fk(robot, Q_PANDA)[:3, 3]
     np.testing.assert_allclose(line_points(ee), [p_ee], atol=1e-12)
     assert np.linalg.norm(p_ee - armkit.fk_all(robot, Q_PANDA)[-1, :3, 3]) > 0.1
-    assert "ee" in {t.get_text() for t in gid_artists(fig, "frame-label")}
+    assert "ee" in frame_names(fig)
 
 
 def test_the_velocity_ellipse_of_the_planar_arm_has_the_singular_values():
@@ -252,20 +272,20 @@ def test_the_velocity_ellipse_of_the_planar_arm_has_the_singular_values():
     img = render(fig)
     tip = pixel_of(fig.axes[0], c + s_drawn * s[0] * U[:, 0], img.shape[0])
     assert near(purple(img), tip, 2.0)
-    assert "1 m/s drawn as 0.5 m" in fig.axes[0].get_legend().get_texts()[0].get_text()
+    assert "1 m/s drawn as 0.5 m" in legend_texts(fig)[0]
 
 
 def test_the_velocity_ellipsoid_of_the_puma_has_the_singular_values():
     robot = armkit.load("puma560")
-    fig = plot.arm(robot, Q_PUMA, ellipsoid="velocity")  # default: 1 m per m/s here
+    fig = plot.arm(robot, Q_PUMA, ellipsoid="velocity")  # default: 0.5 m per m/s here
     s = np.linalg.svd(fd_velocities(robot, Q_PUMA), compute_uv=False)
     c = armkit.fk(robot, Q_PUMA)[:3, 3]
     lines = [line_points(a) for a in gid_artists(fig, "ellipsoid-axis")]
     halves = sorted((np.linalg.norm(P[1] - P[0]) / 2 for P in lines), reverse=True)
-    np.testing.assert_allclose(halves, s, rtol=1e-7)
+    np.testing.assert_allclose(halves, 0.5 * s, rtol=1e-7)
     for P in lines:
         np.testing.assert_allclose(P.mean(axis=0), c, atol=1e-12)
-    assert "1 m/s drawn as 1 m" in fig.axes[0].get_legend().get_texts()[0].get_text()
+    assert "1 m/s drawn as 0.5 m" in legend_texts(fig)[0]
     assert gid_artists(fig, "ellipsoid")  # the surface
 
 
@@ -422,3 +442,137 @@ def test_any_chain_is_drawn_through_its_frames_with_its_columns(seed, n, convent
         P = line_points(a)
         np.testing.assert_allclose(P[1] - P[0], 0.4 * drawn(V[:, i]), atol=1e-6)
     np.testing.assert_allclose(line_points(gid_artists(fig, "ee")[0])[0], drawn(p_ee), atol=1e-12)
+
+
+# ------------------------------------------ issue 21, item 8: pictures for a lab report
+def screen_points(ax, P):
+    """World points (m, 3) (or in-plane (m, 2)) -> pixels, as the axes draws them."""
+    P = np.asarray(P, dtype=float)
+    if getattr(ax, "name", "") == "3d":
+        from mpl_toolkits.mplot3d import proj3d
+
+        x, y, _ = proj3d.proj_transform(P[:, 0], P[:, 1], P[:, 2], ax.get_proj())
+        P = np.column_stack([x, y])
+    return ax.transData.transform(P[:, :2])
+
+
+def marker_discs(fig):
+    """(centre, radius) in pixels of every joint, base and end-effector marker."""
+    ax = fig.axes[0]
+    out = []
+    for gid in ("joint-revolute", "joint-prismatic", "ee", "base"):
+        for line in gid_artists(fig, gid):
+            if not hasattr(line, "get_marker") or line.get_marker() in (None, "None", ""):
+                continue
+            data = (
+                np.array(line.get_data_3d()).T
+                if hasattr(line, "get_data_3d")
+                else line.get_xydata()
+            )
+            r = (line.get_markersize() / 2 + line.get_markeredgewidth()) * fig.dpi / 72
+            out += [(c, r * (1.42 if line.get_marker() in ("s", "D") else 1.0))
+                    for c in screen_points(ax, data)]  # fmt: skip
+    return out
+
+
+def text_box(t, renderer):
+    """A label's box in pixels as drawn (a 3D label's position is projected when drawn)."""
+    ax = t.axes
+    if getattr(ax, "name", "") != "3d":
+        return t.get_window_extent(renderer)
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, y, z = t.get_position_3d()
+    x2, y2, _ = proj3d.proj_transform(x, y, z, ax.get_proj())
+    t.set_position((x2, y2))
+    try:
+        return t.get_window_extent(renderer)
+    finally:
+        t.set_position_3d((x, y, z))
+
+
+def overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def disc_hits_box(c, r, box) -> bool:
+    nearest = np.clip(c, [box.x0, box.y0], [box.x1, box.y1])
+    return float(np.linalg.norm(nearest - c)) < r
+
+
+EXAMPLE_PICTURES = [  # the pictures of examples/pictures.py, and the force one
+    ("planar-2r", [0.3, 1.2], dict(ellipsoid="velocity", jacobian_columns=True)),
+    ("planar-2r", [0.3, 1.2], dict(ellipsoid="force", jacobian_columns=True)),
+    ("planar-2r", [0.3, 0.0], dict(ellipsoid="velocity")),
+    ("puma560", list(Q_PUMA), dict(ellipsoid="velocity")),
+    ("stanford", list(Q_STANFORD), dict(jacobian_columns=True)),
+]
+
+
+@pytest.mark.parametrize("name, q, kw", EXAMPLE_PICTURES)
+def test_labels_are_legible_apart_and_clear_of_the_markers(name, q, kw):
+    """Labels of 9 pt or more; no two overlap, none covers a joint, base or hand marker,
+    none leaves the figure (the frame labels were 7 pt, under the joint markers and on top
+    of each other in 3D; the column labels on the arrowheads)."""
+    fig = plot.arm(armkit.load(name), q, **kw)
+    render(fig)
+    renderer = fig.canvas.get_renderer()
+    texts = gid_artists(fig, "frame-label") + gid_artists(fig, "jacobian-label")
+    assert texts and all(t.get_fontsize() >= 9 for t in texts)
+    (legend,) = fig.legends
+    assert all(t.get_fontsize() >= 9 for t in legend.get_texts())
+    boxes = [text_box(t, renderer) for t in texts]
+    width, height = fig.get_figwidth() * fig.dpi, fig.get_figheight() * fig.dpi
+    for i, (t, box) in enumerate(zip(texts, boxes, strict=True)):
+        assert 0 <= box.x0 and box.x1 <= width and 0 <= box.y0 and box.y1 <= height, t.get_text()
+        for other, b in zip(texts[i + 1 :], boxes[i + 1 :], strict=True):
+            assert not overlaps(box, b), (t.get_text(), other.get_text())
+        for c, r in marker_discs(fig):
+            assert not disc_hits_box(c, r, box), (t.get_text(), c)
+        assert not overlaps(box, legend.get_window_extent(renderer)), t.get_text()
+
+
+def test_frames_at_one_point_share_a_label():
+    fig = plot.arm(armkit.load("puma560"), Q_PUMA)
+    texts = sorted(t.get_text() for t in gid_artists(fig, "frame-label"))
+    assert "{0, 1}" in texts and "{4, 5, 6}" in texts  # the shoulder and the wrist centre
+    assert frame_names(fig) == {f"{{{k}}}" for k in range(7)}
+
+
+def test_ellipsoids_are_scaled_to_the_arm_with_the_scale_and_w_in_the_legend():
+    """The velocity ellipse of the planar arm was drawn 1 m per m/s, 3.7 m long beside a
+    2 m arm: its largest semi-axis is now 16-40% of the arm's length, at a round scale the
+    legend states, with the manipulability w; the legend says which colour is which axis."""
+    robot = armkit.load("planar-2r")
+    for q in ([0.3, 1.2], [0.3, 0.6], [1.0, 2.5]):
+        fig = plot.arm(robot, q, ellipsoid="velocity")
+        texts = legend_texts(fig)
+        scale = float(re.search(r"1 m/s drawn as ([0-9.e-]+) m", texts[0]).group(1))
+        s = np.linalg.svd(fd_velocities(robot, np.array(q))[:2], compute_uv=False)
+        length = 2.0  # the two unit links
+        assert 0.16 * length <= scale * s[0] <= 0.4 * length
+        assert scale in (0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+        halves = [np.linalg.norm(np.ptp(line_points(a), axis=0)) / 2
+                  for a in gid_artists(fig, "ellipsoid-axis")]  # fmt: skip
+        assert max(halves) == pytest.approx(scale * s[0], rel=1e-9)
+        w = abs(np.sin(q[1]))  # Spong's arm, l1 = l2 = 1: w = |det J| = |sin q2|
+        assert f"$w$ = {w:.3g}" in texts[0] and "manipulability" in texts[0]
+        assert texts[-1] == "frame axes x, y, z"
+    singular = legend_texts(plot.arm(robot, [0.3, 0.0], ellipsoid="velocity"))[0]
+    assert "$w$ = 0 (singular)" in singular
+    docs = (Path(__file__).parent.parent / "docs" / "pictures.md").read_text()
+    assert "manipulability ellipsoid" in docs
+
+
+def test_energy_is_drawn_from_e0_and_a_passive_run_has_no_tau_panel():
+    robot = armkit.load("planar-2r")
+    tr = armkit.simulate(robot, [1.0, 0.5], duration=0.3, progress=False)  # tau = 0
+    fig = plot.timeseries(tr)
+    assert [ax.get_ylabel() for ax in fig.axes][-1] == "K + P - E0 (J)" and len(fig.axes) == 3
+    assert not gid_artists(fig, "tau")  # a flat panel of zeros: left out, and said
+    assert "tau = 0 throughout: not drawn" in fig.texts[-1].get_text()
+    (energy,) = gid_artists(fig, "energy")
+    np.testing.assert_array_equal(line_points(energy)[:, 1], tr.energy - tr.energy[0])
+    (e0,) = gid_artists(fig, "energy-E0")
+    assert f"{tr.energy[0]:.6g} J" in e0.get_text()
+    assert len(plot.timeseries(tr, fields=("q", "tau")).axes) == 2  # asked for: drawn

@@ -11,6 +11,7 @@ import os
 import stat
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -65,11 +66,25 @@ def test_a_resolved_rate_motion_becomes_a_gif(tmp_path):
     assert len(frames) == 25  # 2 s at 12 frames/s, both ends: >= 20
     assert frames.shape[1:] == (240, 240, 3)
     assert all(d in (80, 90) for d in durations)  # 1/12 s in GIF's 1/100 s steps
+    assert sum(durations) == 2080  # 25 frames of 1/12 s: 2.083 s, to GIF's 10 ms
     moved = [np.abs(frames[i + 1].astype(int) - frames[i]).sum() for i in range(24)]
     assert min(moved) > 0  # every frame shows the arm somewhere new (and a new time)
     mode = stat.S_IMODE(os.stat(out).st_mode)
     assert mode & 0o044  # readable like any file the user writes (no private temp mode)
     assert not [p for p in tmp_path.iterdir() if p.name != "swing.gif"]  # no leftovers
+
+
+def test_gif_frames_last_what_the_docs_say(tmp_path):
+    """Issue 21, item 8: at 30 frames per second every frame lasted 30 ms (the movie 10%
+    short); the docs say 33: frames now end at their own times, rounded to 10 ms."""
+    robot = armkit.load("planar-2r")
+    motion = swing(robot, duration=1.0, k=101)
+    out = plot.animate(motion, tmp_path / "s.gif", robot=robot, fps=30, size=(64, 64))
+    frames, durations = gif_frames(out)
+    assert len(frames) == 31 and set(durations) == {30, 40}
+    assert sum(durations) == 1030 and abs(np.mean(durations) - 1000 / 30) < 0.5
+    docs = (Path(__file__).parent.parent / "docs" / "pictures.md").read_text()
+    assert "30 or 40 ms, 33.3 ms on average" in " ".join(docs.split())
 
 
 def test_frames_follow_the_motion_in_time(tmp_path):
@@ -138,22 +153,27 @@ def test_timeseries_of_a_trajectory_and_of_a_motion():
     fig = plot.timeseries(tr)  # what Trajectory.plot() will draw
     assert len(fig.axes) == 4
     assert [ax.get_ylabel() for ax in fig.axes] == [
-        "$q$ (rad, m)", r"$\dot q$ (rad/s, m/s)", r"$\tau$ (N m, N)", "energy K + P (J)"
+        "$q$ (rad, m)", r"$\dot q$ (rad/s, m/s)", r"$\tau$ (N m, N)", "K + P - E0 (J)"
     ]  # fmt: skip
     for name, arr in (("q", tr.q), ("qd", tr.qd), ("tau", tr.tau)):
         lines = gid_artists(fig, name)
         assert len(lines) == robot.n
         for j, line in enumerate(lines):
             np.testing.assert_array_equal(line_points(line), np.column_stack([tr.t, arr[:, j]]))
-    (energy,) = gid_artists(fig, "energy")
-    np.testing.assert_array_equal(line_points(energy)[:, 1], tr.energy)
+    (energy,) = gid_artists(fig, "energy")  # E - E0: a drift of 1e-9 J shows
+    np.testing.assert_array_equal(line_points(energy)[:, 1], tr.energy - tr.energy[0])
+    (e0,) = gid_artists(fig, "energy-E0")
+    assert f"E0 = K + P at t = 0 s: {tr.energy[0]:.6g} J" == e0.get_text()
     batch = swing(robot, k=51, batch=[1.0, 0.5, 0.2])
     assert len(gid_artists(plot.timeseries(batch), "q")) == 3 * robot.n
     motion = armkit.resolved_rate(robot, robot.random_q(seed=1), xdot=[0.05, 0, 0],
                                   rows="x,y,z", duration=0.3)  # fmt: skip
     fig = plot.timeseries(motion, robot=robot, fields=("q", "qdot", "condition"))
     assert len(fig.axes) == 3 and fig.axes[2].get_yscale() == "log"
-    np.testing.assert_array_equal(line_points(gid_artists(fig, "qdot")[2])[:, 1], motion.qdot[:, 2])
+    # qdot is applied after each sample (the last row is 0, not a rate): steps, no last
+    line = gid_artists(fig, "qdot")[2]
+    assert line.get_drawstyle() == "steps-post"
+    np.testing.assert_array_equal(line_points(line)[:, 1], motion.qdot[:-1, 2])
 
 
 def test_the_workspace_is_coloured_by_manipulability():

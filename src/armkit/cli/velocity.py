@@ -196,11 +196,10 @@ def cmd_singular(args: argparse.Namespace) -> int:
     idx = _rows(args.rows)
     link, point, where = link_point(args)
     rep = singularity(robot, q, rows=list(idx), link=link, point=point)
+    # explain() holds the reports of J_v and J_w of a full twist Jacobian: printed once
     lines = [_header(robot, q, args.deg), f"J of {where}:", rep.explain()]
     data = {"robot": robot.name, "q": joint_out(robot, q, args.deg), **_report_dict(rep)}
     if rep.linear is not None and rep.angular is not None:
-        lines += ["J_v (linear rows):", _indent(rep.linear.explain())]
-        lines += ["J_w (angular rows):", _indent(rep.angular.explain())]
         data["linear"] = _report_dict(rep.linear)
         data["angular"] = _report_dict(rep.angular)
     emit(args, data, "\n".join(lines))

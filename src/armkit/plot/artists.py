@@ -23,6 +23,13 @@ from .geometry import ArmScene, Array, Plane
 
 #: Frame triads: x, y, z in the usual red, green, blue.
 AXIS_COLORS = ("#e41a1c", "#2ca02c", "#1f5fd6")
+#: Labels (frames, Jacobian columns, legends), in points: legible in a printed report.
+LABEL_SIZE = 9
+#: Points between a label and the point it names (a joint's circle reaches 4.7 pt from
+#: its centre, the base's square 9 pt along a diagonal).
+LABEL_GAP = 8.0
+#: The eight directions a label may sit in from its point, screen coordinates.
+_COMPASS = np.array([[np.cos(a), np.sin(a)] for a in np.radians(np.arange(0, 360, 45))])
 LINK_COLOR = "#3a3a3a"
 JOINT_FACE = "white"
 GUIDE_COLOR = "#b0b0b0"
@@ -99,6 +106,10 @@ class Flat:
         u = self.uv(p)[0]
         return self.ax.text(u[0], u[1], s, **kw)
 
+    def screen(self, P: Array) -> Array:
+        """World points ``(m, 3)`` -> display coordinates ``(m, 2)`` (pixels)."""
+        return self.ax.transData.transform(self.uv(P))
+
     def move_text(self, t: Any, p: Array) -> None:
         t.set_position(tuple(self.uv(p)[0]))
 
@@ -152,6 +163,15 @@ class Space:
         p = np.ravel(p)
         return self.ax.text(p[0], p[1], p[2], s, **kw)
 
+    def screen(self, P: Array) -> Array:
+        """World points ``(m, 3)`` -> display coordinates ``(m, 2)`` (pixels), with the
+        axes' current limits and view."""
+        from mpl_toolkits.mplot3d import proj3d
+
+        P = np.asarray(P, dtype=float).reshape(-1, 3)
+        x, y, _ = proj3d.proj_transform(P[:, 0], P[:, 1], P[:, 2], self.ax.get_proj())
+        return self.ax.transData.transform(np.column_stack([x, y]))
+
     def move_text(self, t: Any, p: Array) -> None:
         t.set_position_3d(tuple(np.ravel(p)))
 
@@ -184,6 +204,78 @@ class Space:
         ):
             set_label(f"{name} (m)", labelpad=-2, fontsize=8)
         self.ax.tick_params(labelsize=7, pad=0)
+
+
+def place_label(
+    view: Flat | Space,
+    text: Any,
+    anchor: Array,
+    avoid: Array,
+    gap: float = LABEL_GAP,
+    taken: list[Array] | None = None,
+) -> None:
+    """Put ``text`` ``gap`` points from its point ``anchor (3,)``, its near edge toward
+    the point (so that it covers neither the point's marker nor what leaves it), in the
+    one of eight directions farthest in angle from the directions ``avoid (m, 3)`` (world
+    vectors from the anchor: the triad's axes, the links) whose box stays clear of the
+    boxes in ``taken`` (pixels ``[x0, y0, x1, y1]``: the labels placed before, the
+    markers); its box is added to ``taken``. The label keeps its offset, in points, when
+    the point moves (an animation)."""
+    from matplotlib.transforms import offset_copy
+
+    o = view.screen(anchor[None])[0]
+    d = view.screen(anchor + np.asarray(avoid).reshape(-1, 3)) - o  # (m, 2) on the screen
+    keep = np.linalg.norm(d, axis=1) > 1e-6 * (1 + np.abs(o).max())
+    d = d[keep] / np.linalg.norm(d[keep], axis=1, keepdims=True)
+    clear = (
+        np.array([float(np.min(np.arccos(np.clip(d @ c, -1, 1)))) for c in _COMPASS])
+        if d.size
+        else -np.abs(np.arange(8) - 5.0)  # down and to the left first, as a caption
+    )
+    px = view.ax.figure.dpi / 72
+    choice, box = None, None
+    for scale in (1.0, 1.6, 2.4):  # farther out only when every direction is taken
+        for k in np.argsort(-clear, kind="stable"):
+            if clear[k] < np.radians(40) and choice is not None:
+                break  # a direction along a line drawn from the point: not worth it
+            b = _box(text, o, _COMPASS[k], scale * gap * px)
+            if not any(_overlap(b, t) for t in taken or ()):
+                choice, box = (_COMPASS[k], scale * gap), b
+                break
+        if box is not None:
+            break
+    if choice is None:
+        k = int(np.argmax(clear))
+        choice, box = (_COMPASS[k], gap), _box(text, o, _COMPASS[k], gap * px)
+    c, g = choice
+    text.set_transform(offset_copy(view.ax.transData, fig=view.ax.figure, x=g * c[0],
+                                   y=g * c[1], units="points"))  # fmt: skip
+    text.set_ha("left" if c[0] > 0.3 else "right" if c[0] < -0.3 else "center")
+    text.set_va("bottom" if c[1] > 0.3 else "top" if c[1] < -0.3 else "center")
+    if taken is not None:
+        taken.append(box)
+
+
+def _box(text: Any, o: Array, c: Array, gap: float) -> Array:
+    """The pixel box ``[x0, y0, x1, y1]`` a label takes, its near edge ``gap`` pixels from
+    ``o`` in direction ``c`` (its size estimated from its characters and font size)."""
+    px = text.figure.dpi / 72 if text.figure is not None else 100 / 72
+    w = 0.62 * text.get_fontsize() * px * max(len(text.get_text()), 1)
+    h = 1.25 * text.get_fontsize() * px
+    x, y = o + gap * c
+    x0 = x if c[0] > 0.3 else x - w if c[0] < -0.3 else x - w / 2
+    y0 = y if c[1] > 0.3 else y - h if c[1] < -0.3 else y - h / 2
+    return np.array([x0, y0, x0 + w, y0 + h])
+
+
+def _overlap(a: Array, b: Array) -> bool:
+    return bool(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
+
+
+def marker_boxes(view: Flat | Space, points: Array, radius: float) -> list[Array]:
+    """Pixel boxes of round markers ``radius`` points across their centre at ``points``."""
+    r = radius * view.ax.figure.dpi / 72
+    return [np.array([x - r, y - r, x + r, y + r]) for x, y in view.screen(points)]
 
 
 def frame_choice(robot: Robot, frames: Any) -> tuple[list[int], bool]:
@@ -224,6 +316,7 @@ class ArmArtists:
         trace: bool = False,
     ) -> None:
         self.view, self.robot, self.length = view, robot, length
+        self.taken: list[Array] = []  # pixel boxes of the labels placed, and the markers
         self.frames, self.extras = frames, extras
         self.revolute = np.array([t == "revolute" for t in sc.joint_types])
         lim = robot.qlim
@@ -343,24 +436,22 @@ class ArmArtists:
                 )
                 self.rings.append((ring, dot, cross))
             self._move_rings(poses)
-        self.labels = (
-            [
-                v.text(
-                    self._label_at(T),
-                    name,
-                    fontsize=8,
-                    color="#222222",
-                    ha="center",
-                    va="center",
-                    alpha=a,
-                    zorder=5,
-                    gid="frame-label",
-                )
-                for T, name in zip(poses, names, strict=True)
-            ]
-            if labels
-            else []
-        )
+        # frames at one point (the PUMA's {0} and {1}, its wrist's {4} {5} {6}) share a label
+        self.groups = self._groups(poses, names) if labels else []
+        self.labels = [
+            v.text(
+                poses[members[0]][:3, 3],
+                text,
+                fontsize=LABEL_SIZE,
+                color="#222222",
+                ha="center",
+                va="center",
+                alpha=a,
+                zorder=5,
+                gid="frame-label",
+            )
+            for members, text in self.groups
+        ]
         self.trace = (
             v.line(sc.ee[None, :3, 3], color=color, lw=1.0, alpha=0.55 * a, zorder=1.8, gid="trace")
             if trace
@@ -387,8 +478,50 @@ class ArmArtists:
         tips = o + self.length * np.swapaxes(T[:, :3, :3], 1, 2)  # (F, 3, 3): x, y, z tips
         return np.stack([np.broadcast_to(o, tips.shape), tips], axis=2).reshape(-1, 2, 3)
 
-    def _label_at(self, T: Array) -> Array:
-        return T[:3, 3] - 0.32 * self.length * (T[:3, 0] + T[:3, 1])
+    def _groups(self, poses: list[Array], names: list[str]) -> list[tuple[list[int], str]]:
+        """Frames whose origins lie within a third of a triad of each other, one label each:
+        ``([indices], "{4, 5, 6}")``."""
+        groups: list[list[int]] = []
+        for i, T in enumerate(poses):
+            for g in groups:
+                if np.linalg.norm(poses[g[0]][:3, 3] - T[:3, 3]) < self.length / 3:
+                    g.append(i)
+                    break
+            else:
+                groups.append([i])
+        out = []
+        for g in groups:
+            inner = [names[i].strip("{}") for i in g]
+            braced = all(names[i].startswith("{") for i in g)
+            out.append(
+                (g, "{" + ", ".join(inner) + "}" if braced else ", ".join(names[i] for i in g))
+            )
+        return out
+
+    def place_labels(self, sc: ArmScene) -> None:
+        """Put each frame label beside its origin, clear of its triad and the links there
+        (after the axes' limits are set: where the label goes depends on the view)."""
+        if not self.labels:
+            return
+        poses, _ = self._poses(sc)
+        path = sc.path
+        points = np.concatenate([sc.joints[:, :3, 3], sc.sliders, sc.ee[None, :3, 3]])
+        self.taken = marker_boxes(self.view, points, 5.0) + marker_boxes(
+            self.view, sc.frames[:1, :3, 3], 9.5
+        )  # the joints' circles, the hand's diamond, the base's square
+        for text, (members, _) in zip(self.labels, self.groups, strict=True):
+            o = poses[members[0]][:3, 3]
+            # the triad's axes, and z both ways: a revolute joint's dashed axis runs along it
+            avoid = [self.length * poses[i][:3, k] for i in members for k in range(3)]
+            avoid += [-self.length * poses[i][:3, 2] for i in members]
+            near = np.linalg.norm(path - o, axis=1)
+            for j in np.flatnonzero(near < 1e-9 * (1 + np.abs(o).max()) + self.length / 3):
+                for k in (j - 1, j + 1):  # the links that leave this point
+                    if 0 <= k < len(path) and near[k] > self.length / 3:
+                        avoid.append(path[k] - o)
+            base = 0 in members and self.frames[:1] == [0]  # its marker is larger
+            gap = 1.75 * LABEL_GAP if base else LABEL_GAP
+            place_label(self.view, text, o, np.array(avoid), gap, self.taken)
 
     def _guides(self, sc: ArmScene) -> Array:
         J = sc.joints[~self.revolute]  # (k, 4, 4)
@@ -442,8 +575,6 @@ class ArmArtists:
             self._guides(sc).reshape(-1, 3),
             self._axes(sc).reshape(-1, 3),
         ]
-        if self.labels:
-            parts.append(np.array([self._label_at(T) for T in poses]).reshape(-1, 3))
         return np.concatenate(parts)
 
     def update(self, sc: ArmScene, trace: Array | None = None) -> None:
@@ -460,7 +591,7 @@ class ArmArtists:
         if self.rings:
             self._move_rings(poses)
         if self.labels:
-            for t, T in zip(self.labels, poses, strict=True):
-                v.move_text(t, self._label_at(T))
+            for t, (members, _) in zip(self.labels, self.groups, strict=True):
+                v.move_text(t, poses[members[0]][:3, 3])
         if self.trace is not None and trace is not None:
             v.move_line(self.trace, trace)

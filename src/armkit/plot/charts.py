@@ -47,7 +47,7 @@ FIELDS = {
     "qdot": (r"\dot q", "rad/s", "m/s", True),
     "qdd": (r"\ddot q", "rad/s²", "m/s²", True),
     "tau": (r"\tau", "N m", "N", True),
-    "energy": ("energy K + P", "J", "J", False),
+    "energy": ("K + P - E0", "J", "J", False),
     "error": ("task error |e|", "m, rad", "m, rad", False),
     "condition": ("condition of J", "", "", False),
 }
@@ -111,6 +111,15 @@ def timeseries(
             )
         arr = checks.float_array(getattr(trajectory, name), name, what)
         data[name] = _as_series(arr, t.size, name, what)
+    notes = []
+    if fields is None and "tau" in data and not np.any(data["tau"]) and len(data) > 1:
+        del data["tau"]  # a passive run: a flat panel of zeros says less than a word
+        names.remove("tau")
+        notes.append("tau = 0 throughout")
+    E0 = None
+    if "energy" in data:  # drawn as E - E0: a drift of 1e-9 J is visible beside 18.5 J
+        E0 = data["energy"][:, :1, :].copy()
+        data["energy"] = data["energy"] - E0
     robot = robot if robot is not None else getattr(trajectory, "robot", None)
     size = checks.check_size(size or (640, 60 + 190 * len(names)), what)
     checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
@@ -119,33 +128,48 @@ def timeseries(
 
     fig = new_figure(size, dpi)
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    legends = False
     for ax, name in zip(axes, names, strict=True):
         Y = data[name]  # (B, k, c)
         per_joint = Y.shape[-1] > 1
+        # a Motion's qdot is the rate applied after each sample (its last row is 0, not a
+        # rate): drawn as steps, without the last
+        steps = name == "qdot" and Y.shape[1] > 1
+        tt, Y = (t[:-1], Y[:, :-1]) if steps else (t, Y)
         for b in range(Y.shape[0]):
             for j in range(Y.shape[-1]):
                 color = JOINT_COLORS[j % len(JOINT_COLORS)] if per_joint else "#333333"
                 label = f"${_symbol(name)}_{{{j + 1}}}$" if per_joint and b == 0 else None
                 ax.plot(
-                    t,
+                    tt,
                     Y[b, :, j],
                     color=color,
                     lw=1.3,
                     alpha=1.0 if b == 0 else 0.45,
                     label=label,
                     gid=name,
+                    drawstyle="steps-post" if steps else "default",
                 )
-        ax.set_ylabel(_label(name, robot), fontsize=8)
+        ax.set_ylabel(_label(name, robot), fontsize=9)
+        if name == "energy" and E0 is not None:
+            e0 = ", ".join(f"{x:.6g}" for x in E0[:3, 0, 0]) + (" ..." if E0.shape[0] > 3 else "")
+            ax.text(0.01, 0.96, f"E0 = K + P at t = {t[0]:g} s: {e0} J", transform=ax.transAxes,
+                    fontsize=9, va="top", ha="left", gid="energy-E0")  # fmt: skip
         if name == "condition":
             ax.set_yscale("log")
         ax.grid(True, color="#e6e6e6", lw=0.6)
-        ax.tick_params(labelsize=7)
-        if per_joint and Y.shape[-1] <= 10:
-            ax.legend(fontsize=7, ncol=min(Y.shape[-1], 7), loc="upper right", framealpha=0.7)
-    axes[-1].set_xlabel("t (s)", fontsize=8)
-    fig.suptitle(title or _title(trajectory, robot, names), fontsize=9)
+        ax.tick_params(labelsize=9)
+        if per_joint and Y.shape[-1] <= 10:  # beside the panel: it covers no curve
+            ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0,
+                      frameon=False, handlelength=1.5)  # fmt: skip
+            legends = True
+    axes[-1].set_xlabel("t (s)", fontsize=9)
+    head = title or _title(trajectory, robot, names)
+    fig.suptitle(head + (f" ({'; '.join(notes)}: not drawn)" if notes and not title else ""),
+                 fontsize=10)  # fmt: skip
+    right = 1 - 70 / size[0] if legends else 0.97  # room for the legends beside the panels
     fig.subplots_adjust(
-        left=0.11, right=0.97, top=1 - 40 / size[1], bottom=45 / size[1], hspace=0.15
+        left=0.11, right=right, top=1 - 40 / size[1], bottom=45 / size[1], hspace=0.15
     )
     if path is not None:
         fig.savefig(path)

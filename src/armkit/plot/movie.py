@@ -14,6 +14,7 @@ on PATH). The file appears only when every frame is done.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import shutil
@@ -213,9 +214,10 @@ def animate(
         panels.append((b, view_b, drawn))
     # one set of limits over every member and frame, the same in every panel
     pts = np.concatenate([d.points(sc.at((b, j))) for b, _, d in panels for j in range(len(times))])
-    for b, view_b, _ in panels:
+    for b, view_b, drawn in panels:
         if side or b == 0:
             view_b.set_limits(pts, margin=0.5 * length)
+        drawn.place_labels(sc.at((b, 0)))
     if plane is None:
         fig.subplots_adjust(left=0.02, right=0.98, bottom=0.03, top=0.9, wspace=0.05, hspace=0.1)
     else:
@@ -261,6 +263,15 @@ def temporary_name(path: Path) -> str:
     return str(path.with_name(f".{path.name}.{os.getpid()}.part{path.suffix}"))
 
 
+def gif_durations(count: int, fps: float) -> list[int]:
+    """Each frame's duration in ms for a GIF, which counts time in 1/100 s: frame k ends at
+    ``k / fps`` rounded to 10 ms, so that the frames average ``1000 / fps`` ms (30 frames
+    per second: 30, 40, 30, 30, 40, 30 ... ms, 33.3 on average) and the movie lasts
+    ``count / fps`` seconds, not 10% less (every frame cut to 30 ms)."""
+    ends = [round(100 * k / fps) * 10 for k in range(count + 1)]
+    return [max(b - a, 10) for a, b in itertools.pairwise(ends)]
+
+
 class _GifWriter:
     """Frames kept as palette images (one palette, from the first frame), written by
     Pillow at the end into a temporary file that then takes the output's name."""
@@ -288,7 +299,7 @@ class _GifWriter:
                 tmp,
                 save_all=True,
                 append_images=rest,
-                duration=1000.0 / self.fps,
+                duration=gif_durations(len(self.images), self.fps),
                 loop=0,
                 optimize=False,
             )

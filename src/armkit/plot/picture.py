@@ -11,9 +11,11 @@ Overlays at the point of interest (the end effector, or ``point`` of ``link``):
   when joint i alone moves at unit speed (notes §3). They end on or inside the velocity
   ellipsoid, drawn with the same scale.
 
-Velocities are drawn ``velocity_scale`` metres per m/s (default 1: how far the point
-would go in one second, unless that is far too big or small for the picture), forces
-``force_scale`` metres per newton; the legend says the scale used.
+Velocities are drawn ``velocity_scale`` metres per m/s (default: a round number, 1, 2 or
+5 times a power of ten, that draws the largest semi-axis at 16-40% of the arm's length),
+forces ``force_scale`` metres per newton (the same rule); the legend says the
+scale used, the manipulability ``w = sqrt(det(J_v J_v^T))``, and which colour is which
+frame axis. (The velocity ellipsoid is also called the manipulability ellipsoid.)
 """
 
 from __future__ import annotations
@@ -25,10 +27,20 @@ import numpy as np
 from ..errors import InputError, brief
 from ..kinematics import jacobian
 from ..model import Robot
-from ..singularity import singularity
+from ..singularity import manipulability, singularity
 from ..statics import force_ellipsoid
 from . import checks
-from .artists import ArmArtists, Flat, Space, add_axes, frame_choice, new_figure
+from .artists import (
+    AXIS_COLORS,
+    LABEL_SIZE,
+    ArmArtists,
+    Flat,
+    Space,
+    add_axes,
+    frame_choice,
+    new_figure,
+    place_label,
+)
 from .geometry import (
     ArmScene,
     Array,
@@ -128,7 +140,7 @@ def arm(
     length = axes_length or 0.12 * sc.size()
     drawn = ArmArtists(v, robot, sc, frames=shown[0], extras=shown[1], length=length, labels=labels)
     points = [drawn.points(sc)]
-    handles = []
+    handles, texts = [], []
     if ellipsoid is not None:
         pts, handle = draw_ellipsoid(
             v, robot, q, ellipsoid, p_world, link, point, sc.size(), velocity_scale, force_scale
@@ -138,20 +150,53 @@ def arm(
     if jacobian_columns:
         assert J is not None
         scale = velocity_scale or auto_velocity_scale(J[:3], sc.size())
-        pts, handle = draw_columns(v, J[:3], p_world, scale, labels, head=0.6 * length)
+        pts, handle, texts = draw_columns(v, J[:3], p_world, scale, labels, head=0.6 * length)
         points.append(pts)
         handles.append(handle)
     if at_point:
         v.line(p_world, ls="none", marker="*", ms=11, color=COLUMN_COLOR, zorder=6, gid="point")
     v.set_limits(np.concatenate(points), margin=0.5 * length)
+    drawn.place_labels(sc)  # where a label goes depends on the limits and the view
+    for text, anchor, avoid in texts:
+        place_label(v, text, anchor, avoid, taken=drawn.taken)
+    if shown[0] or shown[1]:
+        handles.append(axis_key())
     if handles:
-        v.ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.8)
+        legend(fig, v, handles, own=ax is None)
     if title is not False:
         qs = ", ".join(f"{x:.3g}" for x in q)
-        v.ax.set_title(title or f"{robot.name} at q = [{qs}]", fontsize=9)
+        v.ax.set_title(title or f"{robot.name} at q = [{qs}]", fontsize=LABEL_SIZE + 1)
     if path is not None:
         fig.savefig(path)
     return fig
+
+
+def axis_key() -> Any:
+    """The legend entry that says which colour is which axis of the frame triads: three
+    short lines, red, green, blue, "frame axes x, y, z"."""
+    from matplotlib.lines import Line2D
+
+    lines = tuple(Line2D([], [], color=c, lw=2.0) for c in AXIS_COLORS)
+    return lines, "frame axes x, y, z"
+
+
+def legend(fig: Any, v: Flat | Space, entries: list[Any], own: bool) -> None:
+    """The legend: below the picture, outside it, in a figure of armkit's own (so that it
+    covers no part of the arm); inside, where it covers least, in axes of the caller's."""
+    from matplotlib.legend_handler import HandlerTuple
+
+    handles = [e[0] if isinstance(e, tuple) else e for e in entries]
+    names = [e[1] if isinstance(e, tuple) else e.get_label() for e in entries]
+    kw = dict(fontsize=LABEL_SIZE, handler_map={tuple: HandlerTuple(ndivide=None, pad=0.3)})
+    if not own:
+        v.ax.legend(handles, names, loc="best", framealpha=0.85, **kw)
+        return
+    height = fig.get_figheight() * fig.dpi
+    lines = sum(name.count("\n") + 1 for name in names)
+    rows = (lines * 1.35 + 0.6 * len(names)) * LABEL_SIZE * fig.dpi / 72  # pixels
+    fig.legend(handles, names, loc="lower center", frameon=False, borderaxespad=0.3, **kw)
+    bottom = (rows + (14 if v.three_d else 48)) / height  # and the x axis' label in 2D
+    fig.subplots_adjust(bottom=min(bottom, 0.5))
 
 
 def check_frames(robot: Robot, frames: Any, what: str) -> tuple[list[int], bool]:
@@ -237,10 +282,11 @@ def nice(x: float) -> float:
 
 
 def auto_velocity_scale(J_v: Array, size: float) -> float:
-    """1 m per m/s unless the largest velocity would be under 10% or over 150% of the
-    arm's size; then a round number that draws it at 40%."""
+    """Metres drawn per m/s: the round number (1, 2 or 5 times a power of ten) that draws
+    the largest velocity (the largest semi-axis of the ellipsoid, ``s_max`` of J_v) at
+    16-40% of the arm's size, so that the ellipsoid sits beside the arm, not over it."""
     s_max = float(np.linalg.norm(J_v, 2))
-    if s_max <= 0 or 0.1 * size <= s_max <= 1.5 * size:
+    if s_max <= 0:
         return 1.0
     return nice(0.4 * size / s_max)
 
@@ -261,22 +307,41 @@ def draw_ellipsoid(
     from matplotlib.patches import Patch
 
     color = ELLIPSOID_COLORS[kind]
+    J_v = jacobian(robot, q, link=link, point=point)[:3]
     if kind == "velocity":
         rep = singularity(robot, q, rows="position", link=link, point=point)
         s = rep.singular_values
         U = rep.ellipsoid_axes / np.where(s > 0, s, 1.0)  # (3, k) unit axes
         scale = velocity_scale or auto_velocity_scale(rep.ellipsoid_axes, size)
         radii = scale * s
-        label = rf"velocity ellipsoid, $|\dot q| \leq 1$: 1 m/s drawn as {scale:g} m"
+        label = (
+            f"velocity (manipulability) ellipsoid, $w$ = {_manipulability(v, J_v)}\n"
+            rf"of $|\dot q| \leq 1$; 1 m/s drawn as {scale:g} m"
+        )
     else:
         fe = force_ellipsoid(robot, q, link=link, point=point)
         U, r = fe.axes, fe.radii
         finite = r[np.isfinite(r)]
         scale = force_scale or (nice(0.4 * size / finite.max()) if finite.size else 1.0)
         radii = scale * r
-        label = rf"force ellipsoid, $|\tau| \leq 1$: 1 N drawn as {scale:g} m"
+        label = (
+            f"force ellipsoid (manipulability $w$ = {_manipulability(v, J_v)})\n"
+            rf"of $|\tau| \leq 1$; 1 N drawn as {scale:g} m"
+        )
     pts = ellipsoid_artists(v, c, U, radii, color, reach=2.5 * size)
     return pts, Patch(facecolor=color, alpha=0.35, edgecolor=color, label=label)
+
+
+def _manipulability(v: Flat | Space, J_v: Array) -> str:
+    """``w = sqrt(det(J_v J_v^T))`` of the position rows, as text; of the rows in the
+    picture's plane for a planar arm drawn in 2D (its J_v has a row that is 0 at every q,
+    so the 3-row w would be 0 everywhere). Rounding at a singularity shows as 0."""
+    M = J_v if v.three_d else v.plane.basis @ J_v  # type: ignore[union-attr]
+    s = np.linalg.svd(M, compute_uv=False)
+    w = float(manipulability(M))
+    if s.size and w <= 1e-12 * float(s[0]) ** len(s):
+        return "0 (singular)"
+    return f"{w:.3g}"
 
 
 def ellipsoid_artists(
@@ -354,13 +419,15 @@ def ellipsoid_artists(
 
 def draw_columns(
     v: Flat | Space, J_v: Array, c: Array, scale: float, labels: bool, head: float
-) -> tuple[Array, Any]:
+) -> tuple[Array, Any, list[tuple[Any, Array, Array]]]:
     """Column i of ``J_v`` as an arrow from ``c`` (gid ``jacobian-column``; the line's
     first two vertices are ``c`` and ``c + scale * J_v[:, i]``, then a head at most
-    ``head`` long)."""
+    ``head`` long). Returns the points, the legend entry, and the labels with the point
+    each names and the directions it must keep clear of (placed once the limits are set)."""
     from matplotlib.lines import Line2D
 
     tips, zero = [], []
+    texts: list[tuple[Any, Array, Array]] = []
     tiny = 1e-12 * max(1.0, float(np.abs(J_v).max()))
     for i in range(J_v.shape[1]):
         d = scale * J_v[:, i]
@@ -383,30 +450,16 @@ def draw_columns(
             zorder=5,
             gid="jacobian-column",
         )
-        if labels:
-            v.text(
-                tip + 0.4 * h * d / n,
-                f"J{i + 1}",
-                fontsize=8,
-                color=COLUMN_COLOR,
-                ha="center",
-                va="center",
-                zorder=6,
-                gid="jacobian-label",
-            )
+        if labels:  # beyond the arrowhead, clear of it
+            t = v.text(tip, f"J{i + 1}", fontsize=LABEL_SIZE, color=COLUMN_COLOR, zorder=6,
+                       gid="jacobian-label")  # fmt: skip
+            texts.append((t, tip, np.stack([-d, -d + 2 * side, -d - 2 * side, -side, side])))
     if labels and zero:  # one label for the joints that do not move the point
-        down = -v.plane.e2 if not v.three_d else np.array([0.0, 0.0, -1.0])  # type: ignore[union-attr]
         text = ", ".join(f"J{i + 1}" for i in zero) + " = 0"
-        v.text(
-            c + 0.8 * head * down,
-            text,
-            fontsize=8,
-            color=COLUMN_COLOR,
-            ha="center",
-            va="center",
-            zorder=6,
-            gid="jacobian-label",
-        )
+        t = v.text(c, text, fontsize=LABEL_SIZE, color=COLUMN_COLOR, zorder=6,
+                   gid="jacobian-label")  # fmt: skip
+        moving = [scale * J_v[:, i] for i in range(J_v.shape[1]) if i not in zero]
+        texts.append((t, c, np.array(moving).reshape(-1, 3)))
     handle = Line2D(
         [],
         [],
@@ -414,7 +467,7 @@ def draw_columns(
         lw=1.6,
         label=f"Jacobian columns $J_{{v,i}}$: 1 m/s drawn as {scale:g} m",
     )
-    return np.concatenate([c[None], np.array(tips)]), handle
+    return np.concatenate([c[None], np.array(tips)]), handle, texts
 
 
 def save(fig: Any, path: Any, *, close: bool = True, what: str = "armkit.plot.save") -> Any:
