@@ -186,3 +186,24 @@ def test_statics_inverse_from_torques():
     assert inv["exact"] is False and inv["method"] == "left_pinv"
     text = run("statics", "planar-2r", "--q", "0.3,0.5", "--tau", "1,0.5", "--rows", "x,y").stdout
     assert "exact: True" in text and "the one wrench" in text
+
+
+def test_one_torque_limit_for_every_joint_on_the_command_line():
+    """Issue 21, item 7: --tau-max 50 is 50 N m at every joint, as tau_max=50 is."""
+    one = run_json("statics", "planar-2r", "--q", "0.3,0.5", "--capacity", "--tau-max", "50")
+    each = run_json("statics", "planar-2r", "--q", "0.3,0.5", "--capacity", "--tau-max", "50,50")
+    want = armkit.payload_capacity(armkit.load("planar-2r"), [0.3, 0.5], tau_max=50).value
+    assert one["capacity"]["kg"] == each["capacity"]["kg"] == pytest.approx(want, rel=1e-12)
+    assert_user_error(
+        run(
+            "statics",
+            "planar-2r",
+            "--q",
+            "0.3,0.5",
+            "--capacity",
+            "--tau-max",
+            "1,2,3",
+            check=False,
+        ),
+        "--tau-max needs one value for every joint or 2",
+    )

@@ -261,13 +261,13 @@ MEASURE = textwrap.dedent(
         with open("/proc/self/clear_refs", "w") as f:
             f.write("5")  # the peak resident size starts again from the present one
         rss0 = kib("VmRSS")
-        t0 = time.perf_counter()
+        t0 = time.process_time()  # CPU seconds: a busy machine does not stretch them
         try:
             robot = armkit.load(path)
             outcome, msg = "loaded", f"{robot.n} links"
         except armkit.ArmkitError as e:
             outcome, msg = type(e).__name__, str(e)
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         out[path] = {"outcome": outcome, "message": msg, "seconds": dt, "kib": kib("VmHWM") - rss0}
     print(json.dumps(out))
     """
@@ -336,9 +336,9 @@ def test_robot_construction_is_linear_in_the_links():
     import time
 
     links = [armkit.Link(a=0.1, name=f"l{i}") for i in range(20_000)]
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU seconds: a busy machine does not stretch them
     robot = armkit.Robot(tuple(links), "standard")
-    assert robot.n == 20_000 and time.perf_counter() - t0 < 5.0
+    assert robot.n == 20_000 and time.process_time() - t0 < 5.0
     with pytest.raises(armkit.ModelError, match=r"repeated: \['l7'\]"):
         armkit.Robot((*links, links[7]), "standard")
 

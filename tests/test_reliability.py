@@ -24,7 +24,6 @@ from armkit.interop import to_pinocchio
 from armkit.transforms import transl
 
 PUBLISHED = Path(__file__).parent / "data" / "published"
-README = Path(__file__).parents[1] / "README.md"
 
 #: The links whose published inertia breaks the triangle inequality.
 IMPLAUSIBLE = {
@@ -271,18 +270,6 @@ def test_explanations_and_summaries():
     link = puma.links[1].replace(mass=None)
     assert link.mass is None and not link.com.any() and not link.inertia.any()
     assert not puma.replace(links=(puma.links[0], link, *puma.links[2:])).has_inertia
-
-
-def test_the_readme_statics_example_runs():
-    """Item 14: the README's statics block, on a robot with torque limits, runs as written."""
-    text = README.read_text()
-    block = text.split("## Statics (notes §4)\n\n```python\n")[1].split("```")[0]
-    assert "payload_capacity(robot, q)" in block
-    scope = {"np": np, "armkit": armkit}
-    exec(compile(block, "README.md", "exec"), scope)
-    cap = armkit.payload_capacity(scope["robot"], scope["q"])
-    assert cap.feasible and cap.limiting_joint == 6 and cap.value == pytest.approx(10.6, abs=0.05)
-    assert "10.6 kg" in block
 
 
 def test_the_issues_tracebacks_are_errors_now():

@@ -245,7 +245,9 @@ CHILD = textwrap.dedent(
     resource.setrlimit(resource.RLIMIT_AS, (vm + 100 * 2**20, resource.RLIM_INFINITY))
     out = {}
     for path in sys.argv[2:]:
-        t = time.perf_counter()
+        # the process's CPU seconds: what the file costs, not what the other work on a
+        # shared machine makes the wall clock read
+        t = time.process_time()
         try:
             load_urdf(path)
             result = "loaded"
@@ -253,7 +255,7 @@ CHILD = textwrap.dedent(
             result = str(e)
         except MemoryError:
             result = "MemoryError"
-        out[path] = [time.perf_counter() - t, result]
+        out[path] = [time.process_time() - t, result]
     try:  # the cap is in force: 120 MB more cannot be had
         bytearray(120 * 2**20)
         out["cap"] = "none"

@@ -77,12 +77,15 @@ def test_notes_formulas_agree_with_the_svd_path(seed, m, n):
     J = rng.normal(size=(m, n))
     xdot = rng.normal(size=m)
     sol = armkit.solve_velocity(J, xdot)
+    # the notes' formulas form J^T J (or J J^T): their error grows with the condition
+    # number squared, as left_pinv's docstring says (a random 3 x 3 reaches cond 2e4)
+    tol = 1e-9 + 100 * np.linalg.cond(J) ** 2 * np.finfo(float).eps
     if m >= n:
-        np.testing.assert_allclose(armkit.left_pinv(J) @ xdot, sol.qdot, atol=1e-9)
-        np.testing.assert_allclose(armkit.left_pinv(J) @ J, np.eye(n), atol=1e-9)
+        np.testing.assert_allclose(armkit.left_pinv(J) @ xdot, sol.qdot, atol=tol)
+        np.testing.assert_allclose(armkit.left_pinv(J) @ J, np.eye(n), atol=tol)
     if m <= n:
-        np.testing.assert_allclose(armkit.right_pinv(J) @ xdot, sol.qdot, atol=1e-9)
-        np.testing.assert_allclose(J @ armkit.right_pinv(J), np.eye(m), atol=1e-9)
+        np.testing.assert_allclose(armkit.right_pinv(J) @ xdot, sol.qdot, atol=tol)
+        np.testing.assert_allclose(J @ armkit.right_pinv(J), np.eye(m), atol=tol)
         assert sol.exact
     np.testing.assert_allclose(sol.qdot, np.linalg.pinv(J) @ xdot, atol=1e-9)
     # J J^+ J = J

@@ -51,7 +51,11 @@ def register(sub: Any) -> None:
         "--capacity", action="store_true",
         help="the largest payload there within the robot's tau_max (own weight included)",
     )  # fmt: skip
-    p.add_argument("--tau-max", metavar="T1,...", help="torque limits for --capacity")
+    p.add_argument(
+        "--tau-max",
+        metavar="T1,...",
+        help="torque limits for --capacity: one per joint, or one for every joint",
+    )
     p.add_argument(
         "--tau", metavar="T1,...",
         help="inverse statics: the wrench these joint torques make the robot exert "
@@ -107,7 +111,13 @@ def cmd_statics(args: argparse.Namespace) -> int:
         data["tau"] = total
         data["tau_units"] = units
     if args.capacity:
-        tau_max = vector_arg(args.tau_max, "--tau-max", robot.n) if args.tau_max else None
+        tau_max = vector_arg(args.tau_max, "--tau-max") if args.tau_max else None
+        if tau_max is not None and len(tau_max) not in (1, robot.n):
+            raise UsageError(
+                f"--tau-max needs one value for every joint or {robot.n} (one per joint); got "
+                f"{len(tau_max)}"
+            )
+        tau_max = tau_max[0] if tau_max is not None and len(tau_max) == 1 else tau_max
         cap = payload_capacity(robot, q, link=link, point=point, tau_max=tau_max)
         if not cap.feasible:
             lines.append(f"payload capacity: none ({cap})")

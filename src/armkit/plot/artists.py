@@ -202,8 +202,8 @@ class Space:
         for set_label, name in zip(
             (self.ax.set_xlabel, self.ax.set_ylabel, self.ax.set_zlabel), "xyz", strict=True
         ):
-            set_label(f"{name} (m)", labelpad=-2, fontsize=8)
-        self.ax.tick_params(labelsize=7, pad=0)
+            set_label(f"{name} (m)", labelpad=-2, fontsize=9)
+        self.ax.tick_params(labelsize=8, pad=0)
 
 
 def place_label(

@@ -299,11 +299,11 @@ def workspace(
         pts.append(drawn.points(sq))
     v.set_limits(np.concatenate(pts), margin=0.04 * float(np.ptp(P, axis=0).max() + 1e-3))
     bar = fig.colorbar(dots, ax=v.ax, shrink=0.75, pad=0.02 if plane is not None else 0.08)
-    bar.set_label(wlabel, fontsize=8)
-    bar.ax.tick_params(labelsize=7)
+    bar.set_label(wlabel, fontsize=9)
+    bar.ax.tick_params(labelsize=8)
     if title is not False:
         where = "the end effector" if link is None and point is None else "the point"
-        v.ax.set_title(title or f"{robot.name}: {samples} positions of {where}", fontsize=9)
+        v.ax.set_title(title or f"{robot.name}: {samples} positions of {where}", fontsize=10)
     if path is not None:
         fig.savefig(path)
     return fig
@@ -396,17 +396,17 @@ def singularities(
         label=f"nearest singularity: σ_min = {scan.sigma:.3g}, rank "
         f"{rep.rank} of {len(rep.singular_values)}",
     )
-    top.set_ylabel("singular values of J", fontsize=8)
+    top.set_ylabel("singular values of J", fontsize=9)
     top.set_ylim(bottom=0)
-    top.legend(fontsize=7, loc="best", framealpha=0.8)
+    top.legend(fontsize=9, loc="best", framealpha=0.8)
     bottom.semilogy(x, cond, color="#333333", lw=1.4, gid="condition")
     bottom.axvline(x_star, color="#111111", lw=0.8, ls=":")
-    bottom.set_ylabel("condition σ_max/σ_min", fontsize=8)
-    bottom.set_xlabel(xlabel, fontsize=8)
+    bottom.set_ylabel("condition σ_max/σ_min", fontsize=9)
+    bottom.set_xlabel(xlabel, fontsize=9)
     for ax in (top, bottom):
         ax.grid(True, color="#e6e6e6", lw=0.6)
-        ax.tick_params(labelsize=7)
-    fig.suptitle(title or f"{robot.name}: how close to singular along the path", fontsize=9)
+        ax.tick_params(labelsize=8)
+    fig.suptitle(title or f"{robot.name}: how close to singular along the path", fontsize=10)
     fig.subplots_adjust(left=0.12, right=0.97, top=0.92, bottom=0.1, hspace=0.08)
     if out_path is not None:
         fig.savefig(out_path)

@@ -230,7 +230,7 @@ def animate(
             Line2D([], [], color=MEMBER_COLORS[b % len(MEMBER_COLORS)], lw=3, label=f"[{b}]")
             for b in range(min(B, 10))
         ]
-        panels[0][1].ax.legend(handles=keys, loc="upper right", fontsize=7, ncol=min(B, 5))
+        panels[0][1].ax.legend(handles=keys, loc="upper right", fontsize=9, ncol=min(B, 5))
 
     ee = sc.ee[..., :3, 3]  # (B, N, 3)
     writer = _GifWriter(out, fps) if out.suffix.lower() == ".gif" else _Mp4Writer(out, fps, w, h)
