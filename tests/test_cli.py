@@ -207,3 +207,17 @@ def test_one_torque_limit_for_every_joint_on_the_command_line():
         ),
         "--tau-max needs one value for every joint or 2",
     )
+
+
+def test_an_option_given_the_end_of_options_marker_is_a_mistake_and_notes_follow_answers():
+    """`--link=--` gave argparse's empty list to code that wanted text (a traceback); a note
+    (massless links) comes after the answer, never before a mistake's one line."""
+    for argv in (
+        ["jacobian", "puma560", "--q=0.3,0.3,0.3,0.3,0.3,0.3", "--link=--"],
+        ["derive", "planar-2r", "--what", "jacobian", "--link=--"],
+        ["velocity", "planar-2r", "--q", "0,0", "--xdot", "1,0", "--rows=--"],
+    ):
+        assert_user_error(run(*argv, check=False), "needs one value; got none")
+    bad = run("statics", "scara", "--q=0.3,0.3,0.3,0.3", "--gravity", "--tau=0", check=False)
+    assert bad.returncode == 2 and "note" not in bad.stderr
+    assert bad.stderr.startswith("armkit: error: --tau needs 4 values")

@@ -95,22 +95,46 @@ def main(argv: Sequence[str] | None = None) -> int:
             stream.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
         except (AttributeError, ValueError):
             pass
+    notes: list[str] = []
     with warnings.catch_warnings():
         warnings.simplefilter("default", PhysicallyImplausibleWarning)
-        warnings.showwarning = _warning
-        return _main(argv)
+        warnings.showwarning = lambda message, category, *a, **k: _warning(message, category,
+                                                                           notes)  # fmt: skip
+        code = _main(argv)
+    if code in (OK, 1):  # the notes after the answer; a mistake's one line stands alone
+        for note in notes:
+            print(f"armkit: note: {note}", file=sys.stderr)
+    return code
 
 
-def _warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
-    """armkit's warnings (an inertia no real body has) as one line each on stderr."""
+def _warning(message: Any, category: Any, notes: list[str]) -> None:
+    """armkit's warnings (an inertia no real body has) as one line each on stderr; its
+    notes (a ModelWarning: what it assumed of the model) kept for after the answer."""
     if issubclass(category, PhysicallyImplausibleWarning):
         text = str(message).split("; the dynamics use it as given")[0]
         print(f"armkit: warning: {_line(text)}; the dynamics use it as given (strict: true in "
               "the robot file refuses it)", file=sys.stderr)  # fmt: skip
-    elif issubclass(category, ModelWarning):  # what armkit assumed of the model: a note
-        print(f"armkit: note: {_line(message)}", file=sys.stderr)
+    elif issubclass(category, ModelWarning):
+        notes.append(_line(message))
     else:
         print(f"armkit: warning ({category.__name__}): {_line(message)}", file=sys.stderr)
+
+
+def _single_values(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """A UsageError for an option of one value that argparse gave a list (``--link=--``
+    reads as the end of the options: an empty list)."""
+    actions = list(parser._actions)
+    for act in parser._actions:  # the subcommand's options too
+        for sub in getattr(act, "choices", None) or {}:
+            if isinstance(act.choices, dict):
+                actions += list(act.choices[sub]._actions)
+    for act in actions:
+        if (
+            act.nargs is None
+            and act.option_strings
+            and isinstance(getattr(args, act.dest, None), list)
+        ):
+            raise UsageError(f"{act.option_strings[-1]} needs one value; got none")
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -118,6 +142,7 @@ def _main(argv: Sequence[str] | None) -> int:
     args_in = list(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(join_negative_values(args_in, _value_options(parser)))
+        _single_values(parser, args)
         if not getattr(args, "func", None):
             parser.print_help()
             return MISTAKE

@@ -67,6 +67,8 @@ def add_link_point(p: argparse.ArgumentParser, what: str = "the point") -> None:
 def link_point(args: argparse.Namespace) -> tuple[Any, np.ndarray | None, str]:
     """``(link, point, description)`` from ``--link``/``--point``; link is an int or name."""
     link: Any = args.link
+    if (link is not None and not isinstance(link, str)) or link == "":
+        raise UsageError(f"--link needs a link number (1..n) or a name; got {brief(link)}")
     if link is not None and link.lstrip("-").isdigit():
         link = int(link)
     point = vector_arg(args.point, "--point", 3) if args.point else None

@@ -109,33 +109,9 @@ def cmd_derive(args: argparse.Namespace) -> int:
             latex = lambda: rf"J = {S.latex(J)}"  # noqa: E731
         elif args.what == "det":
             det = S.jacobian_det(srobot, args.rows, simplify=not args.no_simplify)
-            name = f"det {det.block}"
-            lines.append(
-                f"{name}: the rows {', '.join(det.rows)} of J = [J_v; J_w]"
-                + (" (armkit's choice; --rows takes others)" if det.chosen else "")
-            )
-            results.append(("det", [name], det.value))
-            data.update(rows=list(det.rows), block=det.block)
+            results.append(("det", [f"det {det.block}"], det.value))
             latex = lambda: rf"\det {det.block} = {S.latex(det)}"  # noqa: E731
-            zeros = S.where_zero(det)
-            data["zero_for_every_q"] = zeros.everywhere
-            data["zero_when"] = [
-                {"factor": str(f), "solutions": None if sol is None else str(sol)}
-                for f, sol in zeros
-                if not zeros.everywhere
-            ]
-            if zeros.everywhere:
-                after.append(f"{name} = 0 for every q: {det.why_zero()}; singular everywhere")
-                if det.zero_rows and len(det.nonzero_rows) == len(det.rows):
-                    after.append(
-                        f"  the rows of J that are not 0 are {', '.join(det.nonzero_rows)}: "
-                        f"--rows {','.join(det.nonzero_rows)} takes their determinant"
-                    )
-            elif zeros:
-                after.append(f"{name} = 0 when:")
-                after += [f"  {line}" for line in zeros.explain().splitlines()]
-            else:
-                after.append(f"{name} is never 0")
+            _det_text(det, data, lines, after)
         elif args.what == "dynamics":
             eom = S.equations_of_motion(srobot, simplify=simplify)
             lines.append("D(q) qdd + C(q, qd) qd + g(q) = tau (notes §5):")
@@ -174,6 +150,38 @@ def cmd_derive(args: argparse.Namespace) -> int:
         after.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in srobot.values.items()))
     _show(args, data, results, lines, after, latex)
     return 0
+
+
+def _det_text(det: Any, data: dict, lines: list, after: list) -> None:
+    """What ``--what det`` says beside the determinant: the rows it took (and whether
+    armkit chose them), where it vanishes, or that it is 0 for every q and why."""
+    from .. import symbolic as S
+
+    name = f"det {det.block}"
+    lines.append(
+        f"{name}: the rows {', '.join(det.rows)} of J = [J_v; J_w]"
+        + (" (armkit's choice; --rows takes others)" if det.chosen else "")
+    )
+    data.update(rows=list(det.rows), block=det.block)
+    zeros = S.where_zero(det)
+    data["zero_for_every_q"] = zeros.everywhere
+    data["zero_when"] = [
+        {"factor": str(f), "solutions": None if sol is None else str(sol)}
+        for f, sol in zeros
+        if not zeros.everywhere
+    ]
+    if zeros.everywhere:
+        after.append(f"{name} = 0 for every q: {det.why_zero()}; singular everywhere")
+        if det.zero_rows and len(det.nonzero_rows) == len(det.rows):
+            after.append(
+                f"  the rows of J that are not 0 are {', '.join(det.nonzero_rows)}: "
+                f"--rows {','.join(det.nonzero_rows)} takes their determinant"
+            )
+    elif zeros:
+        after.append(f"{name} = 0 when:")
+        after += [f"  {line}" for line in zeros.explain().splitlines()]
+    else:
+        after.append(f"{name} is never 0")
 
 
 def _labels(name: str, M: Any, rows: tuple[str, ...] | None = None) -> list[str]:

@@ -111,15 +111,7 @@ def timeseries(
             )
         arr = checks.float_array(getattr(trajectory, name), name, what)
         data[name] = _as_series(arr, t.size, name, what)
-    notes = []
-    if fields is None and "tau" in data and not np.any(data["tau"]) and len(data) > 1:
-        del data["tau"]  # a passive run: a flat panel of zeros says less than a word
-        names.remove("tau")
-        notes.append("tau = 0 throughout")
-    E0 = None
-    if "energy" in data:  # drawn as E - E0: a drift of 1e-9 J is visible beside 18.5 J
-        E0 = data["energy"][:, :1, :].copy()
-        data["energy"] = data["energy"] - E0
+    notes, E0 = _prepare(data, names, fields is None)
     robot = robot if robot is not None else getattr(trajectory, "robot", None)
     size = checks.check_size(size or (640, 60 + 190 * len(names)), what)
     checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
@@ -174,6 +166,23 @@ def timeseries(
     if path is not None:
         fig.savefig(path)
     return fig
+
+
+def _prepare(data: dict, names: list[str], default: bool) -> tuple[list[str], Any]:
+    """Leave out a tau panel that is 0 throughout (a passive run: a flat panel of zeros
+    says less than a word) among the default fields, and draw the energy as ``E - E0``
+    (a drift of 1e-9 J shows beside 18.5 J). Returns the notes for the title and E0
+    ``(B, 1, 1)``, or None."""
+    notes = []
+    if default and "tau" in data and not np.any(data["tau"]) and len(data) > 1:
+        del data["tau"]
+        names.remove("tau")
+        notes.append("tau = 0 throughout")
+    E0 = None
+    if "energy" in data:
+        E0 = data["energy"][:, :1, :].copy()
+        data["energy"] = data["energy"] - E0
+    return notes, E0
 
 
 def _as_series(arr: Array, k: int, name: str, what: str) -> Array:
