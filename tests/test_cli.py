@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -146,11 +148,21 @@ def test_statics_command():
     assert "J^T F" in text and "way one" in text
 
 
+def test_statics_of_massless_links_says_so_in_a_note():
+    """Issue 21, item 4: a robot without inertial parameters is massless in statics; the
+    command says so in one note instead of refusing --gravity."""
+    out = run("statics", "scara", "--q", "0,0,0.1,0", "--gravity", "--payload", "1")
+    assert re.search(r"own weight g\(q\)\s+\[0.0000, 0.0000, 0.0000, 0.0000\]", out.stdout)
+    # the quill (joint 3) slides along -z with the 1 kg: it holds m g = 9.81 N
+    assert re.search(r"tau, total\s+\[0.0000, 0.0000, -9.8100, 0.0000\]", out.stdout)
+    notes = [line for line in out.stderr.splitlines() if line.startswith("armkit: note: ")]
+    assert len(notes) == 1 and "no inertial parameters" in notes[0] and "massless" in notes[0]
+
+
 @pytest.mark.parametrize(
     "args, fragments",
     [
         (["statics", "planar-2r", "--q", "0,0"], ["give --force"]),
-        (["statics", "scara", "--q", "0,0,0.1,0", "--gravity"], ["inertial parameters", "scara"]),
         (["statics", "planar-2r", "--q", "0,0", "--capacity"], ["no torque limit", "--tau-max"]),
         (["statics", "planar-2r", "--q", "0,0", "--payload", "-1"], ["mass must be"]),
         (["statics", "planar-2r", "--q", "0,0", "--force", "1,2"], ["--force needs 3 values"]),
@@ -174,3 +186,38 @@ def test_statics_inverse_from_torques():
     assert inv["exact"] is False and inv["method"] == "left_pinv"
     text = run("statics", "planar-2r", "--q", "0.3,0.5", "--tau", "1,0.5", "--rows", "x,y").stdout
     assert "exact: True" in text and "the one wrench" in text
+
+
+def test_one_torque_limit_for_every_joint_on_the_command_line():
+    """Issue 21, item 7: --tau-max 50 is 50 N m at every joint, as tau_max=50 is."""
+    one = run_json("statics", "planar-2r", "--q", "0.3,0.5", "--capacity", "--tau-max", "50")
+    each = run_json("statics", "planar-2r", "--q", "0.3,0.5", "--capacity", "--tau-max", "50,50")
+    want = armkit.payload_capacity(armkit.load("planar-2r"), [0.3, 0.5], tau_max=50).value
+    assert one["capacity"]["kg"] == each["capacity"]["kg"] == pytest.approx(want, rel=1e-12)
+    assert_user_error(
+        run(
+            "statics",
+            "planar-2r",
+            "--q",
+            "0.3,0.5",
+            "--capacity",
+            "--tau-max",
+            "1,2,3",
+            check=False,
+        ),
+        "--tau-max needs one value for every joint or 2",
+    )
+
+
+def test_an_option_given_the_end_of_options_marker_is_a_mistake_and_notes_follow_answers():
+    """`--link=--` gave argparse's empty list to code that wanted text (a traceback); a note
+    (massless links) comes after the answer, never before a mistake's one line."""
+    for argv in (
+        ["jacobian", "puma560", "--q=0.3,0.3,0.3,0.3,0.3,0.3", "--link=--"],
+        ["derive", "planar-2r", "--what", "jacobian", "--link=--"],
+        ["velocity", "planar-2r", "--q", "0,0", "--xdot", "1,0", "--rows=--"],
+    ):
+        assert_user_error(run(*argv, check=False), "needs one value; got none")
+    bad = run("statics", "scara", "--q=0.3,0.3,0.3,0.3", "--gravity", "--tau=0", check=False)
+    assert bad.returncode == 2 and "note" not in bad.stderr
+    assert bad.stderr.startswith("armkit: error: --tau needs 4 values")

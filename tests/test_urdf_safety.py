@@ -245,7 +245,9 @@ CHILD = textwrap.dedent(
     resource.setrlimit(resource.RLIMIT_AS, (vm + 100 * 2**20, resource.RLIM_INFINITY))
     out = {}
     for path in sys.argv[2:]:
-        t = time.process_time()  # CPU time: the work, not the machine's load
+        # the process's CPU seconds: what the file costs, not what the other work on a
+        # shared machine makes the wall clock read
+        t = time.process_time()
         try:
             load_urdf(path)
             result = "loaded"

@@ -53,6 +53,7 @@ from ._inputs import (
     check_robot,
     finite_result,
     flag,
+    gravity_note,
     joint_array,
     number,
     output,
@@ -183,6 +184,8 @@ def _energy(robot: Robot, what: str, payload: Any, armature: bool, **arrays: Any
     ``potential_energy`` of q) through the batch path; shape ``(...)``. Every array is
     checked as every other path checks it (a missing qd is an error, not P)."""
     model = _model(robot, what, payload, True, armature)
+    if what == "potential_energy" and robot.idle_gravity:
+        gravity_note(robot, what)
     flat, bshape, _ = _joint_inputs(robot, None, False, **arrays)
     out = np.empty((flat[0].shape[0], 1))
     call(what, getattr(kernels().dynamics, what), out.shape[0], model, *flat, out,
@@ -212,6 +215,8 @@ def potential_energy(robot: Robot, q: ArrayLike, *, payload: Any = None) -> Arra
     origin; ``g`` is ``robot.gravity``, ``c_i`` the world centre of mass of link i.
     Shape ``(...)``."""
     if payload is None and isinstance(robot, Robot):
+        if robot.idle_gravity:
+            gravity_note(robot, "potential_energy")
         P = _POTENTIAL(robot.packed, q)
         if P is not None:
             return P
@@ -361,8 +366,10 @@ def inverse_dynamics(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if wrench is payload is out is None and friction is armature is True:
+    if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
+            if robot.idle_gravity:
+                gravity_note(robot, "the gravity term of inverse_dynamics")
             tau = _INVERSE(robot.packed, q, qd, qdd)
             if tau is not None:
                 return tau
@@ -405,8 +412,10 @@ def forward_dynamics(
         SingularityError: ``D(q)`` is not positive definite (a joint that moves no
             inertia: a massless link and no armature), so ``qdd`` is not determined.
     """
-    if wrench is payload is out is None and friction is armature is True:
+    if wrench is payload is out is None and friction is armature is True and applied is False:
         if isinstance(robot, Robot):
+            if robot.idle_gravity:
+                gravity_note(robot, "the gravity term of forward_dynamics")
             qdd = _FORWARD(robot.packed, q, qd, tau)
             if qdd is not None:
                 return qdd
@@ -434,6 +443,8 @@ def _newton_euler(
     """The general path of inverse (``third = {"qdd": ...}``) and forward (``{"tau": ...}``)
     dynamics: validate, broadcast, run the kernel over the batch."""
     model = _model(robot, what, payload, friction, armature)
+    if robot.idle_gravity:
+        gravity_note(robot, f"the gravity term of {what}")
     (Q, QD, X), bshape, Fw = _joint_inputs(robot, wrench, applied, q=q, qd=qd, **third)
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)

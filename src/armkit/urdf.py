@@ -60,9 +60,9 @@ from typing import Any
 
 import numpy as np
 
+from ._inputs import flag
 from .errors import ChainError, FileFormatError, InputError, ModelError, brief
 from .model import (
-    DEFAULT_GRAVITY,
     Link,
     Robot,
     check_inertia,
@@ -650,9 +650,8 @@ def read_urdf(
     for what, v in (("tip", tip), ("base", base)):
         if v is not None and not isinstance(v, str):
             raise InputError(f"{what} must be a link name (a string) or None; got {brief(v)}")
-    for what, v in (("strict", strict), ("visuals", visuals)):
-        if not isinstance(v, (bool, np.bool_)):
-            raise InputError(f"{what} must be True or False; got {brief(v)}")
+    flag(strict, "strict")
+    flag(visuals, "visuals")
     source = source if isinstance(source, str) else brief(source)
     if len(source) > 200:  # every message starts with it
         source = source[:97] + "..." + source[-100:]
@@ -1016,7 +1015,7 @@ def _lump(
 
 def _armkit_extras(root: _El, c: _Ctx) -> tuple[Any, str | None, list[str] | None]:
     g_el = c.one(root, "armkit:gravity", "robot")
-    gravity = DEFAULT_GRAVITY if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
+    gravity = None if g_el is None else c.vector(g_el, "xyz", "gravity", (0, 0, 0))
     d_el = c.one(root, "armkit:description", "robot")
     if d_el is None:  # not written by armkit: say where the robot comes from
         return gravity, None, None
