@@ -244,6 +244,17 @@ _MASS_MATRIX, _CHRISTOFFEL, _CORIOLIS = (
 _INVERSE, _FORWARD = fast["inverse_dynamics"], fast["forward_dynamics"]
 
 
+def _forward_kernel(n: int, N: int) -> Any:
+    """The forward-dynamics kernel for N rows of n joints: the articulated-body algorithm,
+    O(n), from ``armkit._kernels.aba.ARTICULATED_FROM`` joints on (the crossover measured
+    by benchmarks/aba.py; the single-call entry makes the same choice), else the mass
+    matrix and its Cholesky factor, O(n^3)."""
+    k = kernels()
+    if n >= k.aba.ARTICULATED_FROM:
+        return k.aba.forward_dynamics
+    return dynamics_kernel("forward_dynamics", N)
+
+
 def mass_matrix(
     robot: Robot,
     q: ArrayLike,
@@ -397,10 +408,11 @@ def forward_dynamics(
     """The joint accelerations under given torques:
     ``qdd = D(q)^-1 (tau - C qd - g - tau_f - J^T F)``.
 
-    One pass computes the bias ``C qd + g + tau_f + J^T F`` (Newton-Euler with ``qdd = 0``)
-    and ``D`` (composite rigid bodies); ``D = L L^T`` (Cholesky) then gives ``qdd`` by two
-    triangular solves. For the arms armkit models (n <= 7 or so) this is as fast as the
-    articulated-body algorithm and it reuses the CRBA and RNEA (see docs/dynamics.md).
+    For an arm (fewer joints than ``armkit._kernels.aba.ARTICULATED_FROM``), one pass
+    computes the bias ``C qd + g + tau_f + J^T F`` (Newton-Euler with ``qdd = 0``) and ``D``
+    (composite rigid bodies); ``D = L L^T`` (Cholesky) then gives ``qdd`` by two triangular
+    solves: O(n^3), and the fastest for a few joints. A longer chain takes Featherstone's
+    articulated-body algorithm, O(n), the same numbers to rounding (docs/long_chains.md).
 
     Arguments as :func:`inverse_dynamics`, with ``tau (..., n)`` in place of ``qdd``. With
     ``out``, a SingularityError leaves the rows of the other configurations written.
@@ -449,7 +461,10 @@ def _newton_euler(
     n = robot.n
     result = output(out, (*bshape, n), what, Q, QD, X, Fw)
     name = "forward_dynamics" if "tau" in third else "inverse_dynamics"
-    kernel = dynamics_kernel(name, Q.shape[0])
+    if name == "forward_dynamics":
+        kernel = _forward_kernel(n, Q.shape[0])
+    else:
+        kernel = dynamics_kernel(name, Q.shape[0])
     third_name = "tau" if "tau" in third else "qdd"
     status, row = call(what, kernel, Q.shape[0], model, Q, QD, X, Fw, result.reshape(-1, n),
                        names=("q", "qd", third_name, "wrench"), batch=bshape)  # fmt: skip

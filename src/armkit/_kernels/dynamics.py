@@ -431,14 +431,21 @@ def walk_energies(model, QD, b, D, M, P):
         for j in range(n):
             Dqd += D[0, i, j] * QD[r, j]
         K += QD[r, i] * Dqd
+    return 0.5 * K, walk_potential(model, M, P)
+
+
+@jit(inline="always")
+def walk_potential(model, M, P):
+    """``P = -g^T sum_i m_i c_i = -g^T (m P + sum_i h_i)`` from a walk's link inertias M about
+    the point P (``walk_energies``)."""
     m, hx, hy, hz = 0.0, 0.0, 0.0, 0.0
-    for i in range(n):
+    for i in range(M.shape[0]):
         m += M[i, 0]
         hx += M[i, 1]
         hy += M[i, 2]
         hz += M[i, 3]
     g = vec3(model, 0, GRAVITY)
-    return 0.5 * K, -(g[0] * (m * P[0] + hx) + g[1] * (m * P[1] + hy) + g[2] * (m * P[2] + hz))
+    return -(g[0] * (m * P[0] + hx) + g[1] * (m * P[1] + hy) + g[2] * (m * P[2] + hz))
 
 
 @jit
@@ -626,11 +633,7 @@ def one_inverse_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc)
     return inverse_dynamics(packed(m, mr, mc), Q, QD, QDD, F, rows(o, orr, oc))
 
 
-@entry("forward_dynamics", inputs=(N, N, N), out=(N,))
-def one_forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
-    F = np.zeros((1, 6))
-    return forward_dynamics(packed(m, mr, mc), Q, QD, TAU, F, rows(o, orr, oc))
+# (the single-call entry of forward dynamics is armkit._kernels.aba's: it chooses the path)
 
 
 @entry("kinetic_energy", inputs=(N, N), out=())

@@ -1,7 +1,8 @@
-"""Compiled integrators of the notes' §5 equations of motion, around the one forward-dynamics
-kernel's steps (``dynamics.forward_row``: Newton-Euler for the bias, the composite inertias
-for D, the one Cholesky, in the order ``dynamics.forward_dynamics`` runs them, so the same
-numbers to the bit), reached through one seam, :func:`accelerations`.
+"""Compiled integrators of the notes' §5 equations of motion, around the forward-dynamics
+kernels' steps (``dynamics.forward_row``: Newton-Euler for the bias, the composite inertias
+for D, the one Cholesky; for a long chain ``aba.articulated_row``, the articulated-body
+algorithm; each in the order ``armkit.forward_dynamics`` runs it, so the same numbers to the
+bit), reached through one seam, :func:`accelerations`.
 
 The state of a run is ``y = [q; qd; W; W_f]`` (armkit._simlayout.columns): the joint
 values and velocities, the work ``W = int qd . tau dt`` the joint torques have done and the
@@ -50,7 +51,7 @@ from .._simlayout import (
     columns,
     joints,
 )
-from . import dynamics, statics
+from . import aba, dynamics, statics
 from .compile import jit
 from .lanes import LANES, empty_for, lane_array, sign, zeros_for
 from .linalg import cholesky, cholesky_solve
@@ -220,7 +221,8 @@ def lane_source(src):
 
 # ---------------------------------------------------------------------------- dynamics
 class ForwardWork(NamedTuple):
-    """Scratch of ``dynamics.forward_row``."""
+    """Scratch of ``dynamics.forward_row`` and, for a long chain, ``aba.articulated_row``
+    (``ab``)."""
 
     S: Any
     M: Any
@@ -230,6 +232,7 @@ class ForwardWork(NamedTuple):
     zero: Any
     bias: Any
     rhs: Any
+    ab: Any
 
 
 class RatesWork(NamedTuple):
@@ -275,7 +278,8 @@ def work_arrays(X, n):
     lanes: ``lanes.empty_for``)."""
     S, M, frames = dynamics.scratch_apart(X, n)
     fd = ForwardWork(S, M, frames, empty_for(X, (1, n, n)), empty_for(X, (n, n)),
-                     zeros_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (n,)))  # fmt: skip
+                     zeros_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (n,)),
+                     aba.scratch_for(X, n))  # fmt: skip
     rates = RatesWork(
         fd, empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
         empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), zeros_for(X, (1, 6)),
@@ -288,10 +292,18 @@ def work_arrays(X, n):
 @jit(inline="always")
 def accelerations(model, Q, QD, NET, F, QDD, fd):
     """``QDD[0] = D^-1 (net - h)``: the one seam through which the integrators reach forward
-    dynamics (``dynamics.forward_row``). Returns ``(solved, P)``: False when D is not
-    positive definite; P the point the walk's twists and inertias are about (``keep_start``
-    takes the energies from them)."""
-    return dynamics.forward_row(model, Q, QD, NET, F, np.int64(0), QDD, fd.S, fd.M, fd.frames,
+    dynamics, by the path ``armkit.forward_dynamics`` takes for this many joints (the
+    articulated-body algorithm for a long chain, ``aba.articulated_row``, O(n); else
+    ``dynamics.forward_row``, which also judges a pivot the former doubts). Returns
+    ``(solved, P)``: False when D is not positive definite; P the point the walk's twists and
+    inertias are about (``keep_start`` takes the energies from them)."""
+    first = np.int64(0)
+    if aba.chosen(Q.shape[1]):
+        sure, P = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, fd.S, fd.M,
+                                      fd.frames, fd.ab, None, None)  # fmt: skip
+        if sure:
+            return True, P
+    return dynamics.forward_row(model, Q, QD, NET, F, first, QDD, fd.S, fd.M, fd.frames,
                                 fd.D, fd.L, fd.zero, fd.bias, fd.rhs)  # fmt: skip
 
 
@@ -299,8 +311,17 @@ def accelerations(model, Q, QD, NET, F, QDD, fd):
 def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
     """qdd with the joints ``lock != 0`` held (``qdd = 0`` there): ``D_ff qdd_f = (tau -
     h)_f`` over the free joints, and ``lam = D qdd + h - tau`` on the held ones, the torque
-    their stops supply. Returns False when ``D_ff`` is not positive definite."""
+    their stops supply (for a long chain, the articulated-body algorithm with those joints
+    held, ``aba.articulated_row``, when its pivots are clear). Returns False when ``D_ff`` is
+    not positive definite."""
     n = Q.shape[1]
+    if aba.chosen(n):
+        S, M, frames = dynamics.scratch(Q, n)
+        first = np.int64(0)
+        sure, _ = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, S, M, frames,
+                                      aba.scratch_for(Q, n), lock, lam)  # fmt: skip
+        if sure:
+            return True
     D = empty_for(Q, (1, n, n))
     h = empty_for(Q, (1, n))
     dynamics.mass_matrix(model, Q, D)
@@ -412,7 +433,10 @@ def keep_start(model, rw, start):
     for j in range(QD.shape[1]):
         start.tau[j] = TAU[0, j]
     P = (at[0], at[1], at[2])
-    start.K[0], start.P[0] = dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, P)
+    if aba.chosen(QD.shape[1]):  # (the walk made no D: K from the links' twists)
+        start.K[0], start.P[0] = aba.walk_energies(model, QD, np.int64(0), fd.M, fd.ab.V, P)
+    else:
+        start.K[0], start.P[0] = dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, P)
 
 
 @jit
