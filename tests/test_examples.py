@@ -64,6 +64,12 @@ EXPECTED = {
         "robot.replace(gravity=[0, -9.81, 0])",
         "payload_capacity takes them as massless",
     ],
+    "s5_rope.py": [
+        "a rope of 50 segments of 4 cm and 20 g on free pins",
+        "released at 60 degrees, 2 s of RK4 at dt = 1 ms: completed, 2000 steps",
+        "RK4's fourth order: half the step, about a sixteenth of the drift",
+        "the rope every 0.25 s, drawn through its 51 joints",
+    ],
     "s5_rod_arm_released.py": [
         "the run ends at t = 1.04 s (joint limit: joint 2 at its upper stop)",
         "two rods on free pins (RK45, rtol 1e-11): completed after 3.0 s",
@@ -195,6 +201,16 @@ def test_rod_arm_released_by_hand():
     for k, t in enumerate(("1.0", "3.0")):
         q = numbers(line_with(out, f"t = {t} s"))[1:3]
         assert q == pytest.approx(ref.y[:2, k], abs=2e-4)
+
+
+def test_rope_by_hand():
+    """Released straight at 60 degrees from hanging down: the rope's centre of mass is
+    L/2 cos 60 below the pin, so ``K + P = -M g L/2 cos 60`` (2 m, 1 kg); its tip is never
+    further than L from the pin."""
+    out = output("s5_rope.py")
+    energy = numbers(line_with(out, "rope: K + P ="))[0]
+    assert energy == pytest.approx(-1.0 * 9.81 * 1.0 * np.cos(np.radians(60)), abs=1e-4)
+    assert numbers(line_with(out, "the tip falls to"))[0] >= -2.0
 
 
 def test_symbolic_arm_turned_numeric_by_hand():
