@@ -254,7 +254,7 @@ def values(kind: str, c: Ctx, spec: Spec) -> list[tuple[str, Any]]:
         return COUNT_VALUES
     if kind == "seed":
         return SEED_VALUES
-    if kind == "flag":
+    if kind in ("flag", "optflag"):  # optflag: True, False or None (None: the default)
         return FLAG_VALUES
     if kind == "string":
         return STRING_VALUES
@@ -525,7 +525,7 @@ SPECS: dict[str, Spec] = {
                             "qd0": "q"},
                      truth=_trajectory_truth, slow=True),
     "batch_settings": Spec(armkit.batch_settings, kwargs=("threads", "progress"),
-                           kinds={"threads": "count", "progress": "flag"},
+                           kinds={"threads": "count", "progress": "optflag"},
                            truth=_batch_settings_truth),
     "load": Spec(armkit.load, args=("name_or_path",), kwargs=("tip", "base", "strict"),
                  kinds={"name_or_path": "loadpath", "tip": "string", "base": "string"},
@@ -935,7 +935,9 @@ def test_every_argument_with_every_class_of_value(name, tmp_path):
                 check_outcome(name, spec, c, a, full, outcome)
                 if label in MUST_REFUSE and outcome[0] != "error":
                     raise Bad("this is refused with an ArmkitError; it returned a result")
-                if kind == "flag" and not isinstance(value, (bool, np.bool_)):
+                if kind in ("flag", "optflag") and not (
+                    isinstance(value, (bool, np.bool_)) or (kind == "optflag" and value is None)
+                ):
                     if outcome[0] != "error":  # "no" is not False, 1 is not True
                         raise Bad("a boolean option took a value that is not True or False")
                     if not re.search(r"\bTrue\b.*\bFalse\b", str(outcome[1])):
