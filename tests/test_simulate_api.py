@@ -171,6 +171,9 @@ def test_repr_csv_npz_and_plot(tmp_path):
     fig = tr.plot()
     gids = {line.get_gid() for ax in fig.axes for line in ax.get_lines()}
     assert gids == {"q", "qd", "tau", "energy"}
+    passive = sim(duration=0.05).plot()  # tau = 0 throughout: a word, not a flat panel
+    gids = {line.get_gid() for ax in passive.axes for line in ax.get_lines()}
+    assert gids == {"q", "qd", "energy"} and "tau = 0 throughout" in passive.texts[0].get_text()
     batch = sim(q0=np.array([Q0, Q0 + 0.1]), duration=0.05)
     rows = np.loadtxt(batch.to_csv(tmp_path / "b.csv"), delimiter=",", skiprows=1)
     assert rows.shape == (2 * 51, 13) and set(rows[:, 0]) == {0.0, 1.0}

@@ -215,7 +215,7 @@ class Trajectory:
             tr = replace(self, t=self.t[:k], q=self.q[:, :k], qd=self.qd[:, :k],
                          tau=self.tau[:, :k], energy=self.energy[:, :k])  # fmt: skip
         options.setdefault("robot", self.robot)
-        return plot.timeseries(tr, fields=("q", "qd", "tau", "energy"), **options)
+        return plot.timeseries(tr, **options)  # q, qd, tau (unless 0 throughout), energy
 
     def view(self, **options: Any) -> Any:
         """Play the run in the browser (:func:`armkit.view`; needs ``armkit[view]``)."""
