@@ -53,11 +53,16 @@ _CTX: dict[str, Ctx] = {}
 
 
 def ctx(name: str) -> Ctx:
-    """Valid arguments for a robot: a built-in name, or ``"panda-urdf"`` (a general chain
-    read from URDF)."""
+    """Valid arguments for a robot: a built-in name, ``"panda-urdf"`` (a general chain
+    read from URDF) or ``"chain-30"`` (a random chain of 30 joints, long enough for the
+    articulated-body forward dynamics)."""
     if name not in _CTX:
         if name == "panda-urdf":
             robot = armkit.load(DATA / "urdf" / "panda.urdf", tip="panda_hand_tcp")
+        elif name == "chain-30":
+            from conftest import random_chain
+
+            robot = random_chain(30, n=30)
         else:
             robot = armkit.load(name)
         q = robot.random_q(seed=5)

@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import armkit
+from armkit._boundary import BAD_SHAPE
 from armkit._dispatch import kernels
 from conftest import random_chain
 from pin_dh import build
@@ -85,7 +86,7 @@ LONG = rough_chain(7, 30, "modified")
 def test_a_batch_equals_a_loop_and_repeated_calls_are_identical():
     n = LONG.n
     rng = np.random.default_rng(1)
-    for shape in [(), (1,), (5,), (3, 1, 2)]:
+    for shape in [(), (1,), (5,), (3, 1, 2), (19,)]:  # 19: two blocks in lanes and 3 rows
         Q = LONG.random_q(shape, seed=2)
         QD, TAU = rng.normal(size=(*shape, n)), rng.normal(size=(*shape, n))
         batch = armkit.forward_dynamics(LONG, Q, QD, TAU)
@@ -95,11 +96,30 @@ def test_a_batch_equals_a_loop_and_repeated_calls_are_identical():
                 batch[idx], armkit.forward_dynamics(LONG, Q[idx], QD[idx], TAU[idx])
             )
         np.testing.assert_array_equal(armkit.forward_dynamics(LONG, Q, QD, TAU), batch)
-    # one row of qd and tau shared by a batch of q
-    Q = LONG.random_q(4, seed=3)
-    shared = armkit.forward_dynamics(LONG, Q, QD[0, 0, 0], TAU[0, 0, 0])
-    np.testing.assert_array_equal(shared[2], armkit.forward_dynamics(LONG, Q[2], QD[0, 0, 0],
-                                                                      TAU[0, 0, 0]))  # fmt: skip
+    # one row of qd and tau shared by a batch of q (in lanes: 8 and more)
+    Q = LONG.random_q(12, seed=3)
+    qd, tau = QD[0], TAU[0]
+    shared = armkit.forward_dynamics(LONG, Q, qd, tau)
+    for b in (2, 11):
+        np.testing.assert_array_equal(shared[b], armkit.forward_dynamics(LONG, Q[b], qd, tau))
+
+
+def test_blocks_in_lanes_give_the_bits_of_one_at_a_time():
+    """``forward_dynamics_blocks`` (8 configurations at a time in lanes) equals the kernel
+    one configuration at a time, bit for bit, with a wrench per row; shapes that do not
+    fit are refused by both."""
+    k = kernels().aba
+    n, N = LONG.n, 21
+    rng = np.random.default_rng(3)
+    Q, QD, TAU = LONG.random_q(N, seed=3), rng.normal(size=(N, n)), rng.normal(size=(N, n))
+    F = rng.normal(size=(N, 6))
+    one, blocks = np.empty((N, n)), np.empty((N, n))
+    assert k.forward_dynamics(LONG.packed, Q, QD, TAU, F, one) == 0
+    assert k.forward_dynamics_blocks(LONG.packed, Q, QD, TAU, F, blocks) == 0
+    np.testing.assert_array_equal(blocks, one)
+    wrong = np.empty((N, n - 1))
+    assert k.forward_dynamics(LONG.packed, Q, QD, TAU, F, wrong) == BAD_SHAPE
+    assert k.forward_dynamics_blocks(LONG.packed, Q, QD, TAU, F, wrong) == BAD_SHAPE
 
 
 def test_wrench_payload_and_options_as_the_equations_of_motion():
@@ -144,6 +164,12 @@ def test_a_singular_mass_matrix_is_refused_as_by_the_composite_path():
     QD, TAU = np.ones((3, 30)), np.ones((3, 30))
     *_, sa, sc = kernel_paths(robot, Q, QD, TAU)
     assert sa == sc != 0  # the first row
+    # in lanes: a block whose pivots are doubtful goes to the one-at-a-time kernel
+    Q10 = robot.random_q(10, seed=2)
+    out = np.empty((10, 30))
+    status = kernels().aba.forward_dynamics_blocks(robot.packed, Q10, QD[:1], TAU[:1],
+                                                   NO_WRENCH, out)  # fmt: skip
+    assert status == sc
     with pytest.raises(armkit.SingularityError, match=r"joint\(s\) \[29, 30\] move no inertia"):
         armkit.forward_dynamics(robot, Q[1], QD[1], TAU[1])
     with pytest.raises(armkit.SingularityError, match=r"at configuration \(0,\)"):

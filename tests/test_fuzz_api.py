@@ -448,6 +448,9 @@ SPECS: dict[str, Spec] = {
     "forward_dynamics": Spec(armkit.forward_dynamics, robot="stanford", args=(R, Q, "qd", "tau"),
                              kwargs=DYN, shape=joint((-1,)),
                              batched=("q", "qd", "tau", "wrench")),
+    "forward_dynamics@chain-30": Spec(armkit.forward_dynamics, robot="chain-30",
+                                      args=(R, Q, "qd", "tau"), kwargs=DYN, shape=joint((-1,)),
+                                      batched=("q", "qd", "tau", "wrench")),  # articulated
     "kinetic_energy": Spec(armkit.kinetic_energy, args=(R, Q, "qd"),
                            kwargs=("payload", "armature"), shape=joint(()), batched=("q", "qd")),
     "potential_energy": Spec(armkit.potential_energy, args=(R, Q), kwargs=("payload",),
@@ -1085,7 +1088,7 @@ def _valid_arrays(robot: armkit.Robot, names: tuple[str, ...], batch: tuple[int,
     name=st.sampled_from(sorted(ARRAY_ARGS)),
     which=st.integers(0, 2),
     batch=st.sampled_from([(), (1,), (3,), (2, 1)]),
-    robot=st.sampled_from(["puma560", "panda"]),
+    robot=st.sampled_from(["puma560", "panda", "chain-30"]),
 )
 def test_a_none_array_gets_the_error_of_every_path(name, which, batch, robot):
     """None for any of the arrays, on one configuration (the fast path) or a batch: the

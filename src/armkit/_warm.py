@@ -109,6 +109,21 @@ def _simulate_fixed() -> None:
             armkit.simulate(r, x, duration=0.002, method=method, dt=1e-3, progress=False)
 
 
+def _long_chains() -> None:
+    """Forward dynamics of a chain long enough for the articulated-body algorithm
+    (``armkit._kernels.aba``): one configuration, a batch one at a time, one in lanes."""
+    import armkit
+
+    from ._dispatch import kernels
+
+    n = kernels().aba.ARTICULATED_FROM
+    link = dict(joint="revolute", a=0.1, alpha=0.5, d=0.0, theta=0.0, mass=1.0,
+                com=[0.05, 0.0, 0.0], inertia=np.eye(3) * 1e-2)  # fmt: skip
+    r = armkit.Robot.from_dh([link] * n, convention="standard", name="chain")
+    for Q in (r.random_q(seed=0), r.random_q(2, seed=1), r.random_q(8, seed=2)):
+        armkit.forward_dynamics(r, Q, np.ones(n), np.ones(n))
+
+
 def _simulate_adaptive() -> None:
     import armkit
 
@@ -131,7 +146,7 @@ def _single_calls() -> None:
 # built on (the block kernels in lanes), rather than compiling the same kernels at the same
 # time in two processes.
 LANES: tuple[tuple[str, ...], ...] = (
-    ("newton_euler", "simulate (rk4)"),
+    ("newton_euler", "simulate (rk4)", "long chains"),
     (
         "energy_and_mass",
         "kinematics",
@@ -148,6 +163,7 @@ TASKS: dict[str, Callable[[], None]] = {
     "newton_euler": _newton_euler,
     "simulate (rk4)": _simulate_fixed,
     "simulate (RK45)": _simulate_adaptive,
+    "long chains": _long_chains,
     "kinematics": _kinematics,
     "statics": _statics,
     "ik": _ik,

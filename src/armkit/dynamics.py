@@ -250,8 +250,8 @@ def _forward_kernel(n: int, N: int) -> Any:
     by benchmarks/aba.py; the single-call entry makes the same choice), else the mass
     matrix and its Cholesky factor, O(n^3)."""
     k = kernels()
-    if n >= k.aba.ARTICULATED_FROM:
-        return k.aba.forward_dynamics
+    if n >= k.aba.ARTICULATED_FROM:  # in lanes (``_blocks``) once N fills a block
+        return k.aba.forward_dynamics_blocks if N >= k.lanes.LANES else k.aba.forward_dynamics
     return dynamics_kernel("forward_dynamics", N)
 
 

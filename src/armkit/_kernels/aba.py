@@ -58,17 +58,19 @@ from .._packed import ARMATURE, GRAVITY
 from .chain import row
 from .compile import jit
 from .dynamics import (
+    block,
     chain_at_point,
     ee_wrench_at,
     joint_friction,
     rows_from,
     scratch,
+    scratch_apart,
     torque_shapes,
     walk_potential,
 )
 from .dynamics import forward_dynamics as composite_forward_dynamics
 from .entry import N, entry, packed, rows
-from .lanes import empty_for, every
+from .lanes import LANES, empty_for, every, gather, lane_array, scatter_rows
 from .spatial import (
     add6,
     axpy6,
@@ -85,9 +87,15 @@ from .spatial import (
 )
 
 #: Forward dynamics takes the articulated-body algorithm from this many joints on, and the
-#: mass matrix and its Cholesky factor below (an arm's six or seven joints). Measured by
-#: benchmarks/aba.py (one call from Python, and batches); see docs/long_chains.md.
-ARTICULATED_FROM = 12
+#: mass matrix and its Cholesky factor below. Measured by benchmarks/aba.py (random
+#: revolute chains, 2026-12-22, 2 shared cores): on one configuration at a time (a single
+#: call, or a simulation's step) the articulated bodies are already 10-25% faster from 6
+#: joints; but in a batch, where both run in lanes (``*_blocks``), the mass-matrix path
+#: stays ahead up to 15 joints (articulated 1.08-1.19x its time at 6-15 joints, 0.79x at
+#: 20, 0.63x at 30, 0.16x at 100). So 20: from here the articulated bodies are the faster
+#: in every way forward dynamics is called, and an arm's six or seven joints keep today's
+#: path and today's bits (docs/long_chains.md).
+ARTICULATED_FROM = 20
 
 #: A pivot ``D_i`` below this fraction of the largest is left to the composite-rigid-body
 #: path to judge (``forward_row``): it decides, as it always has, whether D(q) is positive
@@ -310,6 +318,44 @@ def forward_dynamics(model, Q, QD, TAU, F, out):
             )  # fmt: skip
             if one != 0 and status == 0:
                 status = SINGULAR_ROW + b
+    return status
+
+
+@jit(nogil=True)
+def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
+    """``forward_dynamics`` for a batch: blocks of LANES configurations at a time in lanes
+    (armkit._kernels.lanes), the same steps, so each row gets the bits it gets alone; a
+    block with a doubtful pivot, and the rows after the last block, go to the
+    one-at-a-time kernel (which says which row)."""
+    n, N = torque_shapes(model, Q, QD, TAU, F, out)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = scratch_apart(q_lanes, n)
+    ab = scratch_for(q_lanes, n)
+    rows = np.empty((3, 1, n, LANES))  # qd, tau and qdd of a block
+    qd, tau, qdd, f = rows[0], rows[1], rows[2], np.empty((1, 6, LANES))
+    qd_l, tau_l, f_l, qdd_l = lane_array(qd), lane_array(tau), lane_array(f), lane_array(qdd)
+    first = np.int64(0)
+    full = N - N % LANES
+    status = 0
+    for b in range(0, N, LANES):
+        if b < full:
+            gather(Q, b, q)
+            gather(QD, b, qd)
+            gather(TAU, b, tau)
+            gather(F, b, f)
+            if articulated_row(model, q_lanes, qd_l, tau_l, f_l, first, qdd_l, first, S, M,
+                               frames, ab, None, None)[0]:  # fmt: skip
+                scatter_rows(qdd, b, out)
+                continue
+        hi = min(b + LANES, N)
+        one = forward_dynamics(
+            model, Q[b:hi], rows_from(QD, b)[: hi - b], rows_from(TAU, b)[: hi - b],
+            rows_from(F, b)[: hi - b], out[b:hi],
+        )  # fmt: skip
+        if one > 0 and status == 0:  # SINGULAR_ROW + the row in the block
+            status = b + one
     return status
 
 
