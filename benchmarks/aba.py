@@ -8,7 +8,8 @@ mass matrix and its Cholesky factor and beside Pinocchio's ``aba``, in one run.
   (armkit._kernels.aba); then ``armkit.forward_dynamics`` (the C caller, the path the
   crossover chooses) and ``pin.aba``, one call each;
 - **batches**: 10^4 states at once, ``armkit.forward_dynamics`` (threads) and each kernel
-  through the same batch driver, against a Python loop over ``pin.aba``;
+  through the same batch driver (both in lanes, ``*_blocks``; the articulated bodies also
+  one configuration at a time), against a Python loop over ``pin.aba``;
 - **simulation**: 1 s of RK4 at 1 ms (1,000 steps) of a 100-joint chain,
   ``armkit.simulate`` against the same RK4 written in Python over ``pin.aba``.
 
@@ -195,23 +196,25 @@ def batch(n: int, N: int, rounds: int) -> dict[str, Any]:
     scale = np.abs(expected).max()
     assert np.abs(armkit.forward_dynamics(robot, Q, QD, TAU) - expected).max() < 1e-9 * scale
     jobs = {
-        "composite": driven(dynamics_kernel("forward_dynamics", N)),
-        "articulated": driven(k.aba.forward_dynamics),
+        "composite": driven(dynamics_kernel("forward_dynamics", N)),  # in lanes
+        "articulated": driven(k.aba.forward_dynamics_blocks),  # in lanes
+        "articulated, one at a time": driven(k.aba.forward_dynamics),
         "forward_dynamics": lambda: armkit.forward_dynamics(robot, Q, QD, TAU),
         "pin.aba loop": pin_loop,
     }
-    for key in ("composite", "articulated"):
+    for key in ("composite", "articulated", "articulated, one at a time"):
         jobs[key]()
         assert np.abs(out - expected).max() < 1e-9 * scale, (n, key)
     times = interleaved(jobs, rounds)
     med = {key: median(v) for key, v in times.items()}
     row = dict(joints=n, states=N, load=load(), median_ms={k_: 1e3 * v for k_, v in med.items()})
     row["articulated_over_composite"] = med["articulated"] / med["composite"]
+    row["lanes_gain"] = med["articulated, one at a time"] / med["articulated"]
     row["pin_loop_over_forward_dynamics"] = med["pin.aba loop"] / med["forward_dynamics"]
     print(f"{n:4d} joints x {N} states  composite {1e3 * med['composite']:8.2f} ms  "
           f"articulated {1e3 * med['articulated']:7.2f} ms  "
-          f"({row['articulated_over_composite']:.2f}x)  forward_dynamics "
-          f"{1e3 * med['forward_dynamics']:7.2f} ms  pin.aba loop "
+          f"({row['articulated_over_composite']:.2f}x; lanes {row['lanes_gain']:.1f}x)  "
+          f"forward_dynamics {1e3 * med['forward_dynamics']:7.2f} ms  pin.aba loop "
           f"{1e3 * med['pin.aba loop']:7.1f} ms  (pin loop / armkit "
           f"{row['pin_loop_over_forward_dynamics']:.1f}x)  load {row['load']:.1f}",
           flush=True)  # fmt: skip
@@ -266,7 +269,7 @@ def simulation(n: int, rounds: int) -> dict[str, Any]:
     return row
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--joints", type=int, nargs="*", default=JOINTS)
@@ -275,7 +278,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="one size of each, 3 rounds")
     parts = ["rows", "single", "batch", "simulate"]
     ap.add_argument("--only", choices=parts, nargs="*", default=parts)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.quick:
         args.joints, args.batch_joints, args.rounds = [6, 100], [100], 3
     print(f"ARTICULATED_FROM = {kernels().aba.ARTICULATED_FROM}; {os.cpu_count()} CPUs; "

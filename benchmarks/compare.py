@@ -15,7 +15,8 @@ the same robots and the same random configurations:
 Before anything is timed its result is checked against armkit's, to 1e-9, on the same
 configurations: the table only compares right answers. Then it prints the table and
 writes ``results/<topic>.json`` for ``cases_<topic>.py``; unless ``--no-startup``, it also
-runs ``startup.py`` (import time, cold and warm first CLI calls).
+runs ``startup.py`` (import time, cold and warm first CLI calls), and then ``aba.py`` (long
+chains: forward dynamics and simulation beside ``pin.aba``; ``--only long`` alone).
 """
 
 from __future__ import annotations
@@ -330,6 +331,10 @@ def main(argv: list[str] | None = None) -> int:
         import startup
 
         startup.main(["--quick"] if args.quick else [])
+    if args.only is None or "long" in args.only:  # long chains: forward dynamics, simulate
+        import aba
+
+        aba.main(["--quick"] if args.quick else [])
     return 0
 
 

@@ -360,14 +360,16 @@ def forward_dynamics_blocks(model, Q, QD, TAU, F, out):
 
 
 @jit(inline="always")
-def walk_energies(model, QD, b, M, V, P):
-    """``(K, P)`` at row b of QD from a walk's link inertias M about the point P and the
-    links' twists V (pass 1's): ``K = 1/2 sum_i V_i^T M_i V_i + 1/2 sum_j I_a qd_j^2``, in
-    O(n) (``dynamics.walk_energies`` takes ``1/2 qd^T D qd``; the same to rounding)."""
+def walk_energies(model, QD, b, S, M, P):
+    """``(K, P)`` at row b of QD from a walk's joint twists S and link inertias M about the
+    point P: ``K = 1/2 sum_i V_i^T M_i V_i + 1/2 sum_j I_a qd_j^2`` with the links' twists
+    ``V_i`` as pass 1 makes them, in O(n) (``dynamics.walk_energies`` takes ``1/2 qd^T D
+    qd``; the same to rounding)."""
     r = row(QD, b)
     K = 0.0
+    V_i = ZERO6
     for i in range(M.shape[0]):
-        V_i = vec6(V, i)
+        V_i = axpy6(QD[r, i], vec6(S, i), V_i)
         K += dot6(V_i, inertia_times(inertia_row(M, i), V_i))
         K += model[1 + i, ARMATURE] * QD[r, i] * QD[r, i]
     return 0.5 * K, walk_potential(model, M, P)

@@ -221,8 +221,9 @@ def lane_source(src):
 
 # ---------------------------------------------------------------------------- dynamics
 class ForwardWork(NamedTuple):
-    """Scratch of ``dynamics.forward_row`` and, for a long chain, ``aba.articulated_row``
-    (``ab``)."""
+    """Scratch of ``dynamics.forward_row`` (the articulated bodies of a long chain make their
+    own: their four arrays in this tuple cost an arm's run 7% of its time, passed at every
+    stage)."""
 
     S: Any
     M: Any
@@ -232,7 +233,6 @@ class ForwardWork(NamedTuple):
     zero: Any
     bias: Any
     rhs: Any
-    ab: Any
 
 
 class RatesWork(NamedTuple):
@@ -278,8 +278,7 @@ def work_arrays(X, n):
     lanes: ``lanes.empty_for``)."""
     S, M, frames = dynamics.scratch_apart(X, n)
     fd = ForwardWork(S, M, frames, empty_for(X, (1, n, n)), empty_for(X, (n, n)),
-                     zeros_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (n,)),
-                     aba.scratch_for(X, n))  # fmt: skip
+                     zeros_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (n,)))  # fmt: skip
     rates = RatesWork(
         fd, empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)),
         empty_for(X, (1, n)), empty_for(X, (1, n)), empty_for(X, (1, n)), zeros_for(X, (1, 6)),
@@ -297,10 +296,10 @@ def accelerations(model, Q, QD, NET, F, QDD, fd):
     ``dynamics.forward_row``, which also judges a pivot the former doubts). Returns
     ``(solved, P)``: False when D is not positive definite; P the point the walk's twists and
     inertias are about (``keep_start`` takes the energies from them)."""
-    first = np.int64(0)
-    if aba.chosen(Q.shape[1]):
+    first, n = np.int64(0), Q.shape[1]
+    if aba.chosen(n):
         sure, P = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, fd.S, fd.M,
-                                      fd.frames, fd.ab, None, None)  # fmt: skip
+                                      fd.frames, aba.scratch_for(Q, n), None, None)  # fmt: skip
         if sure:
             return True, P
     return dynamics.forward_row(model, Q, QD, NET, F, first, QDD, fd.S, fd.M, fd.frames,
@@ -434,7 +433,7 @@ def keep_start(model, rw, start):
         start.tau[j] = TAU[0, j]
     P = (at[0], at[1], at[2])
     if aba.chosen(QD.shape[1]):  # (the walk made no D: K from the links' twists)
-        start.K[0], start.P[0] = aba.walk_energies(model, QD, np.int64(0), fd.M, fd.ab.V, P)
+        start.K[0], start.P[0] = aba.walk_energies(model, QD, np.int64(0), fd.S, fd.M, P)
     else:
         start.K[0], start.P[0] = dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, P)
 
