@@ -42,7 +42,7 @@ from armkit.interop import to_pinocchio
 
 RESULTS = Path(__file__).parent / "results" / "aba.json"
 JOINTS = [6, 7, 10, 12, 15, 20, 30, 50, 100, 300]
-MIN_ROUND = 0.02  # s: a job's calls in one round
+MIN_ROUND = [0.02]  # s: a job's calls in one round (--round)
 NO_WRENCH = np.zeros((1, 6))
 
 
@@ -83,7 +83,7 @@ def interleaved(jobs: dict[str, Any], rounds: int) -> dict[str, list[float]]:
     calls = {}
     for key, fn in jobs.items():
         first = timed_calls(fn, 1)
-        calls[key] = max(1, math.ceil(MIN_ROUND / max(first, 1e-9)))
+        calls[key] = max(1, math.ceil(MIN_ROUND[0] / max(first, 1e-9)))
     times: dict[str, list[float]] = {key: [] for key in jobs}
     for _ in range(rounds):
         for key, fn in jobs.items():
@@ -100,8 +100,9 @@ def load() -> float:
 
 
 def per_row(ns: list[int], rows: int, rounds: int) -> list[dict[str, Any]]:
-    """Each kernel alone, one thread, one configuration after another (no lanes): what a
-    simulation's step pays for qdd, without Python's call."""
+    """Each kernel alone, one thread, one configuration after another (what a simulation's
+    step pays for qdd, without Python's call), and in lanes (a batch's blocks of 8): the
+    crossover, without the batch driver's threads."""
     return [kernel_rows(n, rows, rounds) for n in ns]
 
 
@@ -114,21 +115,29 @@ def kernel_rows(n: int, rows: int, rounds: int) -> dict[str, Any]:
         rng.normal(size=(rows, n)),
         rng.normal(size=(rows, n)),
     )
-    A, C = np.empty((rows, n)), np.empty((rows, n))
+    A, C, AL, CL = (np.empty((rows, n)) for _ in range(4))
     P = robot.packed
     jobs = {
         "composite": lambda: k.dynamics.forward_dynamics(P, Q, QD, TAU, NO_WRENCH, C),
         "articulated": lambda: k.aba.forward_dynamics(P, Q, QD, TAU, NO_WRENCH, A),
+        "composite in lanes": lambda: k.dynamics.forward_dynamics_blocks(
+            P, Q, QD, TAU, NO_WRENCH, CL
+        ),
+        "articulated in lanes": lambda: k.aba.forward_dynamics_blocks(P, Q, QD, TAU, NO_WRENCH, AL),
     }
     for job in jobs.values():
         assert job() == 0
-    assert np.abs(A - C).max() < 1e-9 * np.abs(C).max()
+    for X in (A, AL, CL):
+        assert np.abs(X - C).max() < 1e-9 * np.abs(C).max()
     times = interleaved(jobs, rounds)
     med = {key: median(v) / rows for key, v in times.items()}
     row = dict(joints=n, load=load(), median_us_per_row={key: 1e6 * v for key, v in med.items()})
     row["articulated_over_composite"] = med["articulated"] / med["composite"]
-    print(f"{n:4d} joints  composite {1e6 * med['composite']:8.3f} us  articulated "
-          f"{1e6 * med['articulated']:8.3f} us  ({row['articulated_over_composite']:.2f}x)  "
+    row["in_lanes"] = med["articulated in lanes"] / med["composite in lanes"]
+    print(f"{n:4d} joints  composite {1e6 * med['composite']:7.3f} us  articulated "
+          f"{1e6 * med['articulated']:7.3f} us  ({row['articulated_over_composite']:.2f}x);  "
+          f"in lanes {1e6 * med['composite in lanes']:7.3f} us and "
+          f"{1e6 * med['articulated in lanes']:7.3f} us ({row['in_lanes']:.2f}x)  "
           f"load {row['load']:.1f}", flush=True)  # fmt: skip
     return row
 
@@ -275,10 +284,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--joints", type=int, nargs="*", default=JOINTS)
     ap.add_argument("--batch-joints", type=int, nargs="*", default=[6, 7, 10, 15, 30, 100])
     ap.add_argument("--states", type=int, default=10_000)
+    ap.add_argument("--round", type=float, default=0.02, help="seconds of a job in a round")
     ap.add_argument("--quick", action="store_true", help="one size of each, 3 rounds")
     parts = ["rows", "single", "batch", "simulate"]
     ap.add_argument("--only", choices=parts, nargs="*", default=parts)
     args = ap.parse_args(argv)
+    MIN_ROUND[0] = args.round
     if args.quick:
         args.joints, args.batch_joints, args.rounds = [6, 100], [100], 3
     print(f"ARTICULATED_FROM = {kernels().aba.ARTICULATED_FROM}; {os.cpu_count()} CPUs; "
@@ -289,7 +300,8 @@ def main(argv: list[str] | None = None) -> None:
         "rounds": args.rounds,
     }
     if "rows" in args.only:
-        print("\neach kernel alone, one configuration after another (medians, us per row)")
+        print("\neach kernel alone on one thread: one configuration after another, and in lanes "
+              "(medians, us per configuration)")  # fmt: skip
         out["per_row"] = per_row([n for n in args.joints if n <= 50], 2000, args.rounds)
     if "single" in args.only:
         print("\none call from Python (medians, microseconds)")

@@ -88,13 +88,13 @@ from .spatial import (
 
 #: Forward dynamics takes the articulated-body algorithm from this many joints on, and the
 #: mass matrix and its Cholesky factor below. Measured by benchmarks/aba.py (random
-#: revolute chains, 2026-12-22, 2 shared cores): on one configuration at a time (a single
-#: call, or a simulation's step) the articulated bodies are already 10-25% faster from 6
-#: joints; but in a batch, where both run in lanes (``*_blocks``), the mass-matrix path
-#: stays ahead up to 15 joints (articulated 1.08-1.19x its time at 6-15 joints, 0.79x at
-#: 20, 0.63x at 30, 0.16x at 100). So 20: from here the articulated bodies are the faster
-#: in every way forward dynamics is called, and an arm's six or seven joints keep today's
-#: path and today's bits (docs/long_chains.md).
+#: revolute chains, 2026-12-22, 2 shared cores, load 2.7-7.7; each kernel on one thread,
+#: one configuration after another as a simulation runs it, and in lanes as a batch does):
+#: from 6 to 15 joints the two are within this machine's noise of each other (the
+#: articulated bodies 0.6-1.3x the other's time one at a time, 0.75-1.2x in lanes, one run
+#: and the next); from 20 joints on they were faster in every run (0.6-0.9x one at a time,
+#: 0.7-0.85x in lanes), at 30 0.55-0.6x and 0.4-0.65x, at 100 0.1x and 0.14x. So 20, and an
+#: arm's six or seven joints keep the path and the bits they had (docs/long_chains.md).
 ARTICULATED_FROM = 20
 
 #: A pivot ``D_i`` below this fraction of the largest is left to the composite-rigid-body
@@ -103,6 +103,12 @@ ARTICULATED_FROM = 20
 DOUBTFUL_PIVOT = 1e-10
 
 ZERO6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@jit(inline="always")
+def scale6(s, X):
+    """``s X`` for a twist or wrench X."""
+    return axpy6(s, X, ZERO6)
 
 
 # ---------------------------------------------------------------- articulated inertias
@@ -248,11 +254,6 @@ def articulated_bodies(model, QD, TAU, b, S, M, Fc, lock, ab):
             IA = less_projection(IA, U_i, D_i)
             pA = add6(pA, axpy6(u_i / D_i, U_i, articulated_times(IA, c_i)))
     return biggest
-
-
-@jit(inline="always")
-def scale6(s, X):
-    return axpy6(s, X, ZERO6)
 
 
 @jit(inline="always")
