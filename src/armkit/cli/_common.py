@@ -7,6 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,47 +22,89 @@ class UsageError(Exception):
     """A mistake on the command line; printed as one line, exit status 2."""
 
 
+#: An option of a command: its flag (or a positional's name) and argparse's keywords.
+Option = tuple[str, dict[str, Any]]
+
+#: ``--tip`` and ``--base``: which chain of a URDF tree to model.
+CHAIN: tuple[Option, ...] = (
+    ("--tip", dict(metavar="LINK", help="URDF: the link the chain ends at (default: the "
+                   "tree's only leaf)")),
+    ("--base", dict(metavar="LINK", help="URDF: the link the chain starts from, fixed in the "
+                    "world (default: the root)")),
+)  # fmt: skip
+#: ``ROBOT`` (with ``--tip`` and ``--base``): the first argument of most commands.
+ROBOT: tuple[Option, ...] = (
+    ("robot", dict(metavar="ROBOT", help="a built-in robot name, a robot file (YAML) or a "
+                   "URDF file")),
+    *CHAIN,
+)  # fmt: skip
+JSON: Option = ("--json", dict(action="store_true", help="print JSON instead of text"))
+DEG: Option = ("--deg", dict(action="store_true", help="joint angles in (and out) in degrees"))
+#: ``--json`` and ``--deg``: the last options of most commands.
+OUTPUT: tuple[Option, ...] = (JSON, DEG)
+
+
+def q_option(name: str = "--q", required: bool = True) -> Option:
+    """The option of the joint values (``--q``, ``--q0``)."""
+    return (name, dict(required=required, metavar="Q", help="joint values, comma-separated; "
+                       "arithmetic allowed: --q=0,pi/2,-pi/4 (write --q=... when the first "
+                       "value is negative)"))  # fmt: skip
+
+
+def link_point_options(what: str = "the point") -> tuple[Option, Option]:
+    """``--link`` and ``--point``: a point of a link (``what`` names what is there)."""
+    return (
+        ("--link", dict(metavar="K", help=f"{what} is on link K (1..n or a name)")),
+        ("--point", dict(metavar="X,Y,Z", help="the point, in frame {K} (default origin)")),
+    )
+
+
+@dataclass(frozen=True)
+class Command:
+    """A subcommand as data: its name, its line in ``armkit --help``, its description and
+    its options in the order ``--help`` lists them; ``exclusive`` names options that
+    exclude each other."""
+
+    name: str
+    help: str
+    description: str | None = None
+    options: tuple[Option, ...] = ()
+    exclusive: tuple[str, ...] = ()
+
+    def add(self, sub: Any, func: Callable[[argparse.Namespace], int]) -> None:
+        """Add the subcommand to ``sub`` (argparse's subparsers), run by ``func``."""
+        p = sub.add_parser(self.name, help=self.help, description=self.description)
+        group = p.add_mutually_exclusive_group() if self.exclusive else None
+        for flag, keywords in self.options:
+            (group if flag in self.exclusive else p).add_argument(flag, **keywords)
+        p.set_defaults(func=func)
+
+
+def add_options(p: argparse.ArgumentParser, options: tuple[Option, ...]) -> None:
+    """Add a table of options to the parser ``p``, in order."""
+    for flag, keywords in options:
+        p.add_argument(flag, **keywords)
+
+
+# The same pieces as calls, for a register() written with argparse's own calls.
 def add_robot(p: argparse.ArgumentParser, urdf: bool = True) -> None:
-    p.add_argument(
-        "robot", metavar="ROBOT", help="a built-in robot name, a robot file (YAML) or a URDF file"
-    )
-    if urdf:
-        add_chain(p)
-
-
-def add_chain(p: argparse.ArgumentParser) -> None:
-    """``--tip`` and ``--base``: which chain of a URDF tree to model."""
-    p.add_argument(
-        "--tip",
-        metavar="LINK",
-        help="URDF: the link the chain ends at (default: the tree's only leaf)",
-    )
-    p.add_argument(
-        "--base",
-        metavar="LINK",
-        help="URDF: the link the chain starts from, fixed in the world (default: the root)",
-    )
-
-
-def add_output(p: argparse.ArgumentParser, angles: bool = True) -> None:
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    if angles:
-        p.add_argument("--deg", action="store_true", help="joint angles in (and out) in degrees")
+    """``ROBOT``, and ``--tip`` and ``--base`` unless ``urdf`` is False."""
+    add_options(p, ROBOT if urdf else ROBOT[:1])
 
 
 def add_q(p: argparse.ArgumentParser, required: bool = True, name: str = "--q") -> None:
-    p.add_argument(
-        name,
-        required=required,
-        metavar="Q",
-        help="joint values, comma-separated; arithmetic allowed: --q=0,pi/2,-pi/4 "
-        "(write --q=... when the first value is negative)",
-    )
+    """The joint values' option (:func:`q_option`)."""
+    add_options(p, (q_option(name, required),))
+
+
+def add_output(p: argparse.ArgumentParser, angles: bool = True) -> None:
+    """``--json``, and ``--deg`` unless ``angles`` is False."""
+    add_options(p, OUTPUT if angles else (JSON,))
 
 
 def add_link_point(p: argparse.ArgumentParser, what: str = "the point") -> None:
-    p.add_argument("--link", metavar="K", help=f"{what} is on link K (1..n or a name)")
-    p.add_argument("--point", metavar="X,Y,Z", help="the point, in frame {K} (default origin)")
+    """``--link`` and ``--point`` (:func:`link_point_options`)."""
+    add_options(p, link_point_options(what))
 
 
 def link_point(args: argparse.Namespace) -> tuple[Any, np.ndarray | None, str]:

@@ -7,29 +7,29 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, brief
-from ._common import UsageError, add_robot, robot_arg
+from ._common import ROBOT, Command, UsageError, robot_arg
 
 FORMATS = {".yaml": "robot file (YAML)", ".yml": "robot file (YAML)", ".urdf": "URDF"}
 
 
+CONVERT = Command(
+    "convert",
+    help="write a robot as a robot file (YAML) or as URDF",
+    description="Read IN (a built-in robot, a robot file or a URDF file) and write it to OUT in "
+    "the format its name says: .yaml or .yml (a robot file) or .urdf. A DH table goes into URDF "
+    "as its general chain (link frames on the joint axes); gravity, description, sources and "
+    "armature go into armkit's own URDF elements, which other readers skip.",
+    options=(
+        *ROBOT,
+        ("out", dict(metavar="OUT", help="the file to write (.yaml, .yml or .urdf)")),
+        ("--dh", dict(action="store_true", help="write the equivalent standard DH table instead "
+                      "(Robot.to_dh())")),
+    ),
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "convert",
-        help="write a robot as a robot file (YAML) or as URDF",
-        description="Read IN (a built-in robot, a robot file or a URDF file) and write it "
-        "to OUT in the format its name says: .yaml or .yml (a robot file) or .urdf. A DH "
-        "table goes into URDF as its general chain (link frames on the joint axes); "
-        "gravity, description, sources and armature go into armkit's own URDF elements, "
-        "which other readers skip.",
-    )
-    add_robot(p)
-    p.add_argument("out", metavar="OUT", help="the file to write (.yaml, .yml or .urdf)")
-    p.add_argument(
-        "--dh",
-        action="store_true",
-        help="write the equivalent standard DH table instead (Robot.to_dh())",
-    )
-    p.set_defaults(func=cmd_convert)
+    CONVERT.add(sub, cmd_convert)
 
 
 def cmd_convert(args: argparse.Namespace) -> int:

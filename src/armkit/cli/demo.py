@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..model import Robot
-from ._common import Say, add_chain, fmt_matrix, fmt_vec, heading, robot_arg
+from ._common import CHAIN, Command, Say, fmt_matrix, fmt_vec, heading, robot_arg
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -31,22 +31,21 @@ TOUR_Q = {
 }
 
 
+DEMO = Command(
+    "demo",
+    help="a tour of a built-in robot (the notes, section by section)",
+    options=(
+        ("robot", dict(metavar="ROBOT", nargs="?", default="puma560", help="robot to tour "
+                       "(default puma560)")),
+        ("--pictures", dict(metavar="DIR", help="also write the tour's pictures (PNG, a GIF) "
+                            "into DIR (created if missing)")),
+        *CHAIN,
+    ),
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser("demo", help="a tour of a built-in robot (the notes, section by section)")
-    p.add_argument(
-        "robot",
-        metavar="ROBOT",
-        nargs="?",
-        default="puma560",
-        help="robot to tour (default puma560)",
-    )
-    p.add_argument(
-        "--pictures",
-        metavar="DIR",
-        help="also write the tour's pictures (PNG, a GIF) into DIR (created if missing)",
-    )
-    add_chain(p)
-    p.set_defaults(func=cmd_demo)
+    DEMO.add(sub, cmd_demo)
 
 
 def tour_q(robot: Robot) -> np.ndarray:

@@ -4,10 +4,11 @@ equations of motion, the Christoffel symbols, as text, LaTeX or JSON."""
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from typing import Any
 
 from ..errors import InputError
-from ._common import UsageError, add_robot, emit, load_robot, vector_arg
+from ._common import ROBOT, Command, UsageError, emit, load_robot, vector_arg
 
 WHAT = ("fk", "jacobian", "det", "dynamics", "christoffel")
 _ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -15,43 +16,39 @@ _LONG = 2000  # characters: longer entries are summarised in text output (unless
 _SHARED = 20_000  # operations written out: more are printed as common subexpressions
 
 
+DERIVE = Command(
+    "derive",
+    help="formulas: T, J, det J, D C g and tau, Christoffel symbols (sympy)",
+    description="The robot's formulas in the joint symbols q1..qn (qd1.., qdd1..), derived by "
+    "armkit.symbolic: forward kinematics T_world_ee, the Jacobian built column by column "
+    "(notes §3), its determinant and where it vanishes, the Euler-Lagrange equations D(q) qdd "
+    "+ C(q, qd) qd + g(q) = tau (notes §5), the Christoffel symbols c_ijk (Spong's indices). "
+    "Small arms come out simplified; 6- and 7-joint arms' dynamics stay as derived (long).",
+    options=(
+        *ROBOT,
+        ("--what", dict(choices=WHAT, default="fk", help="what to derive (default fk)")),
+        ("--symbolic-parameters", dict(action="store_true", help="name the robot's numbers (a1, "
+                                       "alpha1, d2, m1, c1x, I1zz, g, ...) and list their "
+                                       "values")),
+        ("--latex", dict(action="store_true", help="print LaTeX")),
+        ("--json", dict(action="store_true", help="print JSON (expressions as text)")),
+        ("--link", dict(metavar="K", help="jacobian: of a point of link K (1..n or a name)")),
+        ("--point", dict(metavar="X,Y,Z", help="jacobian: the point, in frame {K}")),
+        ("--frame", dict(choices=("world", "ee", "local"), default="world", help="jacobian: "
+                         "axes")),
+        ("--rows", dict(metavar="R", help="det: the rows of J = [J_v; J_w] to take, names among "
+                        "x,y,z,wx,wy,wz, as many as joints (default: all six for 6 joints; J_v "
+                        "= x,y,z for 3; else the rows that are not 0 at every q, when there are "
+                        "as many as joints); the output names the rows")),
+        ("--no-simplify", dict(action="store_true", help="print the formulas as derived")),
+        ("--full", dict(action="store_true", help="print long formulas in full")),
+    ),
+    exclusive=("--latex", "--json"),
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "derive",
-        help="formulas: T, J, det J, D C g and tau, Christoffel symbols (sympy)",
-        description="The robot's formulas in the joint symbols q1..qn (qd1.., qdd1..), "
-        "derived by armkit.symbolic: forward kinematics T_world_ee, the Jacobian built "
-        "column by column (notes §3), its determinant and where it vanishes, the "
-        "Euler-Lagrange equations D(q) qdd + C(q, qd) qd + g(q) = tau (notes §5), the "
-        "Christoffel symbols c_ijk (Spong's indices). Small arms come out simplified; "
-        "6- and 7-joint arms' dynamics stay as derived (long).",
-    )
-    add_robot(p)
-    p.add_argument("--what", choices=WHAT, default="fk", help="what to derive (default fk)")
-    p.add_argument(
-        "--symbolic-parameters",
-        action="store_true",
-        help="name the robot's numbers (a1, alpha1, d2, m1, c1x, I1zz, g, ...) and list "
-        "their values",
-    )
-    out = p.add_mutually_exclusive_group()
-    out.add_argument("--latex", action="store_true", help="print LaTeX")
-    out.add_argument("--json", action="store_true", help="print JSON (expressions as text)")
-    p.add_argument("--link", metavar="K", help="jacobian: of a point of link K (1..n or a name)")
-    p.add_argument("--point", metavar="X,Y,Z", help="jacobian: the point, in frame {K}")
-    p.add_argument(
-        "--frame", choices=("world", "ee", "local"), default="world", help="jacobian: axes"
-    )
-    p.add_argument(
-        "--rows",
-        metavar="R",
-        help="det: the rows of J = [J_v; J_w] to take, names among x,y,z,wx,wy,wz, as many as "
-        "joints (default: all six for 6 joints; J_v = x,y,z for 3; else the rows that are "
-        "not 0 at every q, when there are as many as joints); the output names the rows",
-    )
-    p.add_argument("--no-simplify", action="store_true", help="print the formulas as derived")
-    p.add_argument("--full", action="store_true", help="print long formulas in full")
-    p.set_defaults(func=cmd_derive)
+    DERIVE.add(sub, cmd_derive)
 
 
 def _text(e: Any, full: bool) -> str:
@@ -124,32 +121,43 @@ def cmd_derive(args: argparse.Namespace) -> int:
             ]
             latex = eom.latex
         else:
-            c = S.christoffel(srobot, simplify=simplify)
-            n = srobot.n
-            found = {}
-            for i in range(n):
-                for j in range(i, n):
-                    for k in range(n):
-                        if c[i, j, k] != 0:
-                            found[f"c_{i + 1}{j + 1}{k + 1}"] = c[i, j, k]
-            lines.append(
-                "Christoffel symbols c_ijk = 1/2 (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k), "
-                "c_ijk = c_jik; the nonzero ones with i <= j:"
-            )
-            results.append(("christoffel", list(found), found))
-
-            def latex() -> str:
-                rows = [rf"c_{{{k[2:]}}} &= {S.latex(v)}" for k, v in found.items()]
-                return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
-
-            if not found:
-                after.append("  (all zero)")
+            latex = _christoffel(srobot, simplify, lines, results, after)
     except InputError as e:  # a mistake in the options (rows, link, point)
         raise UsageError(str(e)) from None
     if srobot.values:
         after.append("parameters: " + ", ".join(f"{k} = {v:g}" for k, v in srobot.values.items()))
     _show(args, data, results, lines, after, latex)
     return 0
+
+
+def _christoffel(
+    srobot: Any, simplify: Any, lines: list, results: list, after: list
+) -> Callable[[], str]:
+    """``--what christoffel``: the nonzero symbols c_ijk with i <= j added to the results;
+    returns the function that writes their LaTeX."""
+    from .. import symbolic as S
+
+    c = S.christoffel(srobot, simplify=simplify)
+    n = srobot.n
+    found = {}
+    for i in range(n):
+        for j in range(i, n):
+            for k in range(n):
+                if c[i, j, k] != 0:
+                    found[f"c_{i + 1}{j + 1}{k + 1}"] = c[i, j, k]
+    lines.append(
+        "Christoffel symbols c_ijk = 1/2 (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k), "
+        "c_ijk = c_jik; the nonzero ones with i <= j:"
+    )
+    results.append(("christoffel", list(found), found))
+    if not found:
+        after.append("  (all zero)")
+
+    def latex() -> str:
+        rows = [rf"c_{{{k[2:]}}} &= {S.latex(v)}" for k, v in found.items()]
+        return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
+
+    return latex
 
 
 def _det_text(det: Any, data: dict, lines: list, after: list) -> None:

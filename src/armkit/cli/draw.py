@@ -12,54 +12,49 @@ import numpy as np
 from ..errors import InputError, brief
 from ..model import Robot
 from ._common import (
+    OUTPUT,
+    ROBOT,
+    Command,
     UsageError,
-    add_link_point,
-    add_output,
-    add_q,
-    add_robot,
     emit,
     fmt_vec,
     joint_arg,
     joint_out,
     link_point,
+    link_point_options,
     load_robot,
+    q_option,
 )
+
+DRAW = Command(
+    "draw",
+    help="a picture of the robot at q: links, joints, DH frames, ellipsoids",
+    description="Draw the robot at q: links through the frame origins, revolute joints as "
+    "circles, prismatic joints as squares on their travel, the DH frames {0}..{n} as x/y/z "
+    "triads in red/green/blue, the base and the tool. A planar arm is drawn in 2D, any other "
+    "in 3D with equal scales.",
+    options=(
+        *ROBOT,
+        q_option(),
+        ("--out", dict(metavar="FILE", help="the picture: .png, .svg, .pdf or .jpg (default "
+                       "ROBOT.png here)")),
+        ("--ellipsoid", dict(choices=["velocity", "force"], help="the velocity or force "
+                             "ellipsoid of the position rows at the point")),
+        ("--jacobian", dict(action="store_true", help="the Jacobian's columns (linear part) as "
+                            "arrows at the point (notes §3)")),
+        *link_point_options("the point of --ellipsoid and --jacobian"),
+        ("--view", dict(choices=["auto", "2d", "3d"], default="auto", help="default auto")),
+        ("--no-frames", dict(action="store_true", help="leave the frame triads out")),
+        ("--no-labels", dict(action="store_true", help="leave the {i} labels out")),
+        ("--size", dict(metavar="WxH", default="480x480", help="pixels (default 480x480)")),
+        ("--dpi", dict(type=float, default=100, help="dots per inch (default 100)")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "draw",
-        help="a picture of the robot at q: links, joints, DH frames, ellipsoids",
-        description="Draw the robot at q: links through the frame origins, revolute joints "
-        "as circles, prismatic joints as squares on their travel, the DH frames {0}..{n} "
-        "as x/y/z triads in red/green/blue, the base and the tool. A planar arm is drawn "
-        "in 2D, any other in 3D with equal scales.",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument(
-        "--out",
-        metavar="FILE",
-        help="the picture: .png, .svg, .pdf or .jpg (default ROBOT.png here)",
-    )
-    p.add_argument(
-        "--ellipsoid",
-        choices=["velocity", "force"],
-        help="the velocity or force ellipsoid of the position rows at the point",
-    )
-    p.add_argument(
-        "--jacobian",
-        action="store_true",
-        help="the Jacobian's columns (linear part) as arrows at the point (notes §3)",
-    )
-    add_link_point(p, "the point of --ellipsoid and --jacobian")
-    p.add_argument("--view", choices=["auto", "2d", "3d"], default="auto", help="default auto")
-    p.add_argument("--no-frames", action="store_true", help="leave the frame triads out")
-    p.add_argument("--no-labels", action="store_true", help="leave the {i} labels out")
-    p.add_argument("--size", metavar="WxH", default="480x480", help="pixels (default 480x480)")
-    p.add_argument("--dpi", type=float, default=100, help="dots per inch (default 100)")
-    add_output(p)
-    p.set_defaults(func=cmd_draw)
+    DRAW.add(sub, cmd_draw)
 
 
 def size_arg(text: str) -> tuple[int, int]:

@@ -22,44 +22,45 @@ from ..dynamics import (
 from ..model import Robot
 from ..statics import gravity_torques, joint_torques, payload_torques
 from ._common import (
-    add_output,
-    add_q,
-    add_robot,
+    OUTPUT,
+    ROBOT,
+    Command,
     emit,
     fmt_matrix,
     fmt_vec,
     joint_arg,
     joint_out,
+    q_option,
     robot_arg,
     vector_arg,
 )
 
+DYNAMICS = Command(
+    "dynamics",
+    help="D(q), C(q, qd) qd, g(q), and tau (inverse) or qdd (forward dynamics)",
+    description="The terms of the equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau "
+    "(notes §5) at (q, qd); with --qdd the joint torques tau (recursive Newton-Euler), with "
+    "--tau the joint accelerations qdd (forward dynamics). The model's armature and friction "
+    "are included (--no-friction leaves friction out).",
+    options=(
+        *ROBOT,
+        q_option(),
+        ("--qd", dict(metavar="QD", help="joint velocities (default 0)")),
+        ("--qdd", dict(metavar="QDD", help="joint accelerations: print tau")),
+        ("--tau", dict(metavar="TAU", help="joint torques (forces): print qdd")),
+        ("--payload", dict(metavar="KG", help="a point mass held at the end effector")),
+        ("--wrench", dict(metavar="F", help="f,f,f,n,n,n: the wrench the end effector exerts on "
+                          "its environment (world axes, about the end-effector point; tau gains "
+                          "J^T F)")),
+        ("--no-friction", dict(action="store_true", help="leave the model's friction out")),
+        *OUTPUT,
+    ),
+    exclusive=("--qdd", "--tau"),
+)  # fmt: skip
+
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "dynamics",
-        help="D(q), C(q, qd) qd, g(q), and tau (inverse) or qdd (forward dynamics)",
-        description="The terms of the equations of motion D(q) qdd + C(q, qd) qd + g(q) = "
-        "tau (notes §5) at (q, qd); with --qdd the joint torques tau (recursive "
-        "Newton-Euler), with --tau the joint accelerations qdd (forward dynamics). The "
-        "model's armature and friction are included (--no-friction leaves friction out).",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument("--qd", metavar="QD", help="joint velocities (default 0)")
-    what = p.add_mutually_exclusive_group()
-    what.add_argument("--qdd", metavar="QDD", help="joint accelerations: print tau")
-    what.add_argument("--tau", metavar="TAU", help="joint torques (forces): print qdd")
-    p.add_argument("--payload", metavar="KG", help="a point mass held at the end effector")
-    p.add_argument(
-        "--wrench",
-        metavar="F",
-        help="f,f,f,n,n,n: the wrench the end effector exerts on its environment "
-        "(world axes, about the end-effector point; tau gains J^T F)",
-    )
-    p.add_argument("--no-friction", action="store_true", help="leave the model's friction out")
-    add_output(p)
-    p.set_defaults(func=cmd_dynamics)
+    DYNAMICS.add(sub, cmd_dynamics)
 
 
 def _rates(robot: Robot, text: str | None, deg: bool, what: str) -> np.ndarray:

@@ -13,11 +13,11 @@ from ..kinematics import fk, jacobian
 from ..model import Robot
 from ..transforms import rpy_from_matrix
 from ._common import (
+    JSON,
+    OUTPUT,
+    ROBOT,
+    Command,
     UsageError,
-    add_link_point,
-    add_output,
-    add_q,
-    add_robot,
     emit,
     fmt_matrix,
     fmt_vec,
@@ -26,7 +26,9 @@ from ._common import (
     joint_out,
     joint_units,
     link_point,
+    link_point_options,
     load_robot,
+    q_option,
     robot_and_notes,
     robot_arg,
 )
@@ -34,50 +36,44 @@ from ._common import (
 TWIST_ROWS = ["vx", "vy", "vz", "wx", "wy", "wz"]
 
 
+ROBOTS = Command("robots", help="list the built-in robots", options=(JSON,))
+INFO = Command(
+    "info",
+    help="a robot's DH table, joints, limits and inertias",
+    description="The model: its DH table (or joint placements and axes), limits and inertial "
+    "parameters; for a URDF file also the chain read from its tree and the links lumped into "
+    "it.",
+    options=(
+        *ROBOT,
+        ("--dh", dict(action="store_true", help="also print an equivalent standard DH table (the "
+                      "notes' convention)")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+FK = Command(
+    "fk", help="forward kinematics: T_world_ee at q", options=(*ROBOT, q_option(), *OUTPUT)
+)
+JACOBIAN = Command(
+    "jacobian",
+    help="the geometric Jacobian [J_v; J_w] at q (notes §3)",
+    description="The 6 x n geometric Jacobian: column i is the velocity [v; omega] of the point "
+    "when joint i alone moves at unit speed.",
+    options=(
+        *ROBOT,
+        q_option(),
+        *link_point_options(),
+        ("--frame", dict(choices=["world", "ee", "local"], default="world", help="axes of the "
+                         "result (default world)")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser("robots", help="list the built-in robots")
-    add_output(p, angles=False)
-    p.set_defaults(func=cmd_robots)
-
-    p = sub.add_parser(
-        "info",
-        help="a robot's DH table, joints, limits and inertias",
-        description="The model: its DH table (or joint placements and axes), limits and "
-        "inertial parameters; for a URDF file also the chain read from its tree and the "
-        "links lumped into it.",
-    )
-    add_robot(p)
-    p.add_argument(
-        "--dh",
-        action="store_true",
-        help="also print an equivalent standard DH table (the notes' convention)",
-    )
-    add_output(p)
-    p.set_defaults(func=cmd_info)
-
-    p = sub.add_parser("fk", help="forward kinematics: T_world_ee at q")
-    add_robot(p)
-    add_q(p)
-    add_output(p)
-    p.set_defaults(func=cmd_fk)
-
-    p = sub.add_parser(
-        "jacobian",
-        help="the geometric Jacobian [J_v; J_w] at q (notes §3)",
-        description="The 6 x n geometric Jacobian: column i is the velocity [v; omega] "
-        "of the point when joint i alone moves at unit speed.",
-    )
-    add_robot(p)
-    add_q(p)
-    add_link_point(p)
-    p.add_argument(
-        "--frame",
-        choices=["world", "ee", "local"],
-        default="world",
-        help="axes of the result (default world)",
-    )
-    add_output(p)
-    p.set_defaults(func=cmd_jacobian)
+    ROBOTS.add(sub, cmd_robots)
+    INFO.add(sub, cmd_info)
+    FK.add(sub, cmd_fk)
+    JACOBIAN.add(sub, cmd_jacobian)
 
 
 def cmd_robots(args: argparse.Namespace) -> int:

@@ -7,44 +7,40 @@ import math
 import time
 from typing import Any
 
-from ._common import UsageError, add_robot, robot_arg
+from ._common import ROBOT, Command, UsageError, robot_arg
+
+SAMPLE = Command(
+    "sample",
+    help="a workspace and dexterity map of COUNT random configurations into a Zarr store (on a "
+    "Dask cluster; needs armkit[dask])",
+    description="Draw COUNT configurations within the joint limits and compute, for each, the "
+    "end-effector position, the manipulability and the condition number of the Jacobian, in "
+    "chunks on Dask workers (a LocalCluster of this machine, or the cluster at --scheduler), "
+    "written into the Zarr store --out beside the configurations (q). Run again with the same "
+    "arguments, it skips the chunks already written. armkit.plot.workspace_map(OUT) draws the "
+    "result.",
+    options=(
+        *ROBOT,
+        ("--count", dict(required=True, metavar="N", help="configurations, e.g. 1e9")),
+        ("--out", dict(required=True, metavar="PATH", help="the Zarr store, e.g. ws.zarr")),
+        ("--what", dict(default="position,manipulability,condition", metavar="LIST",
+                        help="quantities: position, manipulability, condition (default all "
+                        "three)")),
+        ("--chunk", dict(default="1e6", metavar="N", help="rows per task (default 1e6)")),
+        ("--seed", dict(default="0", metavar="S", help="the sample's seed (default 0)")),
+        ("--scheduler", dict(metavar="ADDRESS", help="a running Dask scheduler, e.g. "
+                             "tcp://10.0.0.5:8786 (default: a LocalCluster of this machine, one "
+                             "worker per CPU)")),
+        ("--workers", dict(metavar="N", help="LocalCluster: worker processes (default: CPUs)")),
+        ("--timeout", dict(default="10", metavar="S", help="seconds to wait for --scheduler "
+                           "(default 10)")),
+        ("--no-progress", dict(action="store_true", help="no progress bar")),
+    ),
+)  # fmt: skip
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "sample",
-        help="a workspace and dexterity map of COUNT random configurations into a Zarr store "
-        "(on a Dask cluster; needs armkit[dask])",
-        description="Draw COUNT configurations within the joint limits and compute, for each, "
-        "the end-effector position, the manipulability and the condition number of the "
-        "Jacobian, in chunks on Dask workers (a LocalCluster of this machine, or the cluster "
-        "at --scheduler), written into the Zarr store --out beside the configurations (q). "
-        "Run again with the same arguments, it skips the chunks already written. "
-        "armkit.plot.workspace_map(OUT) draws the result.",
-    )
-    add_robot(p)
-    p.add_argument("--count", required=True, metavar="N", help="configurations, e.g. 1e9")
-    p.add_argument("--out", required=True, metavar="PATH", help="the Zarr store, e.g. ws.zarr")
-    p.add_argument(
-        "--what",
-        default="position,manipulability,condition",
-        metavar="LIST",
-        help="quantities: position, manipulability, condition (default all three)",
-    )
-    p.add_argument("--chunk", default="1e6", metavar="N", help="rows per task (default 1e6)")
-    p.add_argument("--seed", default="0", metavar="S", help="the sample's seed (default 0)")
-    p.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a LocalCluster of "
-        "this machine, one worker per CPU)",
-    )
-    p.add_argument("--workers", metavar="N", help="LocalCluster: worker processes (default: CPUs)")
-    p.add_argument(
-        "--timeout", default="10", metavar="S", help="seconds to wait for --scheduler (default 10)"
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_sample)
+    SAMPLE.add(sub, cmd_sample)
 
 
 def _number(text: str, what: str, minimum: float = 1.0, maximum: float = math.inf) -> float:

@@ -16,9 +16,10 @@ from ..errors import InputError, brief
 from ..model import Robot
 from ..trajectory import FIXED, StoppedEarlyWarning, Trajectory
 from ._common import (
+    OUTPUT,
+    ROBOT,
+    Command,
     UsageError,
-    add_output,
-    add_robot,
     emit,
     fmt_vec,
     heading,
@@ -27,7 +28,7 @@ from ._common import (
     robot_arg,
     vector_arg,
 )
-from .view import add_serving, serve
+from .view import SERVING, serve
 
 CONTROLLERS = ("pd", "pd-gravity", "computed-torque")
 METHODS = ("RK45", "DOP853", "RK23", "Radau", "BDF", "LSODA", "rk4", "semi-implicit-euler")
@@ -68,16 +69,23 @@ OPTIONS: tuple[tuple[str, dict[str, Any]], ...] = (
 )  # fmt: skip
 
 
+SIMULATE = Command(
+    "simulate",
+    help=HELP,
+    description=DESCRIPTION,
+    options=(
+        *ROBOT,
+        *OPTIONS,
+        *OUTPUT,
+        ("--view", dict(action="store_true", help="then play it in the browser (armkit view)")),
+        *SERVING,
+    ),
+    exclusive=("--tau", "--controller"),
+)
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser("simulate", help=HELP, description=DESCRIPTION)
-    add_robot(p)
-    torque = p.add_mutually_exclusive_group()
-    for flag, options in OPTIONS:
-        (torque if flag in ("--tau", "--controller") else p).add_argument(flag, **options)
-    add_output(p)
-    p.add_argument("--view", action="store_true", help="then play it in the browser (armkit view)")
-    add_serving(p)
-    p.set_defaults(func=cmd_simulate)
+    SIMULATE.add(sub, cmd_simulate)
 
 
 def _positive(text: str | None, what: str, default: float | None = None) -> float | None:

@@ -15,57 +15,51 @@ from ..statics import (
     wrench_from_torques,
 )
 from ._common import (
+    OUTPUT,
+    ROBOT,
+    Command,
     UsageError,
-    add_link_point,
-    add_output,
-    add_q,
-    add_robot,
     emit,
     fmt_vec,
     joint_arg,
     joint_out,
     joint_units,
     link_point,
+    link_point_options,
+    q_option,
     robot_arg,
     vector_arg,
 )
 
+STATICS = Command(
+    "statics",
+    help="joint torques tau = J^T F for a wrench, a payload and the arm's weight (§4)",
+    description="Joint torques (forces for prismatic joints) that hold the robot still. By "
+    "default the force/moment is what the robot exerts on its environment (the notes' 'way "
+    "one'); with --applied it is applied to the robot ('way two').",
+    options=(
+        *ROBOT,
+        q_option(),
+        ("--force", dict(metavar="FX,FY,FZ", help="force f (N), world axes")),
+        ("--moment", dict(metavar="NX,NY,NZ", help="moment n (N m), world axes")),
+        *link_point_options("the wrench or payload"),
+        ("--applied", dict(action="store_true", help="the wrench is applied to the robot")),
+        ("--payload", dict(metavar="M", type=str, help="hold a point mass of M kg there")),
+        ("--gravity", dict(action="store_true", help="add g(q), the arm's own weight")),
+        ("--capacity", dict(action="store_true", help="the largest payload there within the "
+                            "robot's tau_max (own weight included)")),
+        ("--tau-max", dict(metavar="T1,...", help="torque limits for --capacity: one per joint, "
+                           "or one for every joint")),
+        ("--tau", dict(metavar="T1,...", help="inverse statics: the wrench these joint torques "
+                       "make the robot exert (solves J^T F = tau and says whether it is exact)")),
+        ("--rows", dict(metavar="ROWS", help="with --tau: solve for these rows only, e.g. x,y,z")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "statics",
-        help="joint torques tau = J^T F for a wrench, a payload and the arm's weight (§4)",
-        description="Joint torques (forces for prismatic joints) that hold the robot still. "
-        "By default the force/moment is what the robot exerts on its environment (the "
-        "notes' 'way one'); with --applied it is applied to the robot ('way two').",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument("--force", metavar="FX,FY,FZ", help="force f (N), world axes")
-    p.add_argument("--moment", metavar="NX,NY,NZ", help="moment n (N m), world axes")
-    add_link_point(p, "the wrench or payload")
-    p.add_argument("--applied", action="store_true", help="the wrench is applied to the robot")
-    p.add_argument("--payload", metavar="M", type=str, help="hold a point mass of M kg there")
-    p.add_argument("--gravity", action="store_true", help="add g(q), the arm's own weight")
-    p.add_argument(
-        "--capacity", action="store_true",
-        help="the largest payload there within the robot's tau_max (own weight included)",
-    )  # fmt: skip
-    p.add_argument(
-        "--tau-max",
-        metavar="T1,...",
-        help="torque limits for --capacity: one per joint, or one for every joint",
-    )
-    p.add_argument(
-        "--tau", metavar="T1,...",
-        help="inverse statics: the wrench these joint torques make the robot exert "
-        "(solves J^T F = tau and says whether it is exact)",
-    )  # fmt: skip
-    p.add_argument(
-        "--rows", metavar="ROWS", help="with --tau: solve for these rows only, e.g. x,y,z"
-    )
-    add_output(p)
-    p.set_defaults(func=cmd_statics)
+    STATICS.add(sub, cmd_statics)
 
 
 def cmd_statics(args: argparse.Namespace) -> int:

@@ -9,94 +9,76 @@ import numpy as np
 
 from .._inputs import TWIST_ROWS, task_rows
 from ._common import (
+    OUTPUT,
+    ROBOT,
+    Command,
+    Option,
     UsageError,
-    add_link_point,
-    add_output,
-    add_q,
-    add_robot,
     emit,
     fmt_vec,
     joint_arg,
     joint_out,
     joint_units,
     link_point,
+    link_point_options,
+    q_option,
     robot_arg,
     vector_arg,
 )
 
+#: ``--rows``: which rows of the task (of J) to take.
+ROWS: Option = ("--rows", dict(metavar="ROWS", help="task rows: names (vx,vy,vz,wx,wy,wz; "
+                "x,y,z; position; orientation) or indices 0-5, comma-separated"))  # fmt: skip
+VELOCITY = Command(
+    "velocity",
+    help="joint velocities for a task velocity: solve xdot = J qdot (notes §1)",
+    description="Solve xdot = J qdot for qdot and say whether the answer is exact: the inverse "
+    "(square J), the left pseudoinverse (tall: maybe no exact solution) or the right "
+    "pseudoinverse (fat: the minimum-norm solution).",
+    options=(
+        *ROBOT,
+        q_option(),
+        ("--xdot", dict(required=True, metavar="V", help="task velocity, one value per row in "
+                        "--rows (default all six: vx,vy,vz,wx,wy,wz; m/s and rad/s)")),
+        ROWS,
+        *link_point_options("the point whose velocity is asked for"),
+        ("--method", dict(choices=["auto", "inverse", "left_pinv", "right_pinv", "svd", "damped"],
+                          default="auto", help="how to solve (default auto: chosen from J's "
+                          "shape and rank)")),
+        ("--damping", dict(type=float, metavar="L", help="damped least squares, lambda")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+SINGULAR = Command(
+    "singular",
+    help="singularity report at q: rank, singular values, lost directions",
+    description="Rank, singular values, manipulability, condition number, the task directions "
+    "the arm cannot move in and the joint motions that move nothing, for J and for J_v and "
+    "J_w separately.",
+    options=(*ROBOT, q_option(), ROWS, *link_point_options(), *OUTPUT),
+)
+IK = Command(
+    "ik",
+    help="inverse kinematics: q for a target position (and orientation)",
+    description="Numerical inverse kinematics (damped Newton / Levenberg-Marquardt with joint "
+    "limits and random restarts). With three target values only the position is matched.",
+    options=(
+        *ROBOT,
+        ("--target", dict(required=True, metavar="X,Y,Z[,R,P,Y]", help="target position (m) "
+                          "and optionally roll, pitch, yaw (rad, or deg with --deg)")),
+        q_option("--q0", required=False),
+        ROWS,
+        ("--tol", dict(type=float, default=1e-10, help="error tolerance (default 1e-10)")),
+        ("--seed", dict(type=int, default=0, help="seed of the random restarts")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "velocity",
-        help="joint velocities for a task velocity: solve xdot = J qdot (notes §1)",
-        description="Solve xdot = J qdot for qdot and say whether the answer is exact: the "
-        "inverse (square J), the left pseudoinverse (tall: maybe no exact solution) or the "
-        "right pseudoinverse (fat: the minimum-norm solution).",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument(
-        "--xdot",
-        required=True,
-        metavar="V",
-        help="task velocity, one value per row in --rows (default all six: vx,vy,vz,wx,wy,wz; "
-        "m/s and rad/s)",
-    )
-    _add_rows(p)
-    add_link_point(p, "the point whose velocity is asked for")
-    p.add_argument(
-        "--method",
-        choices=["auto", "inverse", "left_pinv", "right_pinv", "svd", "damped"],
-        default="auto",
-        help="how to solve (default auto: chosen from J's shape and rank)",
-    )
-    p.add_argument("--damping", type=float, metavar="L", help="damped least squares, lambda")
-    add_output(p)
-    p.set_defaults(func=cmd_velocity)
-
-    p = sub.add_parser(
-        "singular",
-        help="singularity report at q: rank, singular values, lost directions",
-        description="Rank, singular values, manipulability, condition number, the task "
-        "directions the arm cannot move in and the joint motions that move nothing, for "
-        "J and for J_v and J_w separately.",
-    )
-    add_robot(p)
-    add_q(p)
-    _add_rows(p)
-    add_link_point(p)
-    add_output(p)
-    p.set_defaults(func=cmd_singular)
-
-    p = sub.add_parser(
-        "ik",
-        help="inverse kinematics: q for a target position (and orientation)",
-        description="Numerical inverse kinematics (damped Newton / Levenberg-Marquardt with "
-        "joint limits and random restarts). With three target values only the position is "
-        "matched.",
-    )
-    add_robot(p)
-    p.add_argument(
-        "--target",
-        required=True,
-        metavar="X,Y,Z[,R,P,Y]",
-        help="target position (m) and optionally roll, pitch, yaw (rad, or deg with --deg)",
-    )
-    add_q(p, required=False, name="--q0")
-    _add_rows(p)
-    p.add_argument("--tol", type=float, default=1e-10, help="error tolerance (default 1e-10)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random restarts")
-    add_output(p)
-    p.set_defaults(func=cmd_ik)
-
-
-def _add_rows(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--rows",
-        metavar="ROWS",
-        help="task rows: names (vx,vy,vz,wx,wy,wz; x,y,z; position; orientation) or "
-        "indices 0-5, comma-separated",
-    )
+    VELOCITY.add(sub, cmd_velocity)
+    SINGULAR.add(sub, cmd_singular)
+    IK.add(sub, cmd_ik)
 
 
 def _rows(text: str | None) -> tuple[int, ...]:

@@ -6,38 +6,43 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._common import UsageError, add_q, add_robot, joint_arg, robot_and_notes
+from ._common import (
+    ROBOT,
+    Command,
+    Option,
+    UsageError,
+    joint_arg,
+    q_option,
+    robot_and_notes,
+)
+
+#: ``--port``, ``--host`` and ``--open`` (also ``armkit simulate --view``'s).
+SERVING: tuple[Option, ...] = (
+    ("--port", dict(metavar="N", help="the port (default: the first free one from 8080)")),
+    ("--host", dict(metavar="H", default="127.0.0.1", help="the address to listen on (default "
+                    "127.0.0.1: this machine only; any other is seen by anyone on that "
+                    "network)")),
+    ("--open", dict(action="store_true", help="open the page in the browser")),
+)  # fmt: skip
+VIEW = Command(
+    "view",
+    help="the robot in the browser: sliders, frames, Jacobian, ellipsoids, readouts",
+    description="Serve an interactive view of the robot (viser; pip install 'armkit[view]'): a "
+    "slider per joint, the frames, the Jacobian's columns, the velocity and force ellipsoids, "
+    "the workspace, and the numbers at q (T_world_ee, rank, sigma_min, condition number, the "
+    "singularity report, gravity torques, tau = J^T F). Prints the page's URL on its first "
+    "line and serves until Ctrl-C. A URDF file is drawn with its visual meshes.",
+    options=(
+        *ROBOT,
+        q_option(required=False),
+        *SERVING,
+        ("--deg", dict(action="store_true", help="--q in degrees")),
+    ),
+)
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "view",
-        help="the robot in the browser: sliders, frames, Jacobian, ellipsoids, readouts",
-        description="Serve an interactive view of the robot (viser; pip install "
-        "'armkit[view]'): a slider per joint, the frames, the Jacobian's columns, the "
-        "velocity and force ellipsoids, the workspace, and the numbers at q (T_world_ee, "
-        "rank, sigma_min, condition number, the singularity report, gravity torques, "
-        "tau = J^T F). Prints the page's URL on its first line and serves until Ctrl-C. "
-        "A URDF file is drawn with its visual meshes.",
-    )
-    add_robot(p)
-    add_q(p, required=False)
-    add_serving(p)
-    p.add_argument("--deg", action="store_true", help="--q in degrees")
-    p.set_defaults(func=cmd_view)
-
-
-def add_serving(p: argparse.ArgumentParser) -> None:
-    """``--port``, ``--host`` and ``--open`` (also ``armkit simulate --view``'s)."""
-    p.add_argument("--port", metavar="N", help="the port (default: the first free one from 8080)")
-    p.add_argument(
-        "--host",
-        metavar="H",
-        default="127.0.0.1",
-        help="the address to listen on (default 127.0.0.1: this machine only; any other is "
-        "seen by anyone on that network)",
-    )
-    p.add_argument("--open", action="store_true", help="open the page in the browser")
+    VIEW.add(sub, cmd_view)
 
 
 def port_arg(text: str | None) -> int | None:

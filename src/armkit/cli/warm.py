@@ -5,20 +5,20 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._common import UsageError
+from ._common import Command, UsageError
+
+WARM = Command(
+    "warm",
+    help="compile armkit's kernels now, on every core (once after an install)",
+    description="numba compiles each of armkit's kernels the first time it is used and caches "
+    "it; this compiles them all now, in two processes where there are two CPUs, so that no "
+    "later call waits (make demo and make test run it first). Run again, it only loads them.",
+    options=(("--jobs", dict(metavar="N", help="processes to use (default: the CPUs)")),),
+)
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "warm",
-        help="compile armkit's kernels now, on every core (once after an install)",
-        description="numba compiles each of armkit's kernels the first time it is used and "
-        "caches it; this compiles them all now, in two processes where there are two CPUs, so "
-        "that no later call waits (make demo and make test run it first). Run again, it "
-        "only loads them.",
-    )
-    p.add_argument("--jobs", metavar="N", help="processes to use (default: the CPUs)")
-    p.set_defaults(func=cmd_warm)
+    WARM.add(sub, cmd_warm)
 
 
 def cmd_warm(args: argparse.Namespace) -> int:
