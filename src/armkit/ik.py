@@ -159,37 +159,13 @@ def ik(
     if k == 0:
         raise InputError("link 0 is the base frame {0}: no joint moves it; give a link 1..n")
 
-    T = as_float_array(T_target, "T_target")
-    if T.ndim < 2 or T.shape[-2:] != (4, 4):
-        raise InputError(
-            f"T_target must be a homogeneous transform of shape (4, 4) or (..., 4, 4); "
-            f"got shape {T.shape}"
-        )
-    if q0 is None:
-        Q0 = _MIDDLE.get(k)
-        if Q0 is None:
-            Q0 = _MIDDLE.setdefault(k, np.full(k, np.nan))  # the kernel starts mid-range
-        rest = _middle(robot)[k:] if k < n else None
-    else:
-        Q0 = as_float_array(q0, "q0")
-        if Q0.ndim == 0 or Q0.shape[-1] != n:
-            raise InputError(
-                f"q0 must have shape ({n},) or (..., {n}) for robot {brief(robot.name, 40)}; "
-                f"got shape {Q0.shape}"
-            )
-        check_finite(Q0, "q0")
-        rest, Q0 = Q0[..., k:], Q0[..., :k]
+    T = _targets(T_target)
+    Q0, rest = _starts(robot, q0, k)
     model = robot.packed if joint_limits else with_changes(robot.packed, joint_limits=False)
     if X is not None:
         model = sub_chain(model, k, X)  # the joints that move the frame, the frame as tool
-    if T.ndim == 2 and Q0.ndim == 1:  # one target: no broadcasting to pay for
-        batch: tuple[int, ...] = ()
-        N, Tb, Qb = 1, T.reshape(1, 4, 4), Q0[None]
-    else:
-        batch = _broadcast(T, Q0)
-        N = int(np.prod(batch))
-        Tb = np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4)  # (call() makes them
-        Qb = np.broadcast_to(Q0, (*batch, k)).reshape(-1, k)  # writable and contiguous)
+    batch, Tb, Qb = _rows_of(T, Q0, k)
+    N = Tb.shape[0]
     Q = np.empty((N, k))
     info = np.empty((N, kb.IK_INFO))
     stop = np.zeros(1)
@@ -206,6 +182,53 @@ def ik(
                             np.unravel_index(b, batch) if batch else ())  # fmt: skip
     if k < n:
         Q = np.concatenate([Q, np.broadcast_to(rest, (*batch, n - k)).reshape(N, n - k)], axis=1)
+    return _result(Q, info, batch, labels, tol)
+
+
+def _targets(T_target: ArrayLike) -> Array:
+    """The targets as floats, checked to be ``(4, 4)`` or ``(..., 4, 4)``."""
+    T = as_float_array(T_target, "T_target")
+    if T.ndim < 2 or T.shape[-2:] != (4, 4):
+        raise InputError(
+            f"T_target must be a homogeneous transform of shape (4, 4) or (..., 4, 4); "
+            f"got shape {T.shape}"
+        )
+    return T
+
+
+def _starts(robot: Robot, q0: ArrayLike | None, k: int) -> tuple[Array, Array | None]:
+    """The starts of joints 1..k (NaN: the kernel starts mid-range) and the values the
+    joints after k keep (``q0``'s, or mid-range; None when k is n)."""
+    n = robot.n
+    if q0 is None:
+        Q0 = _MIDDLE.get(k)
+        if Q0 is None:
+            Q0 = _MIDDLE.setdefault(k, np.full(k, np.nan))
+        return Q0, (_middle(robot)[k:] if k < n else None)
+    Q0 = as_float_array(q0, "q0")
+    if Q0.ndim == 0 or Q0.shape[-1] != n:
+        raise InputError(
+            f"q0 must have shape ({n},) or (..., {n}) for robot {brief(robot.name, 40)}; "
+            f"got shape {Q0.shape}"
+        )
+    check_finite(Q0, "q0")
+    return Q0[..., :k], Q0[..., k:]
+
+
+def _rows_of(T: Array, Q0: Array, k: int) -> tuple[tuple[int, ...], Array, Array]:
+    """The batch shape, and the targets ``(N, 4, 4)`` and starts ``(N, k)`` broadcast
+    against each other as rows (call() makes them writable and contiguous)."""
+    if T.ndim == 2 and Q0.ndim == 1:  # one target: no broadcasting to pay for
+        return (), T.reshape(1, 4, 4), Q0[None]
+    batch = _broadcast(T, Q0)
+    N = int(np.prod(batch))
+    Tb = np.broadcast_to(T, (*batch, 4, 4)).reshape(N, 4, 4)
+    return batch, Tb, np.broadcast_to(Q0, (*batch, k)).reshape(-1, k)
+
+
+def _result(Q: Array, info: Array, batch: tuple[int, ...], labels: Any, tol: float) -> IKResult:
+    """The IKResult of the solved rows ``Q`` and their ``info`` rows, in the batch's shape
+    (plain numbers for one target)."""
     if not batch:
         return IKResult(
             q=Q[0], success=bool(info[0, kb.IK_SUCCESS]), error=float(info[0, kb.IK_ERROR]),
@@ -216,7 +239,7 @@ def ik(
         )  # fmt: skip
     info = info.reshape(*batch, kb.IK_INFO)
     return IKResult(
-        q=Q.reshape(*batch, n),
+        q=Q.reshape(*batch, Q.shape[-1]),
         success=info[..., kb.IK_SUCCESS] > 0,
         error=info[..., kb.IK_ERROR].copy(),
         position_error=info[..., kb.IK_POSITION_ERROR].copy(),

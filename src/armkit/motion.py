@@ -154,38 +154,10 @@ def resolved_rate(
     if damping is not None:
         damping = number(damping, "damping", minimum=0.0)
     q = Q[0].copy()
-    T_d = fk(robot, q)
-    if target is not None:
-        T_d = as_float_array(target, "target")
-        if T_d.shape != (4, 4) or not np.all(np.isfinite(T_d)):
-            raise InputError(f"target must be a finite (4, 4) transform; got shape {T_d.shape}")
-        T_d = rigid_transforms(T_d, "target")
-        duration = 10.0 if duration is None else duration
-        velocity: Callable[[float], Array] = lambda t: np.zeros(len(idx))  # noqa: E731
-    else:
-        duration = 1.0 if duration is None else duration
-        velocity = _velocity_function(xdot, len(idx), labels)
-    duration = number(duration, "duration", above=0.0)
-    with np.errstate(over="ignore"):
-        ratio = duration / dt
-    if not ratio <= MAX_STEPS:
-        raise InputError(
-            f"duration / dt = {ratio:.3g} steps; resolved_rate takes at most "
-            f"{MAX_STEPS:,} (a longer dt, or a shorter duration)"
-        )
-    steps = int(np.ceil(ratio - 1e-9))
+    T_d, velocity, duration = _goal(robot, q, target, xdot, duration, labels)
+    steps = _step_count(duration, dt)
     n = robot.n
-    lim = robot.qlim if joint_limits else np.tile([-np.inf, np.inf], (n, 1))
-    outside = (q < lim[:, 0]) | (q > lim[:, 1])
-    if outside.any():
-        j = int(np.argmax(outside))
-        raise InputError(
-            f"q0[{j}] = {q[j]:.6g} is outside joint {j + 1}'s limits [{lim[j, 0]:.6g}, "
-            f"{lim[j, 1]:.6g}]; start within them (or joint_limits=False)"
-        )
-    qd_max = np.array([lk.qd_max if lk.qd_max else np.inf for lk in robot.links])
-    if not speed_limits:
-        qd_max[:] = np.inf
+    lim, qd_max = _limits(robot, q, joint_limits, speed_limits)
 
     ts, qs, qds, errs, conds, lims = [], [], [], [], [], []
     reached = False
@@ -201,63 +173,38 @@ def resolved_rate(
         errs.append(err)
         if target is not None and err < tol:
             reached = True
-        held = np.zeros(n, dtype=bool)
-        qd = np.zeros(n)
-        cond = 0.0
         if not reached and step < steps:
-            # Solve; a joint that would cross a limit moves onto it and stops there, and the
-            # step is solved again for the other joints with what is left to do.
-            with np.errstate(over="ignore", invalid="ignore"):
-                want = xd + gain * e
-            if not np.all(np.isfinite(want)):
-                raise InputError(
-                    f"resolved_rate: at t = {t:.4g} s the commanded velocity xdot + gain * e is "
-                    f"beyond float64's range (error {err:.3g}, gain {gain:.3g}): the target is "
-                    "too far or the gain too large"
-                )
-            fixed = np.zeros(n)  # velocities of the held joints (onto their limits)
-            for _ in range(n + 1):
-                with np.errstate(over="ignore", invalid="ignore"):
-                    rest = want - J @ fixed
-                sol = solve_velocity(np.where(held, 0.0, J), rest, damping=damping)
-                qd = np.where(held, fixed, sol.qdot)
-                q_next = q + qd * dt
-                over = ~held & ((q_next > lim[:, 1]) | (q_next < lim[:, 0]))
-                if not over.any():
-                    break
-                bound = np.where(q_next > lim[:, 1], lim[:, 1], lim[:, 0])
-                fixed = np.where(over, (bound - q) / dt, fixed)
-                held |= over
-            cond = float(sol.condition)
-            worst = np.max(np.abs(qd) / qd_max)
-            if worst > 1.0:
-                qd = qd / worst
-            with np.errstate(over="ignore", invalid="ignore"):
-                q = np.clip(q + qd * dt, lim[:, 0], lim[:, 1])
-            if not np.all(np.isfinite(q)):
-                raise InputError(
-                    f"resolved_rate: at t = {t:.4g} s the joint values left float64's range "
-                    f"(|qdot| up to {np.abs(qd).max():.3g}): the task velocity, the gain or "
-                    "dt is too large"
-                )
-        else:
+            want = _command(xd, e, gain, t, err)
+            qd, held, cond = _within_limits(J, want, q, lim, dt, damping)
+            q, qd = _move(q, qd, qd_max, lim, dt, t)
+        else:  # the last sample, or the target reached: no step
+            qd, held = np.zeros(n), np.zeros(n, dtype=bool)
             cond = float(solve_velocity(J, np.zeros(len(idx))).condition)
         conds.append(cond)
         qds.append(qd)
         lims.append(held)
         if xdot is not None:  # the desired pose moves with the commanded twist
-            with np.errstate(over="ignore", invalid="ignore"):
-                T_d = _advance(T_d, xd, idx, dt)
-            if not np.all(np.isfinite(T_d)):
-                raise InputError(
-                    f"resolved_rate: at t = {t:.4g} s the desired pose left float64's range: "
-                    f"xdot (up to {np.abs(xd).max():.3g}) is too large"
-                )
+            T_d = _advance(T_d, xd, idx, dt, t)
         if reached:
             break
-    cond_arr = np.array(conds)
     if xdot is not None:
         reached = bool(max(errs) < tol)
+    return _motion(ts, qs, qds, errs, conds, lims, cond_warn, reached, labels)
+
+
+def _motion(
+    ts: list[float],
+    qs: list[Array],
+    qds: list[Array],
+    errs: list[float],
+    conds: list[float],
+    lims: list[Array],
+    cond_warn: float,
+    reached: bool,
+    labels: tuple[str, ...],
+) -> Motion:
+    """The Motion of the samples (time, q, qdot, error, condition number, held joints)."""
+    cond_arr = np.array(conds)
     return Motion(
         t=np.array(ts),
         q=np.array(qs),
@@ -273,6 +220,117 @@ def resolved_rate(
 
 #: Most steps of one resolved-rate motion.
 MAX_STEPS = 1_000_000
+
+
+def _goal(
+    robot: Robot,
+    q: Array,
+    target: ArrayLike | None,
+    xdot: Any,
+    duration: float | None,
+    labels: tuple[str, ...],
+) -> tuple[Array, Callable[[float], Array], float]:
+    """The desired pose to start from (the target's, or ``fk(q0)`` to move with ``xdot``),
+    the task velocity to follow as a function of time, and the duration (default 10 s
+    to reach a target, 1 s to follow a velocity)."""
+    from .kinematics import fk
+
+    if xdot is not None:
+        velocity = _velocity_function(xdot, len(labels), labels)
+        return fk(robot, q), velocity, number(1.0 if duration is None else duration,
+                                               "duration", above=0.0)  # fmt: skip
+    T_d = as_float_array(target, "target")
+    if T_d.shape != (4, 4) or not np.all(np.isfinite(T_d)):
+        raise InputError(f"target must be a finite (4, 4) transform; got shape {T_d.shape}")
+    T_d = rigid_transforms(T_d, "target")
+    duration = number(10.0 if duration is None else duration, "duration", above=0.0)
+    return T_d, lambda t: np.zeros(len(labels)), duration
+
+
+def _step_count(duration: float, dt: float) -> int:
+    """How many steps of ``dt`` make ``duration`` (at most :data:`MAX_STEPS`)."""
+    with np.errstate(over="ignore"):
+        ratio = duration / dt
+    if not ratio <= MAX_STEPS:
+        raise InputError(
+            f"duration / dt = {ratio:.3g} steps; resolved_rate takes at most "
+            f"{MAX_STEPS:,} (a longer dt, or a shorter duration)"
+        )
+    return int(np.ceil(ratio - 1e-9))
+
+
+def _limits(robot: Robot, q: Array, joint_limits: bool, speed_limits: bool) -> tuple[Array, Array]:
+    """The joint limits ``(n, 2)`` and speed limits ``(n,)`` that hold (infinite where
+    not asked for); a start outside the joint limits is refused."""
+    n = robot.n
+    lim = robot.qlim if joint_limits else np.tile([-np.inf, np.inf], (n, 1))
+    outside = (q < lim[:, 0]) | (q > lim[:, 1])
+    if outside.any():
+        j = int(np.argmax(outside))
+        raise InputError(
+            f"q0[{j}] = {q[j]:.6g} is outside joint {j + 1}'s limits [{lim[j, 0]:.6g}, "
+            f"{lim[j, 1]:.6g}]; start within them (or joint_limits=False)"
+        )
+    qd_max = np.array([lk.qd_max if lk.qd_max else np.inf for lk in robot.links])
+    if not speed_limits:
+        qd_max[:] = np.inf
+    return lim, qd_max
+
+
+def _command(xd: Array, e: Array, gain: float, t: float, err: float) -> Array:
+    """The commanded task velocity ``xdot_d + gain * e`` (refused beyond float64's range)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        want = xd + gain * e
+    if not np.all(np.isfinite(want)):
+        raise InputError(
+            f"resolved_rate: at t = {t:.4g} s the commanded velocity xdot + gain * e is "
+            f"beyond float64's range (error {err:.3g}, gain {gain:.3g}): the target is "
+            "too far or the gain too large"
+        )
+    return want
+
+
+def _move(
+    q: Array, qd: Array, qd_max: Array, lim: Array, dt: float, t: float
+) -> tuple[Array, Array]:
+    """One step: ``qdot`` scaled down so that no joint exceeds its speed limit, then
+    ``q + qdot dt`` within the joint limits; returns the new ``q`` and that ``qdot``."""
+    worst = np.max(np.abs(qd) / qd_max)
+    if worst > 1.0:
+        qd = qd / worst
+    with np.errstate(over="ignore", invalid="ignore"):
+        q = np.clip(q + qd * dt, lim[:, 0], lim[:, 1])
+    if not np.all(np.isfinite(q)):
+        raise InputError(
+            f"resolved_rate: at t = {t:.4g} s the joint values left float64's range "
+            f"(|qdot| up to {np.abs(qd).max():.3g}): the task velocity, the gain or "
+            "dt is too large"
+        )
+    return q, qd
+
+
+def _within_limits(
+    J: Array, want: Array, q: Array, lim: Array, dt: float, damping: float | None
+) -> tuple[Array, Array, float]:
+    """Solve ``J qdot = want`` for one step: a joint that would cross a limit moves onto it
+    and stops there, and the step is solved again for the other joints with what is left
+    to do. Returns ``qdot``, the held joints and the condition number of the last solve."""
+    n = len(q)
+    held = np.zeros(n, dtype=bool)
+    fixed = np.zeros(n)  # velocities of the held joints (onto their limits)
+    for _ in range(n + 1):
+        with np.errstate(over="ignore", invalid="ignore"):
+            rest = want - J @ fixed
+        sol = solve_velocity(np.where(held, 0.0, J), rest, damping=damping)
+        qd = np.where(held, fixed, sol.qdot)
+        q_next = q + qd * dt
+        over = ~held & ((q_next > lim[:, 1]) | (q_next < lim[:, 0]))
+        if not over.any():
+            break
+        bound = np.where(q_next > lim[:, 1], lim[:, 1], lim[:, 0])
+        fixed = np.where(over, (bound - q) / dt, fixed)
+        held |= over
+    return qd, held, float(sol.condition)
 
 
 def _velocity_function(xdot: Any, m: int, labels: tuple[str, ...]) -> Callable[[float], Array]:
@@ -292,9 +350,22 @@ def _velocity_function(xdot: Any, m: int, labels: tuple[str, ...]) -> Callable[[
     return lambda t: const
 
 
-def _advance(T_d: Array, xd: Array, idx: list[int], dt: float) -> Array:
+def _advance(T_d: Array, xd: Array, idx: list[int], dt: float, t: float) -> Array:
     """Move the desired pose by the commanded rows of the twist for ``dt``: ``p += v dt``,
-    ``R <- exp([omega dt]x) R`` (rows not controlled do not move)."""
+    ``R <- exp([omega dt]x) R`` (rows not controlled do not move); refused beyond
+    float64's range."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = _advanced(T_d, xd, idx, dt)
+    if not np.all(np.isfinite(out)):
+        raise InputError(
+            f"resolved_rate: at t = {t:.4g} s the desired pose left float64's range: "
+            f"xdot (up to {np.abs(xd).max():.3g}) is too large"
+        )
+    return out
+
+
+def _advanced(T_d: Array, xd: Array, idx: list[int], dt: float) -> Array:
+    """The desired pose moved by the commanded twist for ``dt`` (:func:`_advance`)."""
     xi = np.zeros(6)
     xi[idx] = xd
     v, w = xi[:3], xi[3:]

@@ -253,6 +253,19 @@ def solve_velocity(
             f"xdot must have shape ({m},) or (..., {m}) to match J of shape {Jm.shape} "
             f"(one entry per row of J); got shape {xd.shape}"
         )
+    damping, rc, cond_max = _options(method, damping, rcond, cond_max, m, n)
+    batch, zz = _batch_and_z(Jm, xd, z)
+    lam_in = -1.0 if damping is None else damping
+    if not batch:  # one matrix: straight into the kernel
+        return _solve_one(Jm, xd, method, lam_in, m, n, rc, cond_max, zz)
+    return _solve_batch(Jm, xd, zz, batch, method, lam_in, rc, cond_max)
+
+
+def _options(
+    method: Any, damping: Any, rcond: Any, cond_max: Any, m: int, n: int
+) -> tuple[float | None, float, float]:
+    """``method`` checked (and, for a case of the notes, J's shape), and ``damping``,
+    ``rcond`` and ``cond_max`` as numbers: ``(damping, rcond, cond_max)``."""
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {brief(method)}")
     if damping is not None:
@@ -266,11 +279,18 @@ def solve_velocity(
         _check_case(method, m, n, np.full(1, min(m, n)), ())  # the shape; rank comes later
     if cond_max is not COND_MAX:
         cond_max = number(cond_max, "cond_max", minimum=1.0)
+    return damping, rc, cond_max
+
+
+def _batch_and_z(Jm: Array, xd: Array, z: ArrayLike | None) -> tuple[tuple[int, ...], Any]:
+    """The batch shape of J, xdot and z broadcast together, and z as floats (checked) or
+    None."""
+    n = Jm.shape[-1]
+    if z is None and Jm.ndim == 2 and xd.ndim == 1:
+        return (), None  # the common case, without broadcast_shapes' cost
     arrays = [Jm.shape[:-2], xd.shape[:-1]]
     zz = None
-    if z is None and Jm.ndim == 2 and xd.ndim == 1:
-        batch: tuple[int, ...] = ()  # the common case, without broadcast_shapes' cost
-    elif z is not None:
+    if z is not None:
         zz = as_float_array(z, "z")
         if zz.ndim == 0 or zz.shape[-1] != n:
             raise InputError(
@@ -278,21 +298,30 @@ def solve_velocity(
                 f"got shape {zz.shape}"
             )
         arrays.append(zz.shape[:-1])
-    if z is not None or Jm.ndim != 2 or xd.ndim != 1:
-        try:
-            batch = np.broadcast_shapes(*arrays)
-        except ValueError:
-            raise InputError(
-                f"batch shapes do not broadcast (J: {Jm.shape}, xdot: {xd.shape}"
-                + (f", z: {zz.shape})" if zz is not None else ")")
-            ) from None
+    try:
+        return np.broadcast_shapes(*arrays), zz
+    except ValueError:
+        raise InputError(
+            f"batch shapes do not broadcast (J: {Jm.shape}, xdot: {xd.shape}"
+            + (f", z: {zz.shape})" if zz is not None else ")")
+        ) from None
 
+
+def _solve_batch(
+    Jm: Array,
+    xd: Array,
+    zz: Array | None,
+    batch: tuple[int, ...],
+    method: str,
+    lam_in: float,
+    rc: float,
+    cond_max: float,
+) -> VelocitySolution:
+    """A batch of matrices, broadcast to ``batch``, through the batch kernel."""
+    m, n = Jm.shape[-2:]
+    k = min(m, n)
     kern = kernels().velocity
     code = kb.METHOD_CODES[method]
-    lam_in = -1.0 if damping is None else damping
-    k = min(m, n)
-    if not batch:  # one matrix: straight into the kernel
-        return _solve_one(Jm, xd, method, lam_in, m, n, rc, cond_max, zz)
     N = int(np.prod(batch))
     Jb = writable(np.broadcast_to(Jm, (*batch, m, n)).reshape(N, m, n))
     xb = writable(np.broadcast_to(xd, (*batch, m)).reshape(N, m))

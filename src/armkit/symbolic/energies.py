@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -78,6 +79,53 @@ def euler_lagrange(
         KineticEnergyWarning: D is not positive definite (K is not a valid kinetic energy);
             ``.positive_definite`` is then False.
     """
+    qs, qds, qdds, Ke, Pe = _variables(K, P, q, qd, qdd)
+    D = _quadratic_form(Ke, qds)
+    n = len(qs)
+    simp = (lambda e: _simplify(e)) if flag(simplify, "simplify") else (lambda e: e)
+    L = Ke - Pe
+    steps, tau = [], []
+    for k in range(n):
+        p = sp.expand(sp.diff(L, qds[k]))
+        dt = sum(
+            (sp.diff(p, qs[j]) * qds[j] + sp.diff(p, qds[j]) * qdds[j] for j in range(n)), sp.S.Zero
+        )
+        r = sp.diff(L, qs[k])
+        steps.append((simp(p), simp(dt), simp(r)))
+        tau.append(simp(dt - r))
+    g = [simp(sp.diff(Pe, qs[k])) for k in range(n)]
+    C = _coriolis(D, qs, qds, simp)
+    Dm = sp.ImmutableMatrix(n, n, [simp(x) for x in D])
+    pd, note = _positive_definite(Dm, qs)
+    notes = ()
+    if pd is False:
+        message = (
+            f"euler_lagrange: K = {Ke} is not a valid kinetic energy: D = {Dm.tolist()} is not "
+            f"positive definite ({note}); the equations follow from it all the same"
+        )
+        warnings.warn(message, KineticEnergyWarning, stacklevel=2)
+        notes = (f"K is not a valid kinetic energy: D is not positive definite ({note})",)
+    elif pd is None:
+        notes = (f"whether D is positive definite was not decided ({note})",)
+    return EquationsOfMotion(
+        D=Dm,
+        C=sp.ImmutableMatrix(C),
+        g=sp.ImmutableMatrix(g),
+        tau=sp.ImmutableMatrix(tau),
+        q=qs,
+        qd=qds,
+        qdd=qdds,
+        K=Ke,
+        P=Pe,
+        positive_definite=pd,
+        notes=notes,
+        steps=tuple(steps),
+    )
+
+
+def _variables(K: Any, P: Any, q: Any, qd: Any, qdd: Any) -> tuple[Any, Any, Any, Any, Any]:
+    """The joint variables, velocities and accelerations as symbols, and K and P as
+    expressions in them, checked: ``(q, qd, qdd, K, P)``."""
     qs = to_symbols(q, "euler_lagrange: q")
     qds = to_symbols(qd, "euler_lagrange: qd")
     if len(qs) != len(qds):
@@ -107,22 +155,14 @@ def euler_lagrange(
             f"euler_lagrange: P must depend on the joint variables only; it depends on the "
             f"velocities {in_P} (P = {Pe})"
         )
-    D = _quadratic_form(Ke, qds)
+    return qs, qds, qdds, Ke, Pe
+
+
+def _coriolis(D: Any, qs: Any, qds: Any, simp: Callable[[Any], Any]) -> list[list[Any]]:
+    """C of D's Christoffel symbols: ``C_kj = sum_i c_ijk qd_i``."""
     n = len(qs)
-    simp = (lambda e: _simplify(e)) if flag(simplify, "simplify") else (lambda e: e)
-    L = Ke - Pe
-    steps, tau = [], []
-    for k in range(n):
-        p = sp.expand(sp.diff(L, qds[k]))
-        dt = sum(
-            (sp.diff(p, qs[j]) * qds[j] + sp.diff(p, qds[j]) * qdds[j] for j in range(n)), sp.S.Zero
-        )
-        r = sp.diff(L, qs[k])
-        steps.append((simp(p), simp(dt), simp(r)))
-        tau.append(simp(dt - r))
-    g = [simp(sp.diff(Pe, qs[k])) for k in range(n)]
     dD = [[[sp.diff(D[a, b], qs[c]) for c in range(n)] for b in range(n)] for a in range(n)]
-    C = [
+    return [
         [
             simp(
                 sum(
@@ -134,32 +174,6 @@ def euler_lagrange(
         ]
         for k in range(n)
     ]
-    Dm = sp.ImmutableMatrix(n, n, [simp(x) for x in D])
-    pd, note = _positive_definite(Dm, qs)
-    notes = ()
-    if pd is False:
-        message = (
-            f"euler_lagrange: K = {Ke} is not a valid kinetic energy: D = {Dm.tolist()} is not "
-            f"positive definite ({note}); the equations follow from it all the same"
-        )
-        warnings.warn(message, KineticEnergyWarning, stacklevel=2)
-        notes = (f"K is not a valid kinetic energy: D is not positive definite ({note})",)
-    elif pd is None:
-        notes = (f"whether D is positive definite was not decided ({note})",)
-    return EquationsOfMotion(
-        D=Dm,
-        C=sp.ImmutableMatrix(C),
-        g=sp.ImmutableMatrix(g),
-        tau=sp.ImmutableMatrix(tau),
-        q=qs,
-        qd=qds,
-        qdd=qdds,
-        K=Ke,
-        P=Pe,
-        positive_definite=pd,
-        notes=notes,
-        steps=tuple(steps),
-    )
 
 
 def _quadratic_form(K: sp.Expr, qd: tuple[sp.Symbol, ...]) -> sp.Matrix:
