@@ -271,6 +271,51 @@ def _parse_xml(data: bytes | str, source: str, keep: dict[str, set[str]] = _KEEP
 
     from defusedxml import DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden
 
+    p, data = _guarded_parser(data, source)
+    root = _build_on(p, keep)
+    try:
+        p.Parse(data, True)  # one buffer: expat < 2.6 rescans long tokens split across two
+    except pyexpat.ExpatError as e:
+        problem = pyexpat.ErrorString(e.code)
+        raise FileFormatError(
+            f"{source}, line {e.lineno}: not well-formed XML: {problem}"
+        ) from None
+    except (DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden) as e:
+        what = {
+            DTDForbidden: "a DOCTYPE (document type declaration)",
+            EntitiesForbidden: "an ENTITY declaration",
+            ExternalReferenceForbidden: "a reference to an external entity",
+        }[type(e)]
+        raise FileFormatError(
+            f"{source}, line {p.CurrentLineNumber}: {what} is refused: URDF needs none, and "
+            "entities can expand without bound or read other files"
+        ) from None
+    except _TooMuch:
+        raise FileFormatError(
+            f"{source}, line {p.CurrentLineNumber}: more than {MAX_ITEMS:,} XML elements and "
+            "text pieces; not read (a robot description has a few thousand)"
+        ) from None
+    except _TooMany:
+        raise FileFormatError(
+            f"{source}, line {p.CurrentLineNumber}: more than {MAX_PARTS:,} links and joints; "
+            "not read (a humanoid has a few hundred)"
+        ) from None
+    except (UnicodeError, ValueError) as e:
+        raise FileFormatError(f"{source}: not readable as XML: {e}") from None
+    finally:  # the handlers hold the parser (for its line): free it now, not at a gc pass
+        p.StartElementHandler = p.EndElementHandler = p.CharacterDataHandler = None
+    if not root:
+        raise FileFormatError(f"{source}: no XML element in the file")
+    return root[0]
+
+
+def _guarded_parser(data: bytes | str, source: str) -> tuple[Any, bytes]:
+    """An expat parser with defusedxml's guards (a DOCTYPE, an entity or an external
+    reference raises), and the document as bytes."""
+    import pyexpat
+
+    from defusedxml import DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden
+
     # Without namespace processing (a URDF often uses an undeclared xacro: or gazebo:
     # prefix); the encoding of text already decoded is UTF-8 whatever it declares.
     if isinstance(data, str):
@@ -297,7 +342,13 @@ def _parse_xml(data: bytes | str, source: str, keep: dict[str, set[str]] = _KEEP
     p.ExternalEntityRefHandler = external
     p.SetParamEntityParsing(pyexpat.XML_PARAM_ENTITY_PARSING_NEVER)
     p.buffer_text = True  # a text piece in one call, not split at each entity reference
+    return p, data
 
+
+def _build_on(p: Any, keep: dict[str, set[str]]) -> list[_El]:
+    """Set the handlers of the parser ``p`` that build the tree of the kept elements
+    (counting items, links and joints against the limits); returns the list its root
+    goes into."""
     root: list[_El] = []
     stack: list[_El | None] = []
     count = [0, 0]  # XML items (elements and text pieces), links and joints
@@ -335,40 +386,7 @@ def _parse_xml(data: bytes | str, source: str, keep: dict[str, set[str]] = _KEEP
     p.StartElementHandler = start
     p.EndElementHandler = end
     p.CharacterDataHandler = text
-    try:
-        p.Parse(data, True)  # one buffer: expat < 2.6 rescans long tokens split across two
-    except pyexpat.ExpatError as e:
-        problem = pyexpat.ErrorString(e.code)
-        raise FileFormatError(
-            f"{source}, line {e.lineno}: not well-formed XML: {problem}"
-        ) from None
-    except (DTDForbidden, EntitiesForbidden, ExternalReferenceForbidden) as e:
-        what = {
-            DTDForbidden: "a DOCTYPE (document type declaration)",
-            EntitiesForbidden: "an ENTITY declaration",
-            ExternalReferenceForbidden: "a reference to an external entity",
-        }[type(e)]
-        raise FileFormatError(
-            f"{source}, line {p.CurrentLineNumber}: {what} is refused: URDF needs none, and "
-            "entities can expand without bound or read other files"
-        ) from None
-    except _TooMuch:
-        raise FileFormatError(
-            f"{source}, line {p.CurrentLineNumber}: more than {MAX_ITEMS:,} XML elements and "
-            "text pieces; not read (a robot description has a few thousand)"
-        ) from None
-    except _TooMany:
-        raise FileFormatError(
-            f"{source}, line {p.CurrentLineNumber}: more than {MAX_PARTS:,} links and joints; "
-            "not read (a humanoid has a few hundred)"
-        ) from None
-    except (UnicodeError, ValueError) as e:
-        raise FileFormatError(f"{source}: not readable as XML: {e}") from None
-    finally:  # the handlers hold the parser (for its line): free it now, not at a gc pass
-        p.StartElementHandler = p.EndElementHandler = p.CharacterDataHandler = None
-    if not root:
-        raise FileFormatError(f"{source}: no XML element in the file")
-    return root[0]
+    return root
 
 
 # ------------------------------------------------------------------------------ values
@@ -667,6 +685,7 @@ def read_urdf(
 def _read(
     data: bytes | str, source: str, tip: str | None, base: str | None, visuals: bool = False
 ) -> UrdfChain:
+    """The chain from ``base`` to ``tip`` of the URDF document ``data``."""
     c = _Ctx(source)
     root = _parse_xml(data, source, _KEEP_VISUALS if visuals else _KEEP)
     if root.tag != "robot":
@@ -674,6 +693,47 @@ def _read(
     name = root.attrs.get("name", "").strip() or (
         Path(source).stem if source != "<string>" else "robot"
     )
+    bodies = _links(root, c)
+    joints, parent_of, children = _joints(root, c, bodies)
+    if not bodies:
+        raise c.error(root, "the file has no <link>")
+    top = _tree_root(c, bodies, joints, parent_of, children)
+    base_name = top if base is None else base
+    tip_given = tip
+    if base_name not in bodies:
+        raise ChainError(
+            f"{source}: base {brief(base_name)} is not a link of this file; its links: "
+            + ", ".join(bodies)
+        )
+    below = _below(base_name, children)  # document order
+    leaves = tuple(n for n in bodies if n in below and not children[n])
+    if tip is None:
+        if len(leaves) != 1:
+            raise ChainError(
+                f"{source}: the tree below {brief(base_name)} has {len(leaves)} leaves "
+                f"({', '.join(leaves)}); choose the end of the chain with tip= "
+                "(armkit: --tip LINK)"
+            )
+        tip = leaves[0]
+    if tip not in bodies:
+        raise ChainError(
+            f"{source}: tip {brief(tip)} is not a link of this file; its links: "
+            + ", ".join(bodies)
+        )
+    if tip not in below:
+        raise ChainError(f"{source}: tip {brief(tip)} is not below base {brief(base_name)}")
+    path, chain = _path(c, parent_of, base_name, tip)
+    if not chain:
+        error = FileFormatError if tip_given is None and base is None else ChainError
+        raise error(
+            f"{source}: no moving joint between {brief(base_name)} and {brief(tip)}; nothing to "
+            "model"
+        )
+    return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves, visuals)
+
+
+def _links(root: _El, c: _Ctx) -> dict[str, _Body]:
+    """The file's links by name (a name given twice refused)."""
     bodies: dict[str, _Body] = {}
     for el in root.all("link"):
         b = _body(el, c)
@@ -683,6 +743,15 @@ def _read(
                 f"a second link named {brief(b.name)} (the first is on line {bodies[b.name].line})",
             )
         bodies[b.name] = b
+    return bodies
+
+
+def _joints(
+    root: _El, c: _Ctx, bodies: dict[str, _Body]
+) -> tuple[dict[str, _Joint], dict[str, _Joint], dict[str, list[_Joint]]]:
+    """The file's joints by name, the joint of each child link, and the joints below each
+    link; a joint given twice, naming a link the file lacks, or giving a link a second
+    parent is refused."""
     joints: dict[str, _Joint] = {}
     parent_of: dict[str, _Joint] = {}  # child link -> its joint
     children: dict[str, list[_Joint]] = {n: [] for n in bodies}
@@ -711,8 +780,17 @@ def _read(
         joints[j.name] = j
         parent_of[j.child] = j
         children[j.parent].append(j)
-    if not bodies:
-        raise c.error(root, "the file has no <link>")
+    return joints, parent_of, children
+
+
+def _tree_root(
+    c: _Ctx,
+    bodies: dict[str, _Body],
+    joints: dict[str, _Joint],
+    parent_of: dict[str, _Joint],
+    children: dict[str, list[_Joint]],
+) -> str:
+    """The root link of the tree; more than one root, or a cycle, refused."""
     roots = [n for n in bodies if n not in parent_of]
     if len(roots) > 1:
         where = ", ".join(f"{brief(r)} (line {bodies[r].line})" for r in roots)
@@ -732,30 +810,14 @@ def _read(
             f"the joints form a cycle: links {', '.join(lost)} are not "
             f"below the root {brief(roots[0])} (joint {brief(j.name)})",
         )
-    base_name = roots[0] if base is None else base
-    tip_given = tip
-    if base_name not in bodies:
-        raise ChainError(
-            f"{source}: base {brief(base_name)} is not a link of this file; its links: "
-            + ", ".join(bodies)
-        )
-    below = _below(base_name, children)  # document order
-    leaves = tuple(n for n in bodies if n in below and not children[n])
-    if tip is None:
-        if len(leaves) != 1:
-            raise ChainError(
-                f"{source}: the tree below {brief(base_name)} has {len(leaves)} leaves "
-                f"({', '.join(leaves)}); choose the end of the chain with tip= "
-                "(armkit: --tip LINK)"
-            )
-        tip = leaves[0]
-    if tip not in bodies:
-        raise ChainError(
-            f"{source}: tip {brief(tip)} is not a link of this file; its links: "
-            + ", ".join(bodies)
-        )
-    if tip not in below:
-        raise ChainError(f"{source}: tip {brief(tip)} is not below base {brief(base_name)}")
+    return roots[0]
+
+
+def _path(
+    c: _Ctx, parent_of: dict[str, _Joint], base_name: str, tip: str
+) -> tuple[list[_Joint], list[_Joint]]:
+    """The joints from ``base_name`` to ``tip``, and the moving ones among them; a floating,
+    planar or mimic joint on the chain, or more than MAX_JOINTS, refused."""
     path: list[_Joint] = []
     link = tip
     while link != base_name:
@@ -782,13 +844,7 @@ def _read(
             f"the chain from {brief(base_name)} to {brief(tip)} has "
             f"{len(chain)} moving joints; armkit reads at most {MAX_JOINTS:,}",
         )
-    if not chain:
-        error = FileFormatError if tip_given is None and base is None else ChainError
-        raise error(
-            f"{source}: no moving joint between {brief(base_name)} and {brief(tip)}; nothing to "
-            "model"
-        )
-    return _assemble(c, name, root, bodies, children, base_name, tip, path, chain, leaves, visuals)
+    return path, chain
 
 
 def _below(top: str, children: dict[str, list[_Joint]]) -> set[str]:
@@ -815,48 +871,16 @@ def _assemble(
     leaves: tuple[str, ...],
     visuals: bool = False,
 ) -> UrdfChain:
+    """The robot of the chain, with what was lumped into its links and left outside."""
     n = len(chain)
-    number = {j.name: i for i, j in enumerate(chain, start=1)}
-    names = set(number)
-    # Every link below the base: (the chain link k it is part of, T_k_link, locked joints).
-    where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]] = {base_name: (0, np.eye(4), ())}
-    placements: list[np.ndarray] = [np.eye(4)] * n
-    todo = [base_name]
-    order = [base_name]
-    while todo:
-        link = todo.pop()
-        k, T_k_link, locked = where[link]
-        for j in children[link]:
-            if j.name in number:
-                m = number[j.name]
-                placements[m - 1] = T_k_link @ j.origin
-                where[j.child] = (m, np.eye(4), ())
-            else:
-                q = _lock_value(j, c, names)
-                lock = (*locked, j.name) if j.type != "fixed" else locked
-                where[j.child] = (k, T_k_link @ j.origin @ _motion(j, q), lock)
-            todo.append(j.child)
-            order.append(j.child)
+    where, placements, order = _place(c, children, base_name, chain)
     # Frame {0} is the first moving joint's parent link; the base link's frame is the world.
     first_parent = chain[0].parent
     T_world_0 = where[first_parent][1]
     placements[0] = chain[0].origin
     frames = {base_name, first_parent} | {j.child for j in chain}
     lumped = [Lumped(lk, where[lk][0], where[lk][2]) for lk in order if lk not in frames]
-    link_rows = []
-    with np.errstate(all="ignore"):
-        masses = _lump(bodies, where, n)
-    any_inertial = any(m is not None for m, _, _ in masses[1:])
-    for i, j in enumerate(chain, start=1):
-        row: dict[str, Any] = {"name": j.child}
-        row.update(_link_fields(j, c))
-        m, com, I = masses[i]
-        if any_inertial:
-            row.update(mass=m or 0.0, com=com, inertia=I)
-        if j.type == "continuous":
-            row.pop("qlim", None)
-        link_rows.append(row)
-    tool = where[tip][1]
+    link_rows = _link_rows(c, bodies, where, chain)
     gravity, description, sources = _armkit_extras(root, c)
     if description is None:
         description = " ".join(
@@ -873,23 +897,13 @@ def _assemble(
                 links=link_rows,
                 name=name,
                 base=T_world_0,
-                tool=tool,
+                tool=where[tip][1],
                 gravity=gravity,
                 description=description,
                 sources=sources,
             )
         except ModelError as e:  # say which line: check the links one by one
-            for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
-                kind = "prismatic" if j.type == "prismatic" else "revolute"
-                try:
-                    validate_link(
-                        Link(joint=kind, **row),
-                        f"{c.source}, line "
-                        f"{bodies[j.child].line}: link {i} ({brief(j.child)}, the child "
-                        f"of joint {brief(j.name)})",
-                    )
-                except ModelError as e2:
-                    raise FileFormatError(str(e2)) from None
+            _link_error(c, bodies, chain, link_rows)
             raise FileFormatError(f"{c.source}: {e}") from None
     outside = tuple(b for b in bodies if b not in where)
     return UrdfChain(
@@ -903,6 +917,77 @@ def _assemble(
         outside=outside,
         visuals=_visuals(c, root, where, T_world_0) if visuals else (),
     )
+
+
+def _place(
+    c: _Ctx, children: dict[str, list[_Joint]], base_name: str, chain: list[_Joint]
+) -> tuple[dict[str, tuple[int, np.ndarray, tuple[str, ...]]], list[np.ndarray], list[str]]:
+    """Walk the tree below the base: every link's place (the chain link k it is part of,
+    ``T_k_link``, the joints locked on the way), the chain's joint placements, and the
+    links in the order reached."""
+    number = {j.name: i for i, j in enumerate(chain, start=1)}
+    names = set(number)
+    where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]] = {base_name: (0, np.eye(4), ())}
+    placements: list[np.ndarray] = [np.eye(4)] * len(chain)
+    todo = [base_name]
+    order = [base_name]
+    while todo:
+        link = todo.pop()
+        k, T_k_link, locked = where[link]
+        for j in children[link]:
+            if j.name in number:
+                m = number[j.name]
+                placements[m - 1] = T_k_link @ j.origin
+                where[j.child] = (m, np.eye(4), ())
+            else:
+                q = _lock_value(j, c, names)
+                lock = (*locked, j.name) if j.type != "fixed" else locked
+                where[j.child] = (k, T_k_link @ j.origin @ _motion(j, q), lock)
+            todo.append(j.child)
+            order.append(j.child)
+    return where, placements, order
+
+
+def _link_rows(
+    c: _Ctx,
+    bodies: dict[str, _Body],
+    where: dict[str, tuple[int, np.ndarray, tuple[str, ...]]],
+    chain: list[_Joint],
+) -> list[dict[str, Any]]:
+    """The fields of each chain link: its joint's, and the inertia of the bodies lumped
+    into it (when any body has one)."""
+    link_rows = []
+    with np.errstate(all="ignore"):
+        masses = _lump(bodies, where, len(chain))
+    any_inertial = any(m is not None for m, _, _ in masses[1:])
+    for i, j in enumerate(chain, start=1):
+        row: dict[str, Any] = {"name": j.child}
+        row.update(_link_fields(j, c))
+        m, com, I = masses[i]
+        if any_inertial:
+            row.update(mass=m or 0.0, com=com, inertia=I)
+        if j.type == "continuous":
+            row.pop("qlim", None)
+        link_rows.append(row)
+    return link_rows
+
+
+def _link_error(
+    c: _Ctx, bodies: dict[str, _Body], chain: list[_Joint], link_rows: list[dict[str, Any]]
+) -> None:
+    """Check the links one by one: a FileFormatError naming the line of the first that is
+    wrong (returns when each is right alone)."""
+    for i, (j, row) in enumerate(zip(chain, link_rows, strict=True), start=1):
+        kind = "prismatic" if j.type == "prismatic" else "revolute"
+        try:
+            validate_link(
+                Link(joint=kind, **row),
+                f"{c.source}, line "
+                f"{bodies[j.child].line}: link {i} ({brief(j.child)}, the child "
+                f"of joint {brief(j.name)})",
+            )
+        except ModelError as e2:
+            raise FileFormatError(str(e2)) from None
 
 
 def _visuals(
