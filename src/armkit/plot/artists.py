@@ -343,50 +343,7 @@ class ArmArtists:
             gid="axis-revolute",
         )
         self.base = self._base(sc, alpha)
-        self.link = v.line(
-            sc.path,
-            color=color,
-            lw=3.2,
-            solid_capstyle="round",
-            solid_joinstyle="round",
-            alpha=a,
-            zorder=2,
-            gid="link",
-        )
-        self.rjoints = v.line(
-            sc.joints[self.revolute, :3, 3],
-            ls="none",
-            marker="o",
-            ms=7.5,
-            mfc=JOINT_FACE,
-            mec=color,
-            mew=1.8,
-            alpha=a,
-            zorder=3,
-            gid="joint-revolute",
-        )
-        self.pjoints = v.line(
-            sc.sliders[~self.revolute],
-            ls="none",
-            marker="s",
-            ms=7.5,
-            mfc=JOINT_FACE,
-            mec=color,
-            mew=1.8,
-            alpha=a,
-            zorder=3,
-            gid="joint-prismatic",
-        )
-        self.ee = v.line(
-            sc.ee[:3, 3],
-            ls="none",
-            marker="D",
-            ms=5.5,
-            color=color,
-            alpha=a,
-            zorder=3.5,
-            gid="ee",
-        )
+        self._draw_chain(sc, color, a)
         poses, names = self._poses(sc)
         self.triads = v.segments(
             self._triads(poses),
@@ -397,44 +354,9 @@ class ArmArtists:
             gid="frames",
             capstyle="butt",
         )
-        self.rings: list[tuple[Any, Any, Any]] = []
         # in 2D an axis along the normal is a ring, with a dot (toward you) or a cross
-        if not v.three_d and poses:
-            for c in AXIS_COLORS:
-                ring = v.line(
-                    np.zeros((0, 3)),
-                    ls="none",
-                    marker="o",
-                    ms=7,
-                    mfc="none",
-                    mec=c,
-                    mew=1.5,
-                    alpha=a,
-                    zorder=4.1,
-                    gid="frames",
-                )
-                dot = v.line(
-                    np.zeros((0, 3)),
-                    ls="none",
-                    marker=".",
-                    ms=4,
-                    color=c,
-                    alpha=a,
-                    zorder=4.2,
-                    gid="frames",
-                )
-                cross = v.line(
-                    np.zeros((0, 3)),
-                    ls="none",
-                    marker="x",
-                    ms=4.5,
-                    mew=1.3,
-                    color=c,
-                    alpha=a,
-                    zorder=4.2,
-                    gid="frames",
-                )
-                self.rings.append((ring, dot, cross))
+        self.rings = self._draw_rings(a) if not v.three_d and poses else []
+        if self.rings:
             self._move_rings(poses)
         # frames at one point (the PUMA's {0} and {1}, its wrist's {4} {5} {6}) share a label
         self.groups = self._groups(poses, names) if labels else []
@@ -457,6 +379,63 @@ class ArmArtists:
             if trace
             else None
         )
+
+    def _draw_chain(self, sc: ArmScene, color: str, a: float) -> None:
+        """The links, the revolute and prismatic joints and the end effector."""
+        v = self.view
+        self.link = v.line(
+            sc.path,
+            color=color,
+            lw=3.2,
+            solid_capstyle="round",
+            solid_joinstyle="round",
+            alpha=a,
+            zorder=2,
+            gid="link",
+        )
+        self.rjoints = self._joints(sc.joints[self.revolute, :3, 3], "o", color, a, "revolute")
+        self.pjoints = self._joints(sc.sliders[~self.revolute], "s", color, a, "prismatic")
+        self.ee = v.line(
+            sc.ee[:3, 3],
+            ls="none",
+            marker="D",
+            ms=5.5,
+            color=color,
+            alpha=a,
+            zorder=3.5,
+            gid="ee",
+        )
+
+    def _joints(self, P: Array, marker: str, color: str, a: float, kind: str) -> Any:
+        """The markers of the joints of one kind at the points ``P``."""
+        return self.view.line(
+            P,
+            ls="none",
+            marker=marker,
+            ms=7.5,
+            mfc=JOINT_FACE,
+            mec=color,
+            mew=1.8,
+            alpha=a,
+            zorder=3,
+            gid=f"joint-{kind}",
+        )
+
+    def _draw_rings(self, a: float) -> list[tuple[Any, Any, Any]]:
+        """For each axis colour, the 2D marks of an axis along the plane's normal: a ring,
+        with a dot (toward you) or a cross (away), empty until moved."""
+        v = self.view
+        rings = []
+        for c in AXIS_COLORS:
+            none = np.zeros((0, 3))
+            ring = v.line(none, ls="none", marker="o", ms=7, mfc="none", mec=c, mew=1.5,
+                          alpha=a, zorder=4.1, gid="frames")  # fmt: skip
+            dot = v.line(none, ls="none", marker=".", ms=4, color=c, alpha=a, zorder=4.2,
+                         gid="frames")  # fmt: skip
+            cross = v.line(none, ls="none", marker="x", ms=4.5, mew=1.3, color=c, alpha=a,
+                           zorder=4.2, gid="frames")  # fmt: skip
+            rings.append((ring, dot, cross))
+        return rings
 
     # ---------------------------------------------------------------- geometry
     def _poses(self, sc: ArmScene) -> tuple[list[Array], list[str]]:

@@ -92,19 +92,7 @@ def timeseries(
     if t.ndim != 1 or t.size < 1:
         raise InputError(f"{what}: t must have shape (k,); got {t.shape}")
     checks.check_finite(t, "t", what)
-    if fields is None:
-        names = [f for f in DEFAULT_FIELDS if getattr(trajectory, f, None) is not None]
-        if "qd" in names and "qdot" in names:
-            names.remove("qdot")
-    elif isinstance(fields, str):
-        names = [fields]
-    elif not isinstance(fields, (list, tuple)) or not all(isinstance(f, str) for f in fields):
-        raise InputError(f"{what}: fields must be a field's name or a list of names (such as "
-                         f"['q', 'qd']); got {brief(fields, 60)}")  # fmt: skip
-    else:
-        names = list(fields)
-    if not names:
-        raise InputError(f"{what}: nothing to draw: no field q, qd, tau or energy; pass fields=")
+    names = _field_names(trajectory, fields, what)
     data = {}
     for name in names:
         if not isinstance(name, str) or getattr(trajectory, name, None) is None:
@@ -124,39 +112,7 @@ def timeseries(
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     legends = False
     for ax, name in zip(axes, names, strict=True):
-        Y = data[name]  # (B, k, c)
-        per_joint = Y.shape[-1] > 1
-        # a Motion's qdot is the rate applied after each sample (its last row is 0, not a
-        # rate): drawn as steps, without the last
-        steps = name == "qdot" and Y.shape[1] > 1
-        tt, Y = (t[:-1], Y[:, :-1]) if steps else (t, Y)
-        for b in range(Y.shape[0]):
-            for j in range(Y.shape[-1]):
-                color = JOINT_COLORS[j % len(JOINT_COLORS)] if per_joint else "#333333"
-                label = f"${_symbol(name)}_{{{j + 1}}}$" if per_joint and b == 0 else None
-                ax.plot(
-                    tt,
-                    Y[b, :, j],
-                    color=color,
-                    lw=1.3,
-                    alpha=1.0 if b == 0 else 0.45,
-                    label=label,
-                    gid=name,
-                    drawstyle="steps-post" if steps else "default",
-                )
-        ax.set_ylabel(_label(name, robot), fontsize=9)
-        if name == "energy" and E0 is not None:
-            e0 = ", ".join(f"{x:.6g}" for x in E0[:3, 0, 0]) + (" ..." if E0.shape[0] > 3 else "")
-            ax.text(0.01, 0.96, f"E0 = K + P at t = {t[0]:g} s: {e0} J", transform=ax.transAxes,
-                    fontsize=9, va="top", ha="left", gid="energy-E0")  # fmt: skip
-        if name == "condition":
-            ax.set_yscale("log")
-        ax.grid(True, color="#e6e6e6", lw=0.6)
-        ax.tick_params(labelsize=9)
-        if per_joint and Y.shape[-1] <= 10:  # beside the panel: it covers no curve
-            ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0,
-                      frameon=False, handlelength=1.5)  # fmt: skip
-            legends = True
+        legends |= _panel(ax, name, t, data[name], robot, E0)
     axes[-1].set_xlabel("t (s)", fontsize=9)
     head = title or _title(trajectory, robot, names)
     fig.suptitle(head + (f" ({'; '.join(notes)}: not drawn)" if notes and not title else ""),
@@ -168,6 +124,63 @@ def timeseries(
     if path is not None:
         fig.savefig(path)
     return fig
+
+
+def _field_names(trajectory: Any, fields: Any, what: str) -> list[str]:
+    """The names of the fields to draw: ``fields`` checked, or those of the defaults the
+    trajectory has (``qd`` rather than ``qdot`` when it has both)."""
+    if fields is None:
+        names = [f for f in DEFAULT_FIELDS if getattr(trajectory, f, None) is not None]
+        if "qd" in names and "qdot" in names:
+            names.remove("qdot")
+    elif isinstance(fields, str):
+        names = [fields]
+    elif not isinstance(fields, (list, tuple)) or not all(isinstance(f, str) for f in fields):
+        raise InputError(f"{what}: fields must be a field's name or a list of names (such as "
+                         f"['q', 'qd']); got {brief(fields, 60)}")  # fmt: skip
+    else:
+        names = list(fields)
+    if not names:
+        raise InputError(f"{what}: nothing to draw: no field q, qd, tau or energy; pass fields=")
+    return names
+
+
+def _panel(ax: Any, name: str, t: Array, Y: Array, robot: Any, E0: Any) -> bool:
+    """One field's panel: each member's curve per joint (``Y`` is ``(B, k, c)``), its label,
+    E0 beside the energy; returns whether it has a legend."""
+    per_joint = Y.shape[-1] > 1
+    # a Motion's qdot is the rate applied after each sample (its last row is 0, not a
+    # rate): drawn as steps, without the last
+    steps = name == "qdot" and Y.shape[1] > 1
+    tt, Y = (t[:-1], Y[:, :-1]) if steps else (t, Y)
+    for b in range(Y.shape[0]):
+        for j in range(Y.shape[-1]):
+            color = JOINT_COLORS[j % len(JOINT_COLORS)] if per_joint else "#333333"
+            label = f"${_symbol(name)}_{{{j + 1}}}$" if per_joint and b == 0 else None
+            ax.plot(
+                tt,
+                Y[b, :, j],
+                color=color,
+                lw=1.3,
+                alpha=1.0 if b == 0 else 0.45,
+                label=label,
+                gid=name,
+                drawstyle="steps-post" if steps else "default",
+            )
+    ax.set_ylabel(_label(name, robot), fontsize=9)
+    if name == "energy" and E0 is not None:
+        e0 = ", ".join(f"{x:.6g}" for x in E0[:3, 0, 0]) + (" ..." if E0.shape[0] > 3 else "")
+        ax.text(0.01, 0.96, f"E0 = K + P at t = {t[0]:g} s: {e0} J", transform=ax.transAxes,
+                fontsize=9, va="top", ha="left", gid="energy-E0")  # fmt: skip
+    if name == "condition":
+        ax.set_yscale("log")
+    ax.grid(True, color="#e6e6e6", lw=0.6)
+    ax.tick_params(labelsize=9)
+    if per_joint and Y.shape[-1] <= 10:  # beside the panel: it covers no curve
+        ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0,
+                  frameon=False, handlelength=1.5)  # fmt: skip
+        return True
+    return False
 
 
 def _prepare(data: dict, names: list[str], default: bool) -> tuple[list[str], Any]:
@@ -285,24 +298,7 @@ def workspace(
         wlabel = r"manipulability $w = \sqrt{\det(J_v J_v^T)}$"
 
     fig, v = make_view(ax, plane, size, dpi)
-    if plane is not None:
-        u = plane.project(P)
-        dots = v.ax.scatter(
-            u[:, 0], u[:, 1], c=w, s=5, cmap=cmap, linewidths=0, zorder=1, gid="workspace"
-        )
-    else:
-        dots = v.ax.scatter(
-            P[:, 0],
-            P[:, 1],
-            P[:, 2],
-            c=w,
-            s=3,
-            cmap=cmap,
-            linewidths=0,
-            depthshade=False,
-            zorder=1,
-            gid="workspace",
-        )
+    dots = _scatter(v, plane, P, w, cmap)
     pts = [P]
     if q_arm is not None:
         sq = scene(robot, q_arm)
@@ -320,6 +316,27 @@ def workspace(
     if path is not None:
         fig.savefig(path)
     return fig
+
+
+def _scatter(v: Any, plane: Any, P: Array, w: Array, cmap: str) -> Any:
+    """The points ``P`` coloured by ``w``: in the plane (2D), or in space."""
+    if plane is not None:
+        u = plane.project(P)
+        return v.ax.scatter(
+            u[:, 0], u[:, 1], c=w, s=5, cmap=cmap, linewidths=0, zorder=1, gid="workspace"
+        )
+    return v.ax.scatter(
+        P[:, 0],
+        P[:, 1],
+        P[:, 2],
+        c=w,
+        s=3,
+        cmap=cmap,
+        linewidths=0,
+        depthshade=False,
+        zorder=1,
+        gid="workspace",
+    )
 
 
 # ----------------------------------------------------------------------------- singularities
@@ -356,26 +373,7 @@ def singularities(
     """
     what = "armkit.plot.singularities"
     checks.check_robot(robot, what)
-    if t is None and hasattr(path, "q"):
-        t = getattr(path, "t", None)
-    Q = checks.float_array(path.q if hasattr(path, "q") else path, "path", what)
-    if Q.ndim != 2 or Q.shape[1] != robot.n or Q.shape[0] < 2:
-        raise InputError(
-            f"{what}: path must be configurations of shape (N, {robot.n}) with N >= 2 "
-            f"for {robot.name!r}; got shape {Q.shape}"
-        )
-    checks.check_finite(Q, "path", what)
-    if t is None:
-        x, xlabel = np.arange(Q.shape[0], dtype=float), "path sample"
-    else:
-        x = checks.float_array(t, "t", what)
-        if x.shape != (Q.shape[0],):
-            raise InputError(
-                f"{what}: t must have shape ({Q.shape[0]},), one value per configuration; "
-                f"got {x.shape}"
-            )
-        checks.check_finite(x, "t", what)
-        xlabel = "t (s)"
+    Q, x, xlabel = _path_and_axis(robot, path, t, what)
     size = checks.check_size(size, what)
     checks.check_positive(dpi, "dpi", what, allow_none=False, maximum=1000)
     checks.check_text(title, "title", what)
@@ -424,3 +422,26 @@ def singularities(
     if out_path is not None:
         fig.savefig(out_path)
     return fig
+
+
+def _path_and_axis(robot: Robot, path: Any, t: Any, what: str) -> tuple[Array, Array, str]:
+    """The configurations of ``path`` ``(N, n)``, checked, and the horizontal axis: its
+    values (``t``, ``path.t`` or the sample index) and label."""
+    if t is None and hasattr(path, "q"):
+        t = getattr(path, "t", None)
+    Q = checks.float_array(path.q if hasattr(path, "q") else path, "path", what)
+    if Q.ndim != 2 or Q.shape[1] != robot.n or Q.shape[0] < 2:
+        raise InputError(
+            f"{what}: path must be configurations of shape (N, {robot.n}) with N >= 2 "
+            f"for {robot.name!r}; got shape {Q.shape}"
+        )
+    checks.check_finite(Q, "path", what)
+    if t is None:
+        return Q, np.arange(Q.shape[0], dtype=float), "path sample"
+    x = checks.float_array(t, "t", what)
+    if x.shape != (Q.shape[0],):
+        raise InputError(
+            f"{what}: t must have shape ({Q.shape[0]},), one value per configuration; got {x.shape}"
+        )
+    checks.check_finite(x, "t", what)
+    return Q, x, "t (s)"

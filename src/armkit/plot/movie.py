@@ -153,13 +153,7 @@ def animate(
     members = motion_arrays(trajectory, WHAT)
     robot = robot if robot is not None else _robot_of(trajectory)
     checks.check_robot(robot, WHAT)
-    for b, (_, q) in enumerate(members):
-        if q.shape[-1] != robot.n:
-            who = f" (member {b})" if len(members) > 1 else ""
-            raise InputError(
-                f"{WHAT}: q{who} has {q.shape[-1]} joint values per sample; {robot.name!r} "
-                f"has {robot.n} joints ({robot.structure})"
-            )
+    _check_joints(members, robot)
     fps = checks.check_positive(fps, "fps", WHAT, allow_none=False)  # type: ignore[assignment]
     speed = checks.check_positive(speed, "speed", WHAT, allow_none=False)  # type: ignore[assignment]
     checks.check_positive(dpi, "dpi", WHAT, allow_none=False, maximum=1000)
@@ -172,11 +166,7 @@ def animate(
     max_frames = checks.check_count(max_frames, "max_frames", WHAT, 1, 100_000)
     shown = check_frames(robot, frames, WHAT)
     B = len(members)
-    side = B > 1 and (layout == "side" or (layout == "auto" and B <= 4))
-    if side and B > 16:
-        raise InputError(f"{WHAT}: layout='side' draws at most 16 panels; got {B} (use 'overlay')")
-    ncols = min(B, 4) if side else 1
-    nrows = math.ceil(B / ncols) if side else 1
+    side, nrows, ncols = _layout(B, layout)
     size = checks.check_size(size or (480 * ncols, 480 * nrows), WHAT)
     times = frame_times(members, fps, speed, max_frames, WHAT)
 
@@ -190,6 +180,7 @@ def animate(
     w, h = (size[0] + size[0] % 2, size[1] + size[1] % 2) if out.suffix.lower() == ".mp4" else size
     fig = new_figure((w, h), dpi)
     canvas = FigureCanvasAgg(fig)
+    grid = (nrows, ncols) if side else None
     panels = []
     for b in range(B):
         if side or b == 0:
@@ -197,41 +188,10 @@ def animate(
             view_b = Flat(ax, plane) if plane is not None else Space(ax)
             name = title or (robot.name if B == 1 or not side else f"{robot.name} [{b}]")
             ax.set_title(name, fontsize=9)
-        color = MEMBER_COLORS[b % len(MEMBER_COLORS)] if not side else MEMBER_COLORS[0]
-        first_only = side or b == 0
-        drawn = ArmArtists(
-            view_b,
-            robot,
-            sc.at((b, 0)),
-            frames=shown[0] if first_only else [],
-            extras=shown[1] and first_only,
-            length=length,
-            labels=labels and first_only,
-            color=color,
-            alpha=1.0 if side or B == 1 else 0.85,
-            trace=trace,
-        )
+        drawn = _member(view_b, robot, sc.at((b, 0)), b, B, grid, shown, length, labels, trace)
         panels.append((b, view_b, drawn))
-    # one set of limits over every member and frame, the same in every panel
-    pts = np.concatenate([d.points(sc.at((b, j))) for b, _, d in panels for j in range(len(times))])
-    for b, view_b, drawn in panels:
-        if side or b == 0:
-            view_b.set_limits(pts, margin=0.5 * length)
-        drawn.place_labels(sc.at((b, 0)))
-    if plane is None:
-        fig.subplots_adjust(left=0.02, right=0.98, bottom=0.03, top=0.9, wspace=0.05, hspace=0.1)
-    else:
-        fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.88, wspace=0.25, hspace=0.3)
+    _lay_out(fig, panels, sc, len(times), plane is None, side, length)
     clock = fig.text(0.02, 0.975, "", fontsize=9, va="top", family="monospace", gid="time-label")
-    if B > 1 and not side:  # overlaid: which colour is which member
-        from matplotlib.lines import Line2D
-
-        keys = [
-            Line2D([], [], color=MEMBER_COLORS[b % len(MEMBER_COLORS)], lw=3, label=f"[{b}]")
-            for b in range(min(B, 10))
-        ]
-        panels[0][1].ax.legend(handles=keys, loc="upper right", fontsize=9, ncol=min(B, 5))
-
     ee = sc.ee[..., :3, 3]  # (B, N, 3)
     writer = _GifWriter(out, fps) if out.suffix.lower() == ".gif" else _Mp4Writer(out, fps, w, h)
     try:
@@ -246,6 +206,83 @@ def animate(
         writer.abort()
         fig.clear()
     return out
+
+
+def _check_joints(members: list[tuple[Array, Array]], robot: Robot) -> None:
+    """Every member's q has one value per joint of the robot."""
+    for b, (_, q) in enumerate(members):
+        if q.shape[-1] != robot.n:
+            who = f" (member {b})" if len(members) > 1 else ""
+            raise InputError(
+                f"{WHAT}: q{who} has {q.shape[-1]} joint values per sample; {robot.name!r} "
+                f"has {robot.n} joints ({robot.structure})"
+            )
+
+
+def _layout(B: int, layout: str) -> tuple[bool, int, int]:
+    """Whether ``B`` members go side by side, and the rows and columns of panels."""
+    side = B > 1 and (layout == "side" or (layout == "auto" and B <= 4))
+    if side and B > 16:
+        raise InputError(f"{WHAT}: layout='side' draws at most 16 panels; got {B} (use 'overlay')")
+    ncols = min(B, 4) if side else 1
+    return side, (math.ceil(B / ncols) if side else 1), ncols
+
+
+def _member(
+    view: Any,
+    robot: Robot,
+    sc: Any,
+    b: int,
+    B: int,
+    grid: tuple[int, int] | None,
+    shown: Any,
+    length: float,
+    labels: bool,
+    trace: bool,
+) -> ArmArtists:
+    """Member ``b`` of ``B`` drawn at its first frame: in its own panel (``grid`` given:
+    side by side), or overlaid in a colour of its own (triads and labels on the first
+    only)."""
+    side = grid is not None
+    color = MEMBER_COLORS[b % len(MEMBER_COLORS)] if not side else MEMBER_COLORS[0]
+    first_only = side or b == 0
+    return ArmArtists(
+        view,
+        robot,
+        sc,
+        frames=shown[0] if first_only else [],
+        extras=shown[1] and first_only,
+        length=length,
+        labels=labels and first_only,
+        color=color,
+        alpha=1.0 if side or B == 1 else 0.85,
+        trace=trace,
+    )
+
+
+def _lay_out(
+    fig: Any, panels: list, sc: Any, frames: int, three_d: bool, side: bool, length: float
+) -> None:
+    """One set of limits over every member and frame, the same in every panel; the labels
+    placed, the margins set, and the key of the colours when members are overlaid."""
+    pts = np.concatenate([d.points(sc.at((b, j))) for b, _, d in panels for j in range(frames)])
+    for b, view_b, drawn in panels:
+        if side or b == 0:
+            view_b.set_limits(pts, margin=0.5 * length)
+        drawn.place_labels(sc.at((b, 0)))
+    if three_d:
+        fig.subplots_adjust(left=0.02, right=0.98, bottom=0.03, top=0.9, wspace=0.05, hspace=0.1)
+    else:
+        fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.88, wspace=0.25, hspace=0.3)
+    B = len(panels)
+    if B > 1 and not side:  # overlaid: which colour is which member
+        from matplotlib.lines import Line2D
+
+        keys = [
+            Line2D([], [], color=MEMBER_COLORS[b % len(MEMBER_COLORS)], lw=3, label=f"[{b}]")
+            for b in range(min(B, 10))
+        ]
+        panels[0][1].ax.legend(handles=keys, loc="upper right", fontsize=9, ncol=min(B, 5))
 
 
 def _robot_of(trajectory: Any) -> Any:
