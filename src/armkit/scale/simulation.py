@@ -37,69 +37,18 @@ PER_RUN = ("q0", "qd0", "tau")
 
 def simulate(given: dict[str, Any]) -> LazyTrajectory:
     """``armkit.simulate(**given)`` over blocks of runs (see the module docstring)."""
-    import dask.array as da
-
-    from ..simulate import simulate as run
-
     given = dict(given)
-    robot = given["robot"]
-    mapped = {}
-    for name, value in given.items():
-        if isinstance(value, da.Array):
-            if name not in PER_RUN:
-                raise InputError(
-                    f"simulate: {name} is a dask array; armkit splits only the per-run "
-                    f"inputs ({', '.join(PER_RUN)}) by runs: give {name} as a NumPy array"
-                )
-            if value.ndim != 2:
-                raise InputError(f"simulate: {name} as a dask array must have shape (B, n) "
-                                 f"(B runs); got shape {value.shape}")  # fmt: skip
-            mapped[name] = value
-    if any(math.isnan(c) for x in mapped.values() for c in x.chunks[0]):
-        raise InputError("simulate: the runs' chunks are of unknown size: x.compute_chunk_sizes()")
-    B = max(x.shape[0] for x in mapped.values())
-    for name, x in mapped.items():
-        if x.shape[0] not in (1, B):
-            raise InputError(f"simulate: {name} has {x.shape[0]} runs and another input {B}")
-    if isinstance(given.get("qd0"), np.ndarray) and np.ndim(given["qd0"]) == 2:
-        mapped["qd0"] = da.from_array(given["qd0"], chunks=-1)  # cut alongside q0
+    mapped, B = _split_inputs(given)
     given["progress"] = False  # a worker has no terminal
     static = {k: v for k, v in given.items() if k not in mapped}
-
-    stand = {}
-    from .arrays import stand_in
-
-    for name, x in mapped.items():
-        stand[name] = stand_in(robot, "q" if name == "q0" else name, x, 1, (2,))
-    try:
-        probe = run(**static, **stand)
-    except ArmkitError as e:
-        shapes = ", ".join(f"{k} {x.shape}" for k, x in mapped.items())
-        raise type(e)(
-            f"{e} (armkit.scale checked the call with a stand-in batch of two runs for the dask "
-            f"inputs, {shapes}, before running any task)"
-        ) from None
+    probe = _probe(static, mapped)
     fields = _per_run_fields(probe)
 
-    from dask.array.core import Array, unify_chunks
-    from dask.base import tokenize
+    from dask.array.core import Array
     from dask.highlevelgraph import HighLevelGraph
 
-    pairs: list[Any] = []
-    for x in mapped.values():
-        x = x if len(x.chunks[1]) == 1 else x.rechunk({1: -1})
-        pairs += [x, ("run", f"j{len(pairs)}")]
-    chunkss, arrays = unify_chunks(*pairs, warn=False)
-    rows = chunkss["run"]
-    names = tuple(mapped)
-    runs = f"armkit.simulate-{tokenize(static, *arrays)}"
-    layer: dict[Any, Any] = {}
-    for i in range(len(rows)):
-        keys = [(a.name, i if a.shape[0] > 1 else 0, 0) for a in arrays]
-        layer[(runs, i)] = (_run_block, static, names, *keys)
-    graph = HighLevelGraph.from_collections(runs, layer, dependencies=arrays)
+    runs, rows, blocks = _blocks(static, mapped)
     ones = (tuple(1 for _ in rows),)
-    blocks = Array(graph, runs, chunks=ones, meta=np.empty((0,), object))  # Trajectory each
 
     def leaf(name: str, task: Any, chunks: tuple, meta: np.ndarray) -> Any:
         core = (0,) * (meta.ndim - 1)
@@ -124,6 +73,78 @@ def simulate(given: dict[str, Any]) -> LazyTrajectory:
         "the Trajectory, .to_zarr(path) stores it",
     )  # fmt: skip
     return LazyTrajectory(**values, summaries=summaries, runs=B)
+
+
+def _split_inputs(given: dict[str, Any]) -> tuple[dict[str, Any], int]:
+    """The per-run inputs given as dask arrays ``(B, n)`` (and a NumPy ``qd0`` of runs, cut
+    alongside ``q0``), checked, and the number of runs B."""
+    import dask.array as da
+
+    mapped = {}
+    for name, value in given.items():
+        if isinstance(value, da.Array):
+            if name not in PER_RUN:
+                raise InputError(
+                    f"simulate: {name} is a dask array; armkit splits only the per-run "
+                    f"inputs ({', '.join(PER_RUN)}) by runs: give {name} as a NumPy array"
+                )
+            if value.ndim != 2:
+                raise InputError(f"simulate: {name} as a dask array must have shape (B, n) "
+                                 f"(B runs); got shape {value.shape}")  # fmt: skip
+            mapped[name] = value
+    if any(math.isnan(c) for x in mapped.values() for c in x.chunks[0]):
+        raise InputError("simulate: the runs' chunks are of unknown size: x.compute_chunk_sizes()")
+    B = max(x.shape[0] for x in mapped.values())
+    for name, x in mapped.items():
+        if x.shape[0] not in (1, B):
+            raise InputError(f"simulate: {name} has {x.shape[0]} runs and another input {B}")
+    if isinstance(given.get("qd0"), np.ndarray) and np.ndim(given["qd0"]) == 2:
+        mapped["qd0"] = da.from_array(given["qd0"], chunks=-1)  # cut alongside q0
+    return mapped, B
+
+
+def _probe(static: dict[str, Any], mapped: dict[str, Any]) -> Trajectory:
+    """The call run on a stand-in batch of two runs, before any task: its mistakes said
+    now, its result the template of the lazy one."""
+    from ..simulate import simulate as run
+    from .arrays import stand_in
+
+    robot = static["robot"]
+    stand = {}
+    for name, x in mapped.items():
+        stand[name] = stand_in(robot, "q" if name == "q0" else name, x, 1, (2,))
+    try:
+        return run(**static, **stand)
+    except ArmkitError as e:
+        shapes = ", ".join(f"{k} {x.shape}" for k, x in mapped.items())
+        raise type(e)(
+            f"{e} (armkit.scale checked the call with a stand-in batch of two runs for the dask "
+            f"inputs, {shapes}, before running any task)"
+        ) from None
+
+
+def _blocks(static: dict[str, Any], mapped: dict[str, Any]) -> tuple[str, tuple, Any]:
+    """The graph of the blocks of runs, a Trajectory each: its name, the runs of each
+    block, and the dask array of the blocks."""
+    from dask.array.core import Array, unify_chunks
+    from dask.base import tokenize
+    from dask.highlevelgraph import HighLevelGraph
+
+    pairs: list[Any] = []
+    for x in mapped.values():
+        x = x if len(x.chunks[1]) == 1 else x.rechunk({1: -1})
+        pairs += [x, ("run", f"j{len(pairs)}")]
+    chunkss, arrays = unify_chunks(*pairs, warn=False)
+    rows = chunkss["run"]
+    names = tuple(mapped)
+    runs = f"armkit.simulate-{tokenize(static, *arrays)}"
+    layer: dict[Any, Any] = {}
+    for i in range(len(rows)):
+        keys = [(a.name, i if a.shape[0] > 1 else 0, 0) for a in arrays]
+        layer[(runs, i)] = (_run_block, static, names, *keys)
+    graph = HighLevelGraph.from_collections(runs, layer, dependencies=arrays)
+    ones = (tuple(1 for _ in rows),)
+    return runs, rows, Array(graph, runs, chunks=ones, meta=np.empty((0,), object))
 
 
 def _per_run_fields(probe: Trajectory) -> dict[tuple[str, ...], np.ndarray]:
