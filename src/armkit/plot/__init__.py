@@ -24,8 +24,7 @@ Every function checks its inputs before drawing anything and raises
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from .._lazy import lazy_names
 
 #: Where each public name lives; a submodule (and matplotlib with the drawing ones) is
 #: imported on first use, so that ``armkit.plot.output_path`` or ``scene`` stay light.
@@ -46,15 +45,4 @@ _HOME = {
 }
 
 __all__ = sorted(_HOME)
-
-
-def __getattr__(name: str) -> Any:
-    if name in _HOME:
-        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_names(__name__, _HOME)
