@@ -296,8 +296,34 @@ class Link:
         return dataclasses.replace(self, **changes)
 
 
+class JointChain:
+    """What a chain says of its joints, from its ``links`` (each with ``joint``, ``name``
+    and ``is_revolute``): shared by :class:`Robot` and
+    :class:`armkit.symbolic.SymbolicRobot`."""
+
+    links: tuple[Any, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return len(self.links)
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        return tuple(lk.joint for lk in self.links)
+
+    @property
+    def structure(self) -> str:
+        """Joint types as letters, e.g. ``"RRPRRR"`` for the Stanford arm."""
+        return "".join("R" if lk.is_revolute else "P" for lk in self.links)
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        return tuple(lk.name for lk in self.links)
+
+
 @dataclass(frozen=True, eq=False)
-class Robot:
+class Robot(JointChain):
     """An immutable serial manipulator built from a DH table.
 
     Args:
@@ -577,24 +603,6 @@ class Robot:
         )  # fmt: skip
 
     # ------------------------------------------------------------------ properties
-    @property
-    def n(self) -> int:
-        """Number of joints (degrees of freedom)."""
-        return len(self.links)
-
-    @property
-    def joint_types(self) -> tuple[str, ...]:
-        return tuple(lk.joint for lk in self.links)
-
-    @property
-    def structure(self) -> str:
-        """Joint types as letters, e.g. ``"RRPRRR"`` for the Stanford arm."""
-        return "".join("R" if lk.is_revolute else "P" for lk in self.links)
-
-    @property
-    def link_names(self) -> tuple[str, ...]:
-        return tuple(lk.name for lk in self.links)
-
     @property
     def qlim(self) -> NDArray[np.float64]:
         """Joint limits, shape ``(n, 2)``; ``-inf``/``inf`` where a joint has none."""

@@ -52,7 +52,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import InputError, ModelError, brief
-from ..model import Robot
+from ..model import JointChain, Robot
 from ._numbers import exact, exact_matrix, joint_name_clash, to_expr
 
 __all__ = [
@@ -106,7 +106,7 @@ class SymbolicLink:
 
 
 @dataclass(frozen=True, eq=False)
-class SymbolicRobot:
+class SymbolicRobot(JointChain):
     """A serial chain with sympy entries; ``T_world_ee = base @ A_1(q1) ... A_n(qn) @ tool``
     in the robot's convention (``"standard"``, ``"modified"`` or ``"general"``), exactly as
     :class:`armkit.Robot`.
@@ -129,18 +129,6 @@ class SymbolicRobot:
     source: Robot | None = None
     _cache: dict = field(default_factory=dict, repr=False)
     gravity_given: bool = True
-
-    @property
-    def n(self) -> int:
-        return len(self.links)
-
-    @property
-    def structure(self) -> str:
-        return "".join("R" if lk.is_revolute else "P" for lk in self.links)
-
-    @property
-    def link_names(self) -> tuple[str, ...]:
-        return tuple(lk.name for lk in self.links)
 
     @property
     def symbols(self) -> JointSymbols:
