@@ -62,20 +62,21 @@ def link_point_options(what: str = "the point") -> tuple[Option, Option]:
 @dataclass(frozen=True)
 class Command:
     """A subcommand as data: its name, its line in ``armkit --help``, its description and
-    its options in the order ``--help`` lists them; ``exclusive`` names options that
-    exclude each other."""
+    its options in the order ``--help`` lists them, after :data:`ROBOT` unless ``robot`` is
+    False; ``exclusive`` names options that exclude each other."""
 
     name: str
     help: str
     description: str | None = None
     options: tuple[Option, ...] = ()
     exclusive: tuple[str, ...] = ()
+    robot: bool = True
 
     def add(self, sub: Any, func: Callable[[argparse.Namespace], int]) -> None:
         """Add the subcommand to ``sub`` (argparse's subparsers), run by ``func``."""
         p = sub.add_parser(self.name, help=self.help, description=self.description)
         group = p.add_mutually_exclusive_group() if self.exclusive else None
-        for flag, keywords in self.options:
+        for flag, keywords in (*ROBOT, *self.options) if self.robot else self.options:
             (group if flag in self.exclusive else p).add_argument(flag, **keywords)
         p.set_defaults(func=func)
 
@@ -153,6 +154,19 @@ def robot_and_notes(args: argparse.Namespace) -> tuple[Robot, list[str]]:
         return read_file(args.robot, tip=tip, base=base)
     except ChainError as e:  # the chain asked for on the command line: a usage mistake
         raise UsageError(str(e)) from None
+
+
+def robot_at_q(args: argparse.Namespace) -> tuple[Robot, np.ndarray]:
+    """The robot of ``ROBOT`` and its joint values ``--q`` (``--deg``: degrees for revolute
+    joints)."""
+    robot = robot_arg(args)
+    return robot, joint_arg(robot, args.q, args.deg)
+
+
+def at_q(robot: Robot, q: np.ndarray, deg: bool) -> str:
+    """``NAME at q = [...] (rad; m for prismatic)``: the first line of an answer at q."""
+    unit = "deg" if deg else "rad"
+    return f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)"
 
 
 def is_file(name: str) -> bool:
@@ -288,6 +302,17 @@ def warn(msg: str) -> None:
 
 
 Say = Callable[[str], None]
+
+
+def timed(f: Callable[..., Any], robot: Robot, *batches: np.ndarray) -> tuple[Any, float]:
+    """``f(robot, *batches)`` and the seconds it took, after a first call on two rows of
+    each batch (which compiles or loads the kernel: only the work is timed)."""
+    import time
+
+    f(robot, *(b[:2] for b in batches))
+    t0 = time.perf_counter()
+    out = f(robot, *batches)
+    return out, time.perf_counter() - t0
 
 
 def heading(say: Say, text: str) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, brief
-from ._common import ROBOT, Command, UsageError, robot_arg
+from ._common import Command, UsageError, robot_arg
 
 FORMATS = {".yaml": "robot file (YAML)", ".yml": "robot file (YAML)", ".urdf": "URDF"}
 
@@ -20,7 +20,6 @@ CONVERT = Command(
     "as its general chain (link frames on the joint axes); gravity, description, sources and "
     "armature go into armkit's own URDF elements, which other readers skip.",
     options=(
-        *ROBOT,
         ("out", dict(metavar="OUT", help="the file to write (.yaml, .yml or .urdf)")),
         ("--dh", dict(action="store_true", help="write the equivalent standard DH table instead "
                       "(Robot.to_dh())")),

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..model import Robot
-from ._common import CHAIN, Command, Say, fmt_matrix, fmt_vec, heading, robot_arg
+from ._common import CHAIN, Command, Say, fmt_matrix, fmt_vec, heading, robot_arg, timed
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -41,6 +41,7 @@ DEMO = Command(
                             "into DIR (created if missing)")),
         *CHAIN,
     ),
+    robot=False,
 )  # fmt: skip
 
 
@@ -121,10 +122,7 @@ def kinematics_section(robot: Robot, q: np.ndarray, say: Say) -> None:
 
     heading(say, "Batches: every function takes (..., n)")
     Q = robot.random_q(100_000, seed=1)
-    jacobian(robot, Q[:2])  # compile or load the batch kernel before timing
-    t0 = time.perf_counter()
-    JJ = jacobian(robot, Q)
-    dt_batch = time.perf_counter() - t0
+    JJ, dt_batch = timed(jacobian, robot, Q)
     say(
         f"jacobian of {len(Q):,} configurations: shape {JJ.shape}, {dt_batch * 1e3:.1f} ms "
         f"({dt_batch / len(Q) * 1e9:.0f} ns per configuration)"

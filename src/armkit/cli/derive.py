@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..errors import InputError
-from ._common import ROBOT, Command, UsageError, emit, load_robot, vector_arg
+from ._common import Command, UsageError, emit, load_robot, vector_arg
 
 WHAT = ("fk", "jacobian", "det", "dynamics", "christoffel")
 _ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -25,7 +25,6 @@ DERIVE = Command(
     "+ C(q, qd) qd + g(q) = tau (notes §5), the Christoffel symbols c_ijk (Spong's indices). "
     "Small arms come out simplified; 6- and 7-joint arms' dynamics stay as derived (long).",
     options=(
-        *ROBOT,
         ("--what", dict(choices=WHAT, default="fk", help="what to derive (default fk)")),
         ("--symbolic-parameters", dict(action="store_true", help="name the robot's numbers (a1, "
                                        "alpha1, d2, m1, c1x, I1zz, g, ...) and list their "

@@ -13,7 +13,6 @@ from ..errors import InputError, brief
 from ..model import Robot
 from ._common import (
     OUTPUT,
-    ROBOT,
     Command,
     UsageError,
     emit,
@@ -34,7 +33,6 @@ DRAW = Command(
     "triads in red/green/blue, the base and the tool. A planar arm is drawn in 2D, any other "
     "in 3D with equal scales.",
     options=(
-        *ROBOT,
         q_option(),
         ("--out", dict(metavar="FILE", help="the picture: .png, .svg, .pdf or .jpg (default "
                        "ROBOT.png here)")),

@@ -4,7 +4,6 @@ the dynamics section of ``armkit demo``."""
 from __future__ import annotations
 
 import argparse
-import time
 from typing import Any
 
 import numpy as np
@@ -23,15 +22,16 @@ from ..model import Robot
 from ..statics import gravity_torques, joint_torques, payload_torques
 from ._common import (
     OUTPUT,
-    ROBOT,
     Command,
+    at_q,
     emit,
     fmt_matrix,
     fmt_vec,
     joint_arg,
     joint_out,
     q_option,
-    robot_arg,
+    robot_at_q,
+    timed,
     vector_arg,
 )
 
@@ -43,7 +43,6 @@ DYNAMICS = Command(
     "--tau the joint accelerations qdd (forward dynamics). The model's armature and friction "
     "are included (--no-friction leaves friction out).",
     options=(
-        *ROBOT,
         q_option(),
         ("--qd", dict(metavar="QD", help="joint velocities (default 0)")),
         ("--qdd", dict(metavar="QDD", help="joint accelerations: print tau")),
@@ -74,9 +73,8 @@ def _float(text: str, what: str) -> float:
 
 
 def cmd_dynamics(args: argparse.Namespace) -> int:
-    robot = robot_arg(args)
+    robot, q = robot_at_q(args)
     deg = args.deg
-    q = joint_arg(robot, args.q, deg)
     qd = _rates(robot, args.qd, deg, "--qd")
     payload = Payload(_float(args.payload, "--payload")) if args.payload else None
     F = vector_arg(args.wrench, "--wrench", 6) if args.wrench else None
@@ -98,7 +96,7 @@ def cmd_dynamics(args: argparse.Namespace) -> int:
     unit = "deg" if deg else "rad"
     names = [f"q{i}" for i in range(1, robot.n + 1)]
     lines = [
-        f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)",
+        at_q(robot, q, deg),
         f"  qd = {fmt_vec(joint_out(robot, qd, deg))} ({unit}/s; m/s)",
         "D(q), the mass matrix (armature on the diagonal):",
         fmt_matrix(D, names, names),
@@ -190,9 +188,6 @@ def demo_section(robot: Robot, q: np.ndarray, say: Any) -> None:
         say(f"with the model's armature and friction: tau = {fmt_vec(tau_m)}")
     Q = robot.random_q(100_000, seed=1)
     QD = np.broadcast_to(qd, Q.shape)
-    inverse_dynamics(robot, Q[:2], QD[:2], QD[:2])  # compile or load before timing
-    t0 = time.perf_counter()
-    inverse_dynamics(robot, Q, QD, QD)
-    dt = time.perf_counter() - t0
+    _, dt = timed(inverse_dynamics, robot, Q, QD, QD)
     say(f"inverse dynamics of {len(Q):,} configurations: {dt * 1e3:.1f} ms "
         f"({dt / len(Q) * 1e9:.0f} ns each)")  # fmt: skip

@@ -15,14 +15,13 @@ from ..transforms import rpy_from_matrix
 from ._common import (
     JSON,
     OUTPUT,
-    ROBOT,
     Command,
     UsageError,
+    at_q,
     emit,
     fmt_matrix,
     fmt_vec,
     is_file,
-    joint_arg,
     joint_out,
     joint_units,
     link_point,
@@ -30,13 +29,13 @@ from ._common import (
     load_robot,
     q_option,
     robot_and_notes,
-    robot_arg,
+    robot_at_q,
 )
 
 TWIST_ROWS = ["vx", "vy", "vz", "wx", "wy", "wz"]
 
 
-ROBOTS = Command("robots", help="list the built-in robots", options=(JSON,))
+ROBOTS = Command("robots", help="list the built-in robots", options=(JSON,), robot=False)
 INFO = Command(
     "info",
     help="a robot's DH table, joints, limits and inertias",
@@ -44,22 +43,18 @@ INFO = Command(
     "parameters; for a URDF file also the chain read from its tree and the links lumped into "
     "it.",
     options=(
-        *ROBOT,
         ("--dh", dict(action="store_true", help="also print an equivalent standard DH table (the "
                       "notes' convention)")),
         *OUTPUT,
     ),
 )  # fmt: skip
-FK = Command(
-    "fk", help="forward kinematics: T_world_ee at q", options=(*ROBOT, q_option(), *OUTPUT)
-)
+FK = Command("fk", help="forward kinematics: T_world_ee at q", options=(q_option(), *OUTPUT))
 JACOBIAN = Command(
     "jacobian",
     help="the geometric Jacobian [J_v; J_w] at q (notes §3)",
     description="The 6 x n geometric Jacobian: column i is the velocity [v; omega] of the point "
     "when joint i alone moves at unit speed.",
     options=(
-        *ROBOT,
         q_option(),
         *link_point_options(),
         ("--frame", dict(choices=["world", "ee", "local"], default="world", help="axes of the "
@@ -192,20 +187,14 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _q_header(robot: Robot, q: np.ndarray, deg: bool) -> str:
-    unit = "deg" if deg else "rad"
-    return f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)"
-
-
 def cmd_fk(args: argparse.Namespace) -> int:
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     T = fk(robot, q)
     rpy = rpy_from_matrix(T[:3, :3])
     rpy_out = np.degrees(rpy) if args.deg else rpy
     text = "\n".join(
         [
-            _q_header(robot, q, args.deg),
+            at_q(robot, q, args.deg),
             "T_world_ee =",
             fmt_matrix(T),
             f"position [m]: {fmt_vec(T[:3, 3])}",
@@ -229,14 +218,13 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_jacobian(args: argparse.Namespace) -> int:
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     link, point, where = link_point(args)
     J = jacobian(robot, q, link=link, point=point, frame=args.frame)
     cols = [f"q{i}" for i in range(1, robot.n + 1)]
     text = "\n".join(
         [
-            _q_header(robot, q, args.deg),
+            at_q(robot, q, args.deg),
             f"J = [J_v; J_w] of {where}, {args.frame} axes "
             "(column i: velocity when joint i moves at unit speed; rad/s or m/s)",
             fmt_matrix(J, TWIST_ROWS, cols),

@@ -7,7 +7,7 @@ import math
 import time
 from typing import Any
 
-from ._common import ROBOT, Command, UsageError, robot_arg
+from ._common import Command, UsageError, robot_arg
 
 SAMPLE = Command(
     "sample",
@@ -20,7 +20,6 @@ SAMPLE = Command(
     "arguments, it skips the chunks already written. armkit.plot.workspace_map(OUT) draws the "
     "result.",
     options=(
-        *ROBOT,
         ("--count", dict(required=True, metavar="N", help="configurations, e.g. 1e9")),
         ("--out", dict(required=True, metavar="PATH", help="the Zarr store, e.g. ws.zarr")),
         ("--what", dict(default="position,manipulability,condition", metavar="LIST",

@@ -17,7 +17,6 @@ from ..model import Robot
 from ..trajectory import FIXED, StoppedEarlyWarning, Trajectory
 from ._common import (
     OUTPUT,
-    ROBOT,
     Command,
     UsageError,
     emit,
@@ -74,7 +73,6 @@ SIMULATE = Command(
     help=HELP,
     description=DESCRIPTION,
     options=(
-        *ROBOT,
         *OPTIONS,
         *OUTPUT,
         ("--view", dict(action="store_true", help="then play it in the browser (armkit view)")),

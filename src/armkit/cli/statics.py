@@ -16,18 +16,16 @@ from ..statics import (
 )
 from ._common import (
     OUTPUT,
-    ROBOT,
     Command,
     UsageError,
     emit,
     fmt_vec,
-    joint_arg,
     joint_out,
     joint_units,
     link_point,
     link_point_options,
     q_option,
-    robot_arg,
+    robot_at_q,
     vector_arg,
 )
 
@@ -38,7 +36,6 @@ STATICS = Command(
     "default the force/moment is what the robot exerts on its environment (the notes' 'way "
     "one'); with --applied it is applied to the robot ('way two').",
     options=(
-        *ROBOT,
         q_option(),
         ("--force", dict(metavar="FX,FY,FZ", help="force f (N), world axes")),
         ("--moment", dict(metavar="NX,NY,NZ", help="moment n (N m), world axes")),
@@ -63,8 +60,7 @@ def register(sub: Any) -> None:
 
 
 def cmd_statics(args: argparse.Namespace) -> int:
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     link, point, where = link_point(args)
     if not (args.force or args.moment or args.payload or args.gravity or args.capacity or args.tau):
         raise UsageError(

@@ -10,10 +10,10 @@ import numpy as np
 from .._inputs import TWIST_ROWS, task_rows
 from ._common import (
     OUTPUT,
-    ROBOT,
     Command,
     Option,
     UsageError,
+    at_q,
     emit,
     fmt_vec,
     joint_arg,
@@ -23,6 +23,7 @@ from ._common import (
     link_point_options,
     q_option,
     robot_arg,
+    robot_at_q,
     vector_arg,
 )
 
@@ -36,7 +37,6 @@ VELOCITY = Command(
     "(square J), the left pseudoinverse (tall: maybe no exact solution) or the right "
     "pseudoinverse (fat: the minimum-norm solution).",
     options=(
-        *ROBOT,
         q_option(),
         ("--xdot", dict(required=True, metavar="V", help="task velocity, one value per row in "
                         "--rows (default all six: vx,vy,vz,wx,wy,wz; m/s and rad/s)")),
@@ -55,7 +55,7 @@ SINGULAR = Command(
     description="Rank, singular values, manipulability, condition number, the task directions "
     "the arm cannot move in and the joint motions that move nothing, for J and for J_v and "
     "J_w separately.",
-    options=(*ROBOT, q_option(), ROWS, *link_point_options(), *OUTPUT),
+    options=(q_option(), ROWS, *link_point_options(), *OUTPUT),
 )
 IK = Command(
     "ik",
@@ -63,7 +63,6 @@ IK = Command(
     description="Numerical inverse kinematics (damped Newton / Levenberg-Marquardt with joint "
     "limits and random restarts). With three target values only the position is matched.",
     options=(
-        *ROBOT,
         ("--target", dict(required=True, metavar="X,Y,Z[,R,P,Y]", help="target position (m) "
                           "and optionally roll, pitch, yaw (rad, or deg with --deg)")),
         q_option("--q0", required=False),
@@ -88,16 +87,10 @@ def _rows(text: str | None) -> tuple[int, ...]:
     return task_rows([int(t) if t.lstrip("-").isdigit() else t for t in items], name="--rows")
 
 
-def _header(robot: Any, q: np.ndarray, deg: bool) -> str:
-    unit = "deg" if deg else "rad"
-    return f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)"
-
-
 def cmd_velocity(args: argparse.Namespace) -> int:
     from ..velocity import joint_velocity
 
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     idx = _rows(args.rows)
     xdot = vector_arg(args.xdot, "--xdot")
     if len(xdot) not in (len(idx), 6):
@@ -122,7 +115,7 @@ def cmd_velocity(args: argparse.Namespace) -> int:
     units = [u + "/s" for u in joint_units(robot, args.deg)]
     text = "\n".join(
         [
-            _header(robot, q, args.deg),
+            at_q(robot, q, args.deg),
             f"task rows {', '.join(rows)} of {where}: xdot = {fmt_vec(xdot_rows)}",
             f"qdot = {fmt_vec(qdot)} ({', '.join(dict.fromkeys(units))})",
             f"method {sol.method}; exact: {'yes' if sol.exact else 'NO'}; residual "
@@ -173,13 +166,12 @@ def _report_dict(rep: Any) -> dict[str, Any]:
 def cmd_singular(args: argparse.Namespace) -> int:
     from ..singularity import singularity
 
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     idx = _rows(args.rows)
     link, point, where = link_point(args)
     rep = singularity(robot, q, rows=list(idx), link=link, point=point)
     # explain() holds the reports of J_v and J_w of a full twist Jacobian: printed once
-    lines = [_header(robot, q, args.deg), f"J of {where}:", rep.explain()]
+    lines = [at_q(robot, q, args.deg), f"J of {where}:", rep.explain()]
     data = {"robot": robot.name, "q": joint_out(robot, q, args.deg), **_report_dict(rep)}
     if rep.linear is not None and rep.angular is not None:
         data["linear"] = _report_dict(rep.linear)
@@ -252,13 +244,12 @@ def _shape(m: int, n: int) -> str:
 
 def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     """``armkit demo``: notes §1 on the toured robot, its singularities, and IK."""
-    import time
 
     from ..ik import ik
     from ..kinematics import fk, jacobian
     from ..singularity import singularity
     from ..velocity import joint_velocity, solve_velocity
-    from ._common import heading
+    from ._common import heading, timed
 
     heading(say, "Velocity kinematics: solving xdot = J qdot (notes §1)")
     J = jacobian(robot, q)
@@ -293,10 +284,7 @@ def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     heading(say, "Inverse kinematics: damped Newton steps on the pose error")
     Q = robot.random_q(1000, seed=3)
     T = fk(robot, Q)
-    ik(robot, T[:2])  # compile or load the kernel before timing
-    t0 = time.perf_counter()
-    res = ik(robot, T)
-    dt = time.perf_counter() - t0
+    res, dt = timed(ik, robot, T)
     say(
         f"1,000 random reachable targets: {np.mean(res.success):.1%} solved, max error "
         f"{np.max(res.error[res.success]):.1e}, median {np.median(res.iterations):.0f} "

@@ -7,7 +7,6 @@ import argparse
 from typing import Any
 
 from ._common import (
-    ROBOT,
     Command,
     Option,
     UsageError,
@@ -33,7 +32,6 @@ VIEW = Command(
     "singularity report, gravity torques, tau = J^T F). Prints the page's URL on its first "
     "line and serves until Ctrl-C. A URDF file is drawn with its visual meshes.",
     options=(
-        *ROBOT,
         q_option(required=False),
         *SERVING,
         ("--deg", dict(action="store_true", help="--q in degrees")),

@@ -14,6 +14,7 @@ WARM = Command(
     "it; this compiles them all now, in two processes where there are two CPUs, so that no "
     "later call waits (make demo and make test run it first). Run again, it only loads them.",
     options=(("--jobs", dict(metavar="N", help="processes to use (default: the CPUs)")),),
+    robot=False,
 )
 
 
