@@ -55,6 +55,18 @@ def check_q(robot: Robot, q: Any, what: str) -> np.ndarray:
     return arr
 
 
+def check_configurations(robot: Robot, q: Any, what: str) -> np.ndarray:
+    """Configurations ``(n,)`` or ``(..., n)``, finite, as a float array."""
+    arr = float_array(q, "q", what)
+    if arr.ndim == 0 or arr.shape[-1] != robot.n:
+        raise InputError(
+            f"{what}: q must have shape ({robot.n},) or (..., {robot.n}) for "
+            f"{brief(robot.name, 40)}; got shape {arr.shape}"
+        )
+    check_finite(arr, "q", what)
+    return arr
+
+
 def check_flag(value: Any, name: str, what: str) -> bool:
     """True or False (Python or NumPy), nothing else: the API's one check of a boolean
     option, its message led by ``what``."""

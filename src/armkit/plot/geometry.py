@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError, brief
 from ..kinematics import fk_all
 from ..model import Robot
 from . import checks
@@ -88,13 +87,7 @@ class ArmScene:
 def scene(robot: Robot, q: Any) -> ArmScene:
     """The geometry of ``robot`` at configurations ``q (..., n)``."""
     checks.check_robot(robot, "armkit.plot.scene")
-    q = checks.float_array(q, "q", "armkit.plot.scene")
-    if q.ndim == 0 or q.shape[-1] != robot.n:
-        raise InputError(
-            f"armkit.plot.scene: q must have shape ({robot.n},) or (..., {robot.n}) for "
-            f"{brief(robot.name, 40)}; got shape {q.shape}"
-        )
-    checks.check_finite(q, "q", "armkit.plot.scene")
+    q = checks.check_configurations(robot, q, "armkit.plot.scene")
     F = fk_all(robot, q)  # (..., n+1, 4, 4): T_world_0 ... T_world_n
     T_ee = F[..., -1, :, :] @ robot.tool  # (..., 4, 4): T_world_ee = T_world_n T_n_ee
     pre, _ = robot.joint_placements  # (n, 4, 4)
@@ -193,14 +186,7 @@ def planarity_samples(robot: Robot, q: Any = None) -> Array:
     batch shape, evenly spread), then three fixed random ones within the joint limits."""
     samples = []
     if q is not None:
-        Q = checks.float_array(q, "q", "armkit.plot.plane_of")
-        if Q.ndim == 0 or Q.shape[-1] != robot.n:
-            raise InputError(
-                f"armkit.plot.plane_of: q must have shape ({robot.n},) or (..., {robot.n}); got "
-                f"shape {Q.shape}"
-            )
-        checks.check_finite(Q, "q", "armkit.plot.plane_of")
-        Q = Q.reshape(-1, robot.n)
+        Q = checks.check_configurations(robot, q, "armkit.plot.plane_of").reshape(-1, robot.n)
         if len(Q):
             samples.append(Q[np.linspace(0, len(Q) - 1, min(len(Q), 8)).astype(int)])
     samples.append(robot.random_q(3, seed=20260101))
