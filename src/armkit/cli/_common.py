@@ -93,6 +93,11 @@ def add_robot(p: argparse.ArgumentParser, urdf: bool = True) -> None:
     add_options(p, ROBOT if urdf else ROBOT[:1])
 
 
+def add_chain(p: argparse.ArgumentParser) -> None:
+    """``--tip`` and ``--base``: which chain of a URDF tree to model (:data:`CHAIN`)."""
+    add_options(p, CHAIN)
+
+
 def add_q(p: argparse.ArgumentParser, required: bool = True, name: str = "--q") -> None:
     """The joint values' option (:func:`q_option`)."""
     add_options(p, (q_option(name, required),))
