@@ -170,8 +170,9 @@ def _panel(ax: Any, name: str, t: Array, Y: Array, robot: Any, E0: Any) -> bool:
     ax.set_ylabel(_label(name, robot), fontsize=9)
     if name == "energy" and E0 is not None:
         e0 = ", ".join(f"{x:.6g}" for x in E0[:3, 0, 0]) + (" ..." if E0.shape[0] > 3 else "")
-        ax.text(0.01, 0.96, f"E0 = K + P at t = {t[0]:g} s: {e0} J", transform=ax.transAxes,
-                fontsize=9, va="top", ha="left", gid="energy-E0")  # fmt: skip
+        # above the panel's frame: inside it, it covered the curve's start
+        ax.text(0.0, 1.02, f"E0 = K + P at t = {t[0]:g} s: {e0} J", transform=ax.transAxes,
+                fontsize=9, va="bottom", ha="left", gid="energy-E0")  # fmt: skip
     if name == "condition":
         ax.set_yscale("log")
     ax.grid(True, color="#e6e6e6", lw=0.6)
