@@ -7,6 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,47 +22,95 @@ class UsageError(Exception):
     """A mistake on the command line; printed as one line, exit status 2."""
 
 
-def add_robot(p: argparse.ArgumentParser, urdf: bool = True) -> None:
-    p.add_argument(
-        "robot", metavar="ROBOT", help="a built-in robot name, a robot file (YAML) or a URDF file"
+#: An option of a command: its flag (or a positional's name) and argparse's keywords.
+Option = tuple[str, dict[str, Any]]
+
+#: ``--tip`` and ``--base``: which chain of a URDF tree to model.
+CHAIN: tuple[Option, ...] = (
+    ("--tip", dict(metavar="LINK", help="URDF: the link the chain ends at (default: the "
+                   "tree's only leaf)")),
+    ("--base", dict(metavar="LINK", help="URDF: the link the chain starts from, fixed in the "
+                    "world (default: the root)")),
+)  # fmt: skip
+#: ``ROBOT`` (with ``--tip`` and ``--base``): the first argument of most commands.
+ROBOT: tuple[Option, ...] = (
+    ("robot", dict(metavar="ROBOT", help="a built-in robot name, a robot file (YAML) or a "
+                   "URDF file")),
+    *CHAIN,
+)  # fmt: skip
+JSON: Option = ("--json", dict(action="store_true", help="print JSON instead of text"))
+DEG: Option = ("--deg", dict(action="store_true", help="joint angles in (and out) in degrees"))
+#: ``--json`` and ``--deg``: the last options of most commands.
+OUTPUT: tuple[Option, ...] = (JSON, DEG)
+
+
+def q_option(name: str = "--q", required: bool = True) -> Option:
+    """The option of the joint values (``--q``, ``--q0``)."""
+    return (name, dict(required=required, metavar="Q", help="joint values, comma-separated; "
+                       "arithmetic allowed: --q=0,pi/2,-pi/4 (write --q=... when the first "
+                       "value is negative)"))  # fmt: skip
+
+
+def link_point_options(what: str = "the point") -> tuple[Option, Option]:
+    """``--link`` and ``--point``: a point of a link (``what`` names what is there)."""
+    return (
+        ("--link", dict(metavar="K", help=f"{what} is on link K (1..n or a name)")),
+        ("--point", dict(metavar="X,Y,Z", help="the point, in frame {K} (default origin)")),
     )
-    if urdf:
-        add_chain(p)
+
+
+@dataclass(frozen=True)
+class Command:
+    """A subcommand as data: its name, its line in ``armkit --help``, its description and
+    its options in the order ``--help`` lists them, after :data:`ROBOT` unless ``robot`` is
+    False; ``exclusive`` names options that exclude each other."""
+
+    name: str
+    help: str
+    description: str | None = None
+    options: tuple[Option, ...] = ()
+    exclusive: tuple[str, ...] = ()
+    robot: bool = True
+
+    def add(self, sub: Any, func: Callable[[argparse.Namespace], int]) -> None:
+        """Add the subcommand to ``sub`` (argparse's subparsers), run by ``func``."""
+        p = sub.add_parser(self.name, help=self.help, description=self.description)
+        group = p.add_mutually_exclusive_group() if self.exclusive else None
+        for flag, keywords in (*ROBOT, *self.options) if self.robot else self.options:
+            (group if flag in self.exclusive else p).add_argument(flag, **keywords)
+        p.set_defaults(func=func)
+
+
+def add_options(p: argparse.ArgumentParser, options: tuple[Option, ...]) -> None:
+    """Add a table of options to the parser ``p``, in order."""
+    for flag, keywords in options:
+        p.add_argument(flag, **keywords)
+
+
+# The same pieces as calls, for a register() written with argparse's own calls.
+def add_robot(p: argparse.ArgumentParser, urdf: bool = True) -> None:
+    """``ROBOT``, and ``--tip`` and ``--base`` unless ``urdf`` is False."""
+    add_options(p, ROBOT if urdf else ROBOT[:1])
 
 
 def add_chain(p: argparse.ArgumentParser) -> None:
-    """``--tip`` and ``--base``: which chain of a URDF tree to model."""
-    p.add_argument(
-        "--tip",
-        metavar="LINK",
-        help="URDF: the link the chain ends at (default: the tree's only leaf)",
-    )
-    p.add_argument(
-        "--base",
-        metavar="LINK",
-        help="URDF: the link the chain starts from, fixed in the world (default: the root)",
-    )
-
-
-def add_output(p: argparse.ArgumentParser, angles: bool = True) -> None:
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    if angles:
-        p.add_argument("--deg", action="store_true", help="joint angles in (and out) in degrees")
+    """``--tip`` and ``--base``: which chain of a URDF tree to model (:data:`CHAIN`)."""
+    add_options(p, CHAIN)
 
 
 def add_q(p: argparse.ArgumentParser, required: bool = True, name: str = "--q") -> None:
-    p.add_argument(
-        name,
-        required=required,
-        metavar="Q",
-        help="joint values, comma-separated; arithmetic allowed: --q=0,pi/2,-pi/4 "
-        "(write --q=... when the first value is negative)",
-    )
+    """The joint values' option (:func:`q_option`)."""
+    add_options(p, (q_option(name, required),))
+
+
+def add_output(p: argparse.ArgumentParser, angles: bool = True) -> None:
+    """``--json``, and ``--deg`` unless ``angles`` is False."""
+    add_options(p, OUTPUT if angles else (JSON,))
 
 
 def add_link_point(p: argparse.ArgumentParser, what: str = "the point") -> None:
-    p.add_argument("--link", metavar="K", help=f"{what} is on link K (1..n or a name)")
-    p.add_argument("--point", metavar="X,Y,Z", help="the point, in frame {K} (default origin)")
+    """``--link`` and ``--point`` (:func:`link_point_options`)."""
+    add_options(p, link_point_options(what))
 
 
 def link_point(args: argparse.Namespace) -> tuple[Any, np.ndarray | None, str]:
@@ -110,6 +159,19 @@ def robot_and_notes(args: argparse.Namespace) -> tuple[Robot, list[str]]:
         return read_file(args.robot, tip=tip, base=base)
     except ChainError as e:  # the chain asked for on the command line: a usage mistake
         raise UsageError(str(e)) from None
+
+
+def robot_at_q(args: argparse.Namespace) -> tuple[Robot, np.ndarray]:
+    """The robot of ``ROBOT`` and its joint values ``--q`` (``--deg``: degrees for revolute
+    joints)."""
+    robot = robot_arg(args)
+    return robot, joint_arg(robot, args.q, args.deg)
+
+
+def at_q(robot: Robot, q: np.ndarray, deg: bool) -> str:
+    """``NAME at q = [...] (rad; m for prismatic)``: the first line of an answer at q."""
+    unit = "deg" if deg else "rad"
+    return f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)"
 
 
 def is_file(name: str) -> bool:
@@ -245,6 +307,17 @@ def warn(msg: str) -> None:
 
 
 Say = Callable[[str], None]
+
+
+def timed(f: Callable[..., Any], robot: Robot, *batches: np.ndarray) -> tuple[Any, float]:
+    """``f(robot, *batches)`` and the seconds it took, after a first call on two rows of
+    each batch (which compiles or loads the kernel: only the work is timed)."""
+    import time
+
+    f(robot, *(b[:2] for b in batches))
+    t0 = time.perf_counter()
+    out = f(robot, *batches)
+    return out, time.perf_counter() - t0
 
 
 def heading(say: Say, text: str) -> None:

@@ -4,7 +4,6 @@ the dynamics section of ``armkit demo``."""
 from __future__ import annotations
 
 import argparse
-import time
 from typing import Any
 
 import numpy as np
@@ -22,44 +21,45 @@ from ..dynamics import (
 from ..model import Robot
 from ..statics import gravity_torques, joint_torques, payload_torques
 from ._common import (
-    add_output,
-    add_q,
-    add_robot,
+    OUTPUT,
+    Command,
+    at_q,
     emit,
     fmt_matrix,
     fmt_vec,
     joint_arg,
     joint_out,
-    robot_arg,
+    q_option,
+    robot_at_q,
+    timed,
     vector_arg,
 )
 
+DYNAMICS = Command(
+    "dynamics",
+    help="D(q), C(q, qd) qd, g(q), and tau (inverse) or qdd (forward dynamics)",
+    description="The terms of the equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau "
+    "(notes §5) at (q, qd); with --qdd the joint torques tau (recursive Newton-Euler), with "
+    "--tau the joint accelerations qdd (forward dynamics). The model's armature and friction "
+    "are included (--no-friction leaves friction out).",
+    options=(
+        q_option(),
+        ("--qd", dict(metavar="QD", help="joint velocities (default 0)")),
+        ("--qdd", dict(metavar="QDD", help="joint accelerations: print tau")),
+        ("--tau", dict(metavar="TAU", help="joint torques (forces): print qdd")),
+        ("--payload", dict(metavar="KG", help="a point mass held at the end effector")),
+        ("--wrench", dict(metavar="F", help="f,f,f,n,n,n: the wrench the end effector exerts on "
+                          "its environment (world axes, about the end-effector point; tau gains "
+                          "J^T F)")),
+        ("--no-friction", dict(action="store_true", help="leave the model's friction out")),
+        *OUTPUT,
+    ),
+    exclusive=("--qdd", "--tau"),
+)  # fmt: skip
+
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "dynamics",
-        help="D(q), C(q, qd) qd, g(q), and tau (inverse) or qdd (forward dynamics)",
-        description="The terms of the equations of motion D(q) qdd + C(q, qd) qd + g(q) = "
-        "tau (notes §5) at (q, qd); with --qdd the joint torques tau (recursive "
-        "Newton-Euler), with --tau the joint accelerations qdd (forward dynamics). The "
-        "model's armature and friction are included (--no-friction leaves friction out).",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument("--qd", metavar="QD", help="joint velocities (default 0)")
-    what = p.add_mutually_exclusive_group()
-    what.add_argument("--qdd", metavar="QDD", help="joint accelerations: print tau")
-    what.add_argument("--tau", metavar="TAU", help="joint torques (forces): print qdd")
-    p.add_argument("--payload", metavar="KG", help="a point mass held at the end effector")
-    p.add_argument(
-        "--wrench",
-        metavar="F",
-        help="f,f,f,n,n,n: the wrench the end effector exerts on its environment "
-        "(world axes, about the end-effector point; tau gains J^T F)",
-    )
-    p.add_argument("--no-friction", action="store_true", help="leave the model's friction out")
-    add_output(p)
-    p.set_defaults(func=cmd_dynamics)
+    DYNAMICS.add(sub, cmd_dynamics)
 
 
 def _rates(robot: Robot, text: str | None, deg: bool, what: str) -> np.ndarray:
@@ -73,9 +73,8 @@ def _float(text: str, what: str) -> float:
 
 
 def cmd_dynamics(args: argparse.Namespace) -> int:
-    robot = robot_arg(args)
+    robot, q = robot_at_q(args)
     deg = args.deg
-    q = joint_arg(robot, args.q, deg)
     qd = _rates(robot, args.qd, deg, "--qd")
     payload = Payload(_float(args.payload, "--payload")) if args.payload else None
     F = vector_arg(args.wrench, "--wrench", 6) if args.wrench else None
@@ -97,7 +96,7 @@ def cmd_dynamics(args: argparse.Namespace) -> int:
     unit = "deg" if deg else "rad"
     names = [f"q{i}" for i in range(1, robot.n + 1)]
     lines = [
-        f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)",
+        at_q(robot, q, deg),
         f"  qd = {fmt_vec(joint_out(robot, qd, deg))} ({unit}/s; m/s)",
         "D(q), the mass matrix (armature on the diagonal):",
         fmt_matrix(D, names, names),
@@ -189,9 +188,6 @@ def demo_section(robot: Robot, q: np.ndarray, say: Any) -> None:
         say(f"with the model's armature and friction: tau = {fmt_vec(tau_m)}")
     Q = robot.random_q(100_000, seed=1)
     QD = np.broadcast_to(qd, Q.shape)
-    inverse_dynamics(robot, Q[:2], QD[:2], QD[:2])  # compile or load before timing
-    t0 = time.perf_counter()
-    inverse_dynamics(robot, Q, QD, QD)
-    dt = time.perf_counter() - t0
+    _, dt = timed(inverse_dynamics, robot, Q, QD, QD)
     say(f"inverse dynamics of {len(Q):,} configurations: {dt * 1e3:.1f} ms "
         f"({dt / len(Q) * 1e9:.0f} ns each)")  # fmt: skip
