@@ -33,12 +33,19 @@ INPUTS = {  # the inputs of each single-call entry
     "joint_torques": (Q, F),
     "kinetic_energy": (Q, QD),
     "potential_energy": (Q,),
+    "regressor": (Q, QD, X),
+    "regressor_armature": (Q, QD, X),
+    "regressor_friction": (Q, QD, X),
+    "regressor_friction_armature": (Q, QD, X),
 }
 
 
 def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
     rows = [x[None] for x in inputs]
+    if name.startswith("regressor"):  # the entries of one function, its columns (n, n, p / n)
+        options = {"friction": "friction" in name, "armature": "armature" in name}
+        return armkit.regressor(ROBOT, *rows, **options)[0].reshape(ROBOT.n, ROBOT.n, -1)
     return getattr(armkit, name)(ROBOT, *rows)[0]
 
 

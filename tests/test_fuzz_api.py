@@ -407,6 +407,64 @@ def _scan_truth(label: str, a: dict[str, Any], scan: Any) -> None:
     assert isinstance(str(scan), str) and len(repr(scan)) < 300
 
 
+@dataclasses.dataclass
+class RegressorSpec(Spec):
+    """The regressor's width depends on its flags: its truth checks the shape, and an
+    ``out`` is for the default columns (10 per link)."""
+
+    def out_shape(self, c: Ctx) -> tuple[int, ...]:
+        return (c.n, 10 * c.n)
+
+
+def _regressor_truth(label: str, a: dict[str, Any], Y: Any) -> None:
+    n = a["robot"].n
+    width = 10 + 2 * bool(a.get("friction")) + bool(a.get("armature"))
+    batch = np.broadcast_shapes(*(np.shape(a[k])[:-1] for k in ("q", "qd", "qdd")))
+    if np.shape(Y) != (*batch, n, n * width):
+        raise Bad(f"{label}: a regressor of shape {np.shape(Y)}")
+
+
+def _parameters_truth(label: str, a: dict[str, Any], p: Any) -> None:
+    width = 10 + 2 * bool(a.get("friction")) + bool(a.get("armature"))
+    if p.values.shape != (a["robot"].n * width,) or len(p.names) != p.values.size:
+        raise Bad(f"{label}: {p.values.shape} parameters")
+    p.to_robot()
+
+
+def _base_truth(label: str, a: dict[str, Any], b: Any) -> None:
+    if not 0 < b.count <= b.matrix.shape[1] or b.matrix.shape[0] != b.count:
+        raise Bad(f"{label}: {b.count} base parameters, matrix {b.matrix.shape}")
+    assert len(b.expressions()) == b.count and isinstance(str(b), str)
+
+
+def _identify_data(c: Ctx) -> dict[str, Any]:
+    """Noise-free samples of a planar 2R along a few harmonics (what identify is given)."""
+    t = np.linspace(0.0, 4.0, 200)
+    q = np.stack([np.sin(1.3 * t) + 0.4 * np.sin(3.1 * t), np.cos(0.9 * t) * 1.2], axis=1)
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    links = tuple(lk.replace(viscous=0.3, coulomb=0.2) for lk in c.robot.links)
+    robot = c.robot.replace(links=links)
+    return {"t": t, "q": q, "qd": qd, "qdd": qdd, "tau": armkit.inverse_dynamics(robot, q, qd, qdd)}
+
+
+def _identify_truth(label: str, a: dict[str, Any], ident: Any) -> None:
+    if ident.beta.shape != (ident.base.count,) or not np.all(np.isfinite(ident.std)):
+        raise Bad(f"{label}: beta {ident.beta.shape}, std {ident.std}")
+    tau = ident.predict(np.zeros(2), np.zeros(2), np.zeros(2))
+    if tau.shape != (2,) or not np.all(np.isfinite(tau)):
+        raise Bad(f"{label}: predicted {tau}")
+    assert isinstance(ident.table(), str)
+
+
+def _excitation_truth(label: str, a: dict[str, Any], e: Any) -> None:
+    _, q, qd, _ = e.sampled(0.01)
+    lo, hi = (np.array([lk.qlim[k] for lk in a["robot"].links]) for k in (0, 1))
+    if not (np.isfinite(e.condition) and np.all(q >= lo) and np.all(q <= hi)):
+        raise Bad(f"{label}: condition {e.condition}, q in [{q.min()}, {q.max()}]")
+    np.testing.assert_allclose(qd[0], 0.0, atol=1e-9)
+
+
 def joint(shape: tuple[int, ...]) -> Callable[[Ctx, tuple[int, ...]], tuple[int, ...]]:
     """The result's shape: the batch shape, then ``shape`` (``-1`` standing for n, ``-2`` for
     n + 1)."""
@@ -542,6 +600,27 @@ SPECS: dict[str, Spec] = {
     "dumps_urdf": Spec(armkit.dumps_urdf, args=(R,)),
     "save": Spec(armkit.save, args=(R, "path"), kinds={"path": "savepath"},
                  valid={"path": "SAVE"}),
+    "regressor": RegressorSpec(armkit.regressor, args=(R, Q, "qd", "qdd"),
+                               kwargs=("friction", "armature", "out"), truth=_regressor_truth),
+    "inertial_parameters": Spec(armkit.inertial_parameters, args=(R,),
+                                kwargs=("friction", "armature"), truth=_parameters_truth),
+    "base_parameters": Spec(armkit.base_parameters, robot="planar-2r", args=(R,),
+                            kwargs=("friction", "armature", "samples", "seed"),
+                            kinds={"samples": "count"}, truth=_base_truth),
+    "identify": Spec(armkit.identify, robot="planar-2r", args=(R, "data"),
+                     kwargs=("method", "friction", "armature", "physical", "cutoff"),
+                     valid={"data": _identify_data, "physical": False},
+                     kinds={"data": "junk", "method": "string", "physical": "flag",
+                            "cutoff": "number"},
+                     truth=_identify_truth),
+    "excitation_trajectory": Spec(
+        armkit.excitation_trajectory, robot="planar-2r", args=(R,),
+        kwargs=("duration", "harmonics", "samples", "margin", "friction", "armature", "starts",
+                "iterations", "seed"),
+        valid={"duration": 2.0, "harmonics": 3, "samples": 20, "starts": 2, "iterations": 0},
+        kinds={"harmonics": "count", "samples": "count", "margin": "number", "starts": "count",
+               "iterations": "count"},
+        truth=_excitation_truth),
 }
 
 
@@ -805,6 +884,10 @@ NOT_CALLED = {
     "Trajectory": "a result type (armkit.simulate makes it; Trajectory.load is tested in "
     "tests/test_simulate_api.py)",
     "EnergyBalance": "a result type",
+    "Parameters": "a result type (inertial_parameters makes it; to_robot is fuzzed there)",
+    "BaseParameters": "a result type",
+    "Identification": "a result type",
+    "Excitation": "a result type (excitation_trajectory makes it)",
     "SimulationWarning": "a warning category",
     "StoppedEarlyWarning": "a warning category",
     "PD": "a controller: its gains are checked by tests/test_simulate_api.py",

@@ -85,6 +85,7 @@ COMMANDS = [
     "draw",
     "robots",
     "demo",
+    "identify",
     "bogus",
 ]
 OPTIONS = [

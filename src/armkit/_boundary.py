@@ -49,3 +49,9 @@ VELOCITY_INFO = 7
 #: position and orientation errors, the steps taken, the attempts made, success (1.0).
 IK_ERROR, IK_POSITION_ERROR, IK_ORIENTATION_ERROR, IK_ITERATIONS, IK_ATTEMPTS, IK_SUCCESS = range(6)
 IK_INFO = 6
+
+# ----------------------------------------------------------------------- regressor
+#: The regressor's columns for one link (armkit._kernels.regressor): its ten inertial
+#: parameters, then (when asked for) its joint's viscous and Coulomb friction, then the
+#: joint's armature; a result's last axis holds ``RG_INERTIAL`` plus those asked for.
+RG_INERTIAL, RG_FRICTION, RG_ARMATURE = 10, 2, 1

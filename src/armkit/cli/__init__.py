@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "demo", "warm",
     "view",
     "sample",
+    "identify",
 )  # fmt: skip
 #: Exit statuses (see the module docstring).
 OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130
