@@ -42,6 +42,12 @@ EXPECTED = {
         "energy is conserved in free motion",
         "rk4 at dt = 1 ms",
     ],
+    "s5_identify.py": [
+        "the identified model predicts the held-out torques within 2x the measurement noise",
+        "52 base parameters of 78",
+        "the identified robot loads with strict=True",
+        "identify_prediction.png",
+    ],
     "s5_pd_control.py": [
         "the steady-state error of PD is g(q) / Kp",
         "the closed loop is the linear ODE e'' + Kd e' + Kp e = 0",

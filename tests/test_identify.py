@@ -188,7 +188,9 @@ def test_the_physical_set_is_real_bodies_and_loads_strictly():
     for lk in again.links:
         assert lk.mass > 0 and lk.viscous >= 0 and lk.coulomb >= 0
         moments = np.linalg.eigvalsh(lk.inertia)
-        assert moments[0] > 0 and moments[0] + moments[1] >= moments[2]
+        # (the file's link 1, [0, 0.35, 0], breaks the triangle inequality: the fit puts it
+        # on the boundary, to the tolerance strict loading allows)
+        assert moments[0] > 0 and moments[0] + moments[1] >= moments[2] * (1 - 1e-9)
     # and it predicts the torques as the least-squares set does, within the noise
     assert np.all(found.physical_rms < sigma)
     tau_model = armkit.inverse_dynamics(identified, q, qd, qdd)

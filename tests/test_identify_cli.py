@@ -41,7 +41,7 @@ def test_json(log):
     path, robot = log
     data = run_json("identify", str(path), "--robot", "planar-2r", "--method", "wls",
                     "--cutoff", "8")  # fmt: skip
-    assert data["method"] == "wls" and data["cutoff_hz"] == 8.0 and data["samples"] > 1900
+    assert data["method"] == "wls" and data["cutoff_hz"] == 8.0 and data["samples"] > 1700
     names = [b["name"] for b in data["base_parameters"]]
     assert len(names) == armkit.base_parameters(robot).count
     assert all(b["std"] >= 0 for b in data["base_parameters"]) and len(data["residual_rms"]) == 2

@@ -53,7 +53,7 @@ from .errors import (
     SingularityError,
 )
 from .files import dumps, load, loads, save
-from .identify import (  # issue 24: identification
+from .identification import (  # issue 24
     BaseParameters,
     Excitation,
     Identification,

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..identify import identify
+from ..identification import identify
 from ._common import add_chain, emit, robot_arg, vector_arg
 
 

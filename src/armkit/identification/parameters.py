@@ -181,7 +181,7 @@ def inertial_parameters(
     robot: Robot, *, friction: bool = False, armature: bool = False
 ) -> Parameters:
     """The vector ``pi`` of ``robot``'s inertial parameters, in the order
-    :func:`armkit.regressor` takes them (see :mod:`armkit.identify.parameters`): per link
+    :func:`armkit.regressor` takes them (see :mod:`armkit.identification.parameters`): per link
     m, m c (3), the inertia tensor about the link frame's origin (xx, xy, xz, yy, yz, zz),
     then with ``friction=True`` the joint's viscous and Coulomb friction, with
     ``armature=True`` its armature. ``regressor(robot, q, qd, qdd, friction=f,

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._inputs import as_float_array, check_robot, flag, number
 from ..errors import InputError, brief
 from ..model import Robot
-from .base import BaseParameters, base_parameters, whole
+from .base import BaseParameters, base_parameters, one_blas_thread, whole
 from .regressor import regressor
 
 __all__ = ["Excitation", "excitation_trajectory"]
@@ -135,6 +135,14 @@ def excitation_trajectory(
         friction, armature: the base parameters to excite (as :func:`base_parameters`).
         starts, iterations, seed: random feasible starts, SLSQP iterations, their seed.
     """
+    with one_blas_thread():
+        return _design(robot, duration, harmonics, samples, margin, friction, armature, starts,
+                       iterations, seed)  # fmt: skip
+
+
+def _design(robot: Robot, duration: Any, harmonics: Any, samples: Any, margin: Any,
+            friction: Any, armature: Any, starts: Any, iterations: Any,
+            seed: Any) -> Excitation:  # fmt: skip
     import scipy.optimize
 
     check_robot(robot)

@@ -4,10 +4,11 @@ and checked; velocities and accelerations derived from q where they are missing.
 A CSV file has a header naming its columns: ``t``, ``q1`` .. ``qn``, ``tau1`` .. ``taun``,
 optionally ``qd1`` .. ``qdn`` and ``qdd1`` .. ``qddn`` (any order; other columns are
 ignored). Where qd or qdd are missing they are derived from q: a zero-phase Butterworth
-low-pass (4th order, ``scipy.signal.butter`` + ``filtfilt``, run forwards and backwards so
-that nothing is delayed) at the cut-off ``cutoff`` Hz (default a tenth of the Nyquist
+low-pass (4th order, ``scipy.signal.butter`` + ``sosfiltfilt``, run forwards and backwards
+so that nothing is delayed) at the cut-off ``cutoff`` Hz (default a tenth of the Nyquist
 frequency), then central differences (``numpy.gradient``); ``trim`` samples at each end,
-where the filter has no past or future, are dropped. The torques are not filtered: their
+where the filter has no past or future, are dropped (``trim``: four periods of the
+cut-off). The torques are not filtered: their
 noise averages out in least squares, where a filtered Coulomb friction (a step when a
 joint turns round) would no longer match ``sign(qd)``.
 """
@@ -31,7 +32,7 @@ from ..model import Robot
 __all__ = ["Measured", "measured"]
 
 Array = NDArray[np.float64]
-ORDER = 4  # the low-pass filter's order
+ORDER = 4  # the low-pass filter's order (second-order sections)
 
 
 @dataclass(frozen=True, eq=False)
@@ -189,16 +190,16 @@ def derived(t: Array, got: dict[str, Array], source: str, cutoff: Any) -> Measur
     if not fc < nyquist:
         raise InputError(f"identify: cutoff must be below the Nyquist frequency {nyquist:.6g} Hz "
                          f"(samples every {dt:.6g} s); got {fc:.6g} Hz")  # fmt: skip
-    trim = math.ceil(2.0 * nyquist / fc)  # about two periods of the cut-off
+    trim = math.ceil(8.0 * nyquist / fc)  # four periods of the cut-off: the ends' transient
     k = t.size
     if k <= 2 * trim + 3 * (ORDER + 1):
         raise InputError(f"identify: {source}: {k} samples are too few to filter and "
                          f"differentiate at {fc:.3g} Hz (need more than "
                          f"{2 * trim + 3 * (ORDER + 1)})")  # fmt: skip
-    b, a = scipy.signal.butter(ORDER, fc / nyquist)
+    sos = scipy.signal.butter(ORDER, fc / nyquist, output="sos")
 
-    def low(x: Array) -> Array:
-        return scipy.signal.filtfilt(b, a, x, axis=0)
+    def low(x: Array) -> Array:  # odd extension by trim samples at each end
+        return scipy.signal.sosfiltfilt(sos, x, axis=0, padlen=min(trim, k - 1))
 
     q = low(got["q"])
     qd = got["qd"] if "qd" in got else np.gradient(q, t, axis=0)

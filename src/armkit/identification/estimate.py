@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._inputs import check_robot, flag
 from ..errors import InputError, ModelError, brief
 from ..model import Robot
-from .base import BaseParameters, base_parameters
+from .base import BaseParameters, base_parameters, one_blas_thread
 from .data import Measured, measured
 from .parameters import Parameters, inertial_parameters, parameter_names, per_link, tensor
 from .regressor import regressor
@@ -143,8 +143,8 @@ def identify(
         data: a mapping of arrays ``t (k,)``, ``q (k, n)``, ``tau (k, n)`` and optionally
             ``qd``, ``qdd``; an :class:`armkit.Trajectory`; or a CSV file's path (header
             ``t, q1..qn, tau1..taun``, optional ``qd*``, ``qdd*``): see
-            :mod:`armkit.identify.data`.
-        method: ``"ols"`` or ``"wls"`` (see :mod:`armkit.identify.estimate`).
+            :mod:`armkit.identification.data`.
+        method: ``"ols"`` or ``"wls"`` (see :mod:`armkit.identification.estimate`).
         friction, armature: identify each joint's viscous and Coulomb friction / armature.
         physical: also fit a physically consistent full set (log-Cholesky, least_squares).
         cutoff: the low-pass cut-off (Hz) for deriving qd and qdd from q.
@@ -153,6 +153,12 @@ def identify(
         InputError: bad data (the message names the row or column), too few samples for
             the base parameters, or data that do not excite them all (rank deficient).
     """
+    with one_blas_thread():
+        return _identify(robot, data, method, friction, armature, physical, cutoff)
+
+
+def _identify(robot: Robot, data: Any, method: Any, friction: Any, armature: Any,
+              physical: Any, cutoff: Any) -> Identification:  # fmt: skip
     check_robot(robot)
     if method not in ("ols", "wls"):
         raise InputError(f"identify: method must be 'ols' or 'wls'; got {brief(method)}")

@@ -29,6 +29,8 @@ states, each column scaled to unit length (a column whose length is rounding, be
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,7 +42,7 @@ from ..model import Robot
 from .parameters import Parameters, parameter_names
 from .regressor import regressor
 
-__all__ = ["BaseParameters", "base_parameters", "random_states", "whole"]
+__all__ = ["BaseParameters", "base_parameters", "one_blas_thread", "random_states", "whole"]
 
 Array = NDArray[np.float64]
 TOLERANCE = 1e-9  # the rank tolerance, relative to the largest |R_kk| of the scaled columns
@@ -125,6 +127,20 @@ class BaseParameters:
         )
 
 
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Within the block, BLAS and LAPACK run on one thread (``threadpoolctl``), as they are
+    restored after. Identification factors tall, thin matrices (thousands of rows, tens of
+    columns): on a busy machine OpenBLAS's threads wait for cores longer than such a
+    product takes (a QR of 600 x 78: 23x slower on two threads than on one, measured on
+    the project's 2-core machine under load), and on an idle one a second thread gains
+    nothing at these sizes. BLAS calls of other threads meanwhile run on one thread too."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 def whole(x: object, name: str, minimum: int, maximum: int | None = None) -> int:
     """An integer (not a boolean) within ``[minimum, maximum]``, or an InputError naming
     ``name``."""
@@ -151,7 +167,7 @@ def base_parameters(
     samples: int = 100,
     seed: int = 0,
 ) -> BaseParameters:
-    """The base parameters of ``robot`` (see :mod:`armkit.identify.base`): how many, which
+    """The base parameters of ``robot`` (see :mod:`armkit.identification.base`): how many, which
     combinations of ``pi`` (``inertial_parameters(robot, friction=..., armature=...)``),
     found from the regressor over ``samples`` random states drawn with ``seed``."""
     check_robot(robot)
@@ -160,7 +176,9 @@ def base_parameters(
     q, qd, qdd = random_states(robot, samples, whole(seed, "seed", minimum=0))
     W = regressor(robot, q, qd, qdd, friction=friction, armature=armature)
     names = parameter_names(robot.n, friction, armature)
-    return from_stacked(W.reshape(-1, W.shape[-1]), names, robot.n, samples, friction, armature)
+    with one_blas_thread():
+        return from_stacked(W.reshape(-1, W.shape[-1]), names, robot.n, samples, friction,
+                            armature)  # fmt: skip
 
 
 def from_stacked(
