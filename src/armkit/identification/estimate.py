@@ -42,6 +42,7 @@ __all__ = ["Identification", "identify"]
 Array = NDArray[np.float64]
 BLOCK = 8192  # samples per block of the stacked regressor
 PULL = 1e-4  # the physical fit's pull towards the prior, relative to the data's scale
+MAX_STEPS = 500  # the physical fit's evaluations at most (least_squares' max_nfev)
 
 
 @dataclass(frozen=True, eq=False)
@@ -308,11 +309,34 @@ def log_cholesky(J: Array) -> Array:
     return np.array([*np.log(np.diag(U)), *(U[i, j] for i, j in UPPER)])
 
 
-def from_log_cholesky(theta: Array) -> Array:
-    U = np.diag(np.exp(np.clip(theta[:4], -40.0, 40.0)))  # (no overflow while searching)
+def upper_factor(theta: Array) -> Array:
+    """U of the ten log-Cholesky numbers (the diagonal's logarithms clipped to +-40: no
+    overflow while searching)."""
+    U = np.diag(np.exp(np.clip(theta[:4], -40.0, 40.0)))
     for (i, j), v in zip(UPPER, theta[4:], strict=True):
         U[i, j] = v
+    return U
+
+
+def from_log_cholesky(theta: Array) -> Array:
+    U = upper_factor(theta)
     return U @ U.T
+
+
+def log_cholesky_jacobian(theta: Array) -> Array:
+    """``d pi / d theta`` (10 x 10) of a link's ten parameters: ``dJ = dU U^T + U dU^T``,
+    mapped as J is (``from_pseudo_inertia`` is linear)."""
+    U = upper_factor(theta)
+    columns = []
+    for k in range(10):
+        dU = np.zeros((4, 4))
+        if k < 4:
+            dU[k, k] = U[k, k]
+        else:
+            dU[UPPER[k - 4]] = 1.0
+        dJ = dU @ U.T
+        columns.append(from_pseudo_inertia(dJ + dJ.T))
+    return np.array(columns).T
 
 
 def physical_fit(
@@ -352,6 +376,16 @@ def physical_fit(
         pi = full(x)
         return np.concatenate([R @ (base.matrix @ pi - beta), pull * (pi - pi0)])
 
-    fit = scipy.optimize.least_squares(residuals, x0, bounds=(lower, np.inf), method="trf",
-                                       x_scale="jac", max_nfev=200 * x0.size)  # fmt: skip
+    A = np.vstack([R @ base.matrix, pull * np.eye(n * w)])  # the residuals' d / d pi
+
+    def jacobian(x: Array) -> Array:
+        dpi = np.zeros((n * w, n * w))
+        for i in range(n):
+            lo = i * w
+            dpi[lo : lo + 10, lo : lo + 10] = log_cholesky_jacobian(x[lo : lo + 10])
+            dpi[lo + 10 : lo + w, lo + 10 : lo + w] = np.eye(w - 10)
+        return A @ dpi
+
+    fit = scipy.optimize.least_squares(residuals, x0, jac=jacobian, bounds=(lower, np.inf),
+                                       method="trf", x_scale="jac", max_nfev=MAX_STEPS)  # fmt: skip
     return Parameters(full(fit.x), prior.names, prior.robot, friction, armature)
