@@ -289,3 +289,50 @@ def test_an_excitation_trajectory_within_the_limits_that_simulate_tracks():
     np.testing.assert_allclose(tr.q, e.at(tr.t)[0], rtol=0, atol=1e-4)
     found = armkit.identify(robot, tr, physical=False)
     assert found.condition < 1e4
+
+
+def test_a_vertical_rpr_base_parameters_by_hand():
+    """Joint 1 about the vertical z0, frame {1} at a1 from it; joint 2 slides vertically
+    (frame {2} is frame {1} raised by q2); joint 3 about the vertical through o2, frame {3}
+    at a3 from it; gravity down. Link 1 and 2 turn about z0 at a1 (their inertias about it
+    ``I_zz + 2 a1 mc_x + a1^2 m``); link 3 is a 2R's second link on a first of length a1
+    (D11 gains ``J3 + a1^2 m3 + 2 a1 (G_x cos q3 - G_y sin q3)``, ``J3 = I3_zz + 2 a3 mc3_x +
+    a3^2 m3``, ``G = (mc3_x + a3 m3, mc3_y)``); joint 2 carries ``(m2 + m3) (qdd2 + g)``.
+    With the columns kept (I1_zz, m2, I3_zz, mc3_x, mc3_y) the five base parameters are
+
+        I1_zz + 2 a1 mc1_x + a1^2 m1 + I2_zz + 2 a1 mc2_x,   m2 + m3,
+        I3_zz - a3^2 m3,   mc3_x + a3 m3,   mc3_y
+    """
+    a1, d1, a3 = 0.5, 0.3, 0.25
+    robot = vertical_rpr(a1, d1, a3)
+    base = armkit.base_parameters(robot)
+    col = {k: i for i, k in enumerate(armkit.inertial_parameters(robot).names)}
+
+    def row(**coefficients):
+        r = np.zeros(len(col))
+        for k, v in coefficients.items():
+            r[col[k]] = v
+        return r
+
+    hand = {
+        "I1_zzR": row(I1_zz=1, mc1_x=2 * a1, m1=a1**2, I2_zz=1, mc2_x=2 * a1),
+        "m2R": row(m2=1, m3=1),
+        "I3_zzR": row(I3_zz=1, m3=-(a3**2)),
+        "mc3_xR": row(mc3_x=1, m3=a3),
+        "mc3_y": row(mc3_y=1),
+    }
+    assert base.count == 5 and set(base.names) == set(hand)
+    for name, r in zip(base.names, base.matrix, strict=True):
+        np.testing.assert_allclose(r, hand[name], rtol=0, atol=1e-12)
+
+
+def vertical_rpr(a1: float, d1: float, a3: float) -> armkit.Robot:
+    rng = np.random.default_rng(2)
+    inertial = [dict(mass=rng.uniform(0.5, 2), com=rng.uniform(-0.1, 0.1, 3),
+                     inertia=[0.01, 0.02, 0.015]) for _ in range(3)]  # fmt: skip
+    return armkit.Robot.from_dh(
+        [dict(joint="revolute", a=a1, d=d1, **inertial[0]),
+         dict(joint="prismatic", **inertial[1]),
+         dict(joint="revolute", a=a3, **inertial[2])],
+        convention="standard", name="vertical-rpr",
+    )  # fmt: skip

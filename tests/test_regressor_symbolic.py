@@ -57,3 +57,25 @@ def test_planar_2r_base_parameters_by_hand_in_symbols():
     by_base = sum((Y[:, col[k]] * b for k, b in beta.items()), sp.zeros(2, 1))
     difference = sp.expand(Y * sp.Matrix(pi) - by_base)
     assert difference == sp.zeros(2, 1)
+
+
+def test_a_vertical_rpr_base_parameters_by_hand_in_symbols():
+    """The vertical RPR of tests/test_identify.py: tau = Y_b beta with its hand-worked
+    base parameters, exactly."""
+    from test_identify import vertical_rpr
+
+    a1, a3 = sp.Rational(1, 2), sp.Rational(1, 4)
+    robot = vertical_rpr(0.5, 0.3, 0.25)
+    Y, pi = symbolic_regressor(robot)
+    p = dict(zip([str(s) for s in pi], pi, strict=True))
+    col = {k: i for i, k in enumerate(p)}
+    beta = {
+        "I1_zz": p["I1_zz"] + 2 * a1 * p["mc1_x"] + a1**2 * p["m1"] + p["I2_zz"]
+        + 2 * a1 * p["mc2_x"],
+        "m2": p["m2"] + p["m3"],
+        "I3_zz": p["I3_zz"] - a3**2 * p["m3"],
+        "mc3_x": p["mc3_x"] + a3 * p["m3"],
+        "mc3_y": p["mc3_y"],
+    }  # fmt: skip
+    by_base = sum((Y[:, col[k]] * b for k, b in beta.items()), sp.zeros(3, 1))
+    assert sp.expand(Y * sp.Matrix(pi) - by_base) == sp.zeros(3, 1)
