@@ -9,6 +9,8 @@ import warnings
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import armkit
 from armkit import FileFormatError, InputError
@@ -215,8 +217,8 @@ def test_velocities_and_accelerations_derived_from_q(tmp_path):
 
 
 def test_a_trajectory_is_data():
-    # viscous friction only: simulate holds a joint by its Coulomb friction as it turns
-    # round (stiction), which a sign(qd) model does not describe
+    # viscous friction only: simulate's Coulomb friction is coulomb tanh(qd / coulomb_speed)
+    # (smooth near rest), which the regressor's sign(qd) does not describe there
     planar = armkit.load("planar-2r")
     robot = planar.replace(links=tuple(lk.replace(viscous=0.4) for lk in planar.links))
     tr = armkit.simulate(robot, [0.3, -0.2], duration=2.0, method="rk4", dt=1e-3,
@@ -336,3 +338,26 @@ def vertical_rpr(a1: float, d1: float, a3: float) -> armkit.Robot:
          dict(joint="revolute", a=a3, **inertial[2])],
         convention="standard", name="vertical-rpr",
     )  # fmt: skip
+
+
+CELLS = st.sampled_from(["0", "1.5", "-2", "nan", "inf", "", "x", "1e308", "0x10", " 3 ", "1,2"])
+
+
+@settings(max_examples=30)
+@given(
+    header=st.lists(st.sampled_from(["t", "q1", "q2", "tau1", "tau2", "qd1", "qd2", "qdd1",
+                                     "extra", "T", ""]), min_size=0, max_size=8),
+    rows=st.lists(st.lists(CELLS, min_size=0, max_size=8), min_size=0, max_size=12),
+)  # fmt: skip
+def test_any_csv_file_is_read_or_refused_in_one_line(tmp_path_factory, header, rows):
+    """Whatever a CSV file holds, identify reads it or refuses it with a one-line
+    ArmkitError (never an error of csv, numpy or scipy)."""
+    path = tmp_path_factory.mktemp("fuzz") / "log.csv"
+    path.write_text("\n".join([",".join(header), *(",".join(r) for r in rows)]) + "\n")
+    robot = armkit.load("planar-2r")
+    try:
+        found = armkit.identify(robot, path, physical=False, friction=False)
+    except armkit.ArmkitError as e:
+        assert "\n" not in str(e) and len(str(e)) < 600
+        return
+    assert np.all(np.isfinite(found.beta))
