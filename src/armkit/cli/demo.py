@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..model import Robot
-from ._common import Say, add_chain, fmt_matrix, fmt_vec, heading, robot_arg
+from ._common import CHAIN, Command, Say, fmt_matrix, fmt_vec, heading, robot_arg, timed
 
 SECTIONS = (
     "armkit.cli.demo:kinematics_section",
@@ -31,22 +31,22 @@ TOUR_Q = {
 }
 
 
+DEMO = Command(
+    "demo",
+    help="a tour of a built-in robot (the notes, section by section)",
+    options=(
+        ("robot", dict(metavar="ROBOT", nargs="?", default="puma560", help="robot to tour "
+                       "(default puma560)")),
+        ("--pictures", dict(metavar="DIR", help="also write the tour's pictures (PNG, a GIF) "
+                            "into DIR (created if missing)")),
+        *CHAIN,
+    ),
+    robot=False,
+)  # fmt: skip
+
+
 def register(sub: Any) -> None:
-    p = sub.add_parser("demo", help="a tour of a built-in robot (the notes, section by section)")
-    p.add_argument(
-        "robot",
-        metavar="ROBOT",
-        nargs="?",
-        default="puma560",
-        help="robot to tour (default puma560)",
-    )
-    p.add_argument(
-        "--pictures",
-        metavar="DIR",
-        help="also write the tour's pictures (PNG, a GIF) into DIR (created if missing)",
-    )
-    add_chain(p)
-    p.set_defaults(func=cmd_demo)
+    DEMO.add(sub, cmd_demo)
 
 
 def tour_q(robot: Robot) -> np.ndarray:
@@ -122,10 +122,7 @@ def kinematics_section(robot: Robot, q: np.ndarray, say: Say) -> None:
 
     heading(say, "Batches: every function takes (..., n)")
     Q = robot.random_q(100_000, seed=1)
-    jacobian(robot, Q[:2])  # compile or load the batch kernel before timing
-    t0 = time.perf_counter()
-    JJ = jacobian(robot, Q)
-    dt_batch = time.perf_counter() - t0
+    JJ, dt_batch = timed(jacobian, robot, Q)
     say(
         f"jacobian of {len(Q):,} configurations: shape {JJ.shape}, {dt_batch * 1e3:.1f} ms "
         f"({dt_batch / len(Q) * 1e9:.0f} ns per configuration)"

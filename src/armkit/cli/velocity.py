@@ -9,94 +9,75 @@ import numpy as np
 
 from .._inputs import TWIST_ROWS, task_rows
 from ._common import (
+    OUTPUT,
+    Command,
+    Option,
     UsageError,
-    add_link_point,
-    add_output,
-    add_q,
-    add_robot,
+    at_q,
     emit,
     fmt_vec,
     joint_arg,
     joint_out,
     joint_units,
     link_point,
+    link_point_options,
+    q_option,
     robot_arg,
+    robot_at_q,
     vector_arg,
 )
 
+#: ``--rows``: which rows of the task (of J) to take.
+ROWS: Option = ("--rows", dict(metavar="ROWS", help="task rows: names (vx,vy,vz,wx,wy,wz; "
+                "x,y,z; position; orientation) or indices 0-5, comma-separated"))  # fmt: skip
+VELOCITY = Command(
+    "velocity",
+    help="joint velocities for a task velocity: solve xdot = J qdot (notes §1)",
+    description="Solve xdot = J qdot for qdot and say whether the answer is exact: the inverse "
+    "(square J), the left pseudoinverse (tall: maybe no exact solution) or the right "
+    "pseudoinverse (fat: the minimum-norm solution).",
+    options=(
+        q_option(),
+        ("--xdot", dict(required=True, metavar="V", help="task velocity, one value per row in "
+                        "--rows (default all six: vx,vy,vz,wx,wy,wz; m/s and rad/s)")),
+        ROWS,
+        *link_point_options("the point whose velocity is asked for"),
+        ("--method", dict(choices=["auto", "inverse", "left_pinv", "right_pinv", "svd", "damped"],
+                          default="auto", help="how to solve (default auto: chosen from J's "
+                          "shape and rank)")),
+        ("--damping", dict(type=float, metavar="L", help="damped least squares, lambda")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+SINGULAR = Command(
+    "singular",
+    help="singularity report at q: rank, singular values, lost directions",
+    description="Rank, singular values, manipulability, condition number, the task directions "
+    "the arm cannot move in and the joint motions that move nothing, for J and for J_v and "
+    "J_w separately.",
+    options=(q_option(), ROWS, *link_point_options(), *OUTPUT),
+)
+IK = Command(
+    "ik",
+    help="inverse kinematics: q for a target position (and orientation)",
+    description="Numerical inverse kinematics (damped Newton / Levenberg-Marquardt with joint "
+    "limits and random restarts). With three target values only the position is matched.",
+    options=(
+        ("--target", dict(required=True, metavar="X,Y,Z[,R,P,Y]", help="target position (m) "
+                          "and optionally roll, pitch, yaw (rad, or deg with --deg)")),
+        q_option("--q0", required=False),
+        ROWS,
+        ("--tol", dict(type=float, default=1e-10, help="error tolerance (default 1e-10)")),
+        ("--seed", dict(type=int, default=0, help="seed of the random restarts")),
+        *OUTPUT,
+    ),
+)  # fmt: skip
+
 
 def register(sub: Any) -> None:
-    p = sub.add_parser(
-        "velocity",
-        help="joint velocities for a task velocity: solve xdot = J qdot (notes §1)",
-        description="Solve xdot = J qdot for qdot and say whether the answer is exact: the "
-        "inverse (square J), the left pseudoinverse (tall: maybe no exact solution) or the "
-        "right pseudoinverse (fat: the minimum-norm solution).",
-    )
-    add_robot(p)
-    add_q(p)
-    p.add_argument(
-        "--xdot",
-        required=True,
-        metavar="V",
-        help="task velocity, one value per row in --rows (default all six: vx,vy,vz,wx,wy,wz; "
-        "m/s and rad/s)",
-    )
-    _add_rows(p)
-    add_link_point(p, "the point whose velocity is asked for")
-    p.add_argument(
-        "--method",
-        choices=["auto", "inverse", "left_pinv", "right_pinv", "svd", "damped"],
-        default="auto",
-        help="how to solve (default auto: chosen from J's shape and rank)",
-    )
-    p.add_argument("--damping", type=float, metavar="L", help="damped least squares, lambda")
-    add_output(p)
-    p.set_defaults(func=cmd_velocity)
-
-    p = sub.add_parser(
-        "singular",
-        help="singularity report at q: rank, singular values, lost directions",
-        description="Rank, singular values, manipulability, condition number, the task "
-        "directions the arm cannot move in and the joint motions that move nothing, for "
-        "J and for J_v and J_w separately.",
-    )
-    add_robot(p)
-    add_q(p)
-    _add_rows(p)
-    add_link_point(p)
-    add_output(p)
-    p.set_defaults(func=cmd_singular)
-
-    p = sub.add_parser(
-        "ik",
-        help="inverse kinematics: q for a target position (and orientation)",
-        description="Numerical inverse kinematics (damped Newton / Levenberg-Marquardt with "
-        "joint limits and random restarts). With three target values only the position is "
-        "matched.",
-    )
-    add_robot(p)
-    p.add_argument(
-        "--target",
-        required=True,
-        metavar="X,Y,Z[,R,P,Y]",
-        help="target position (m) and optionally roll, pitch, yaw (rad, or deg with --deg)",
-    )
-    add_q(p, required=False, name="--q0")
-    _add_rows(p)
-    p.add_argument("--tol", type=float, default=1e-10, help="error tolerance (default 1e-10)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random restarts")
-    add_output(p)
-    p.set_defaults(func=cmd_ik)
-
-
-def _add_rows(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--rows",
-        metavar="ROWS",
-        help="task rows: names (vx,vy,vz,wx,wy,wz; x,y,z; position; orientation) or "
-        "indices 0-5, comma-separated",
-    )
+    VELOCITY.add(sub, cmd_velocity)
+    SINGULAR.add(sub, cmd_singular)
+    IK.add(sub, cmd_ik)
 
 
 def _rows(text: str | None) -> tuple[int, ...]:
@@ -106,16 +87,10 @@ def _rows(text: str | None) -> tuple[int, ...]:
     return task_rows([int(t) if t.lstrip("-").isdigit() else t for t in items], name="--rows")
 
 
-def _header(robot: Any, q: np.ndarray, deg: bool) -> str:
-    unit = "deg" if deg else "rad"
-    return f"{robot.name} at q = {fmt_vec(joint_out(robot, q, deg))} ({unit}; m for prismatic)"
-
-
 def cmd_velocity(args: argparse.Namespace) -> int:
     from ..velocity import joint_velocity
 
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     idx = _rows(args.rows)
     xdot = vector_arg(args.xdot, "--xdot")
     if len(xdot) not in (len(idx), 6):
@@ -140,7 +115,7 @@ def cmd_velocity(args: argparse.Namespace) -> int:
     units = [u + "/s" for u in joint_units(robot, args.deg)]
     text = "\n".join(
         [
-            _header(robot, q, args.deg),
+            at_q(robot, q, args.deg),
             f"task rows {', '.join(rows)} of {where}: xdot = {fmt_vec(xdot_rows)}",
             f"qdot = {fmt_vec(qdot)} ({', '.join(dict.fromkeys(units))})",
             f"method {sol.method}; exact: {'yes' if sol.exact else 'NO'}; residual "
@@ -191,13 +166,12 @@ def _report_dict(rep: Any) -> dict[str, Any]:
 def cmd_singular(args: argparse.Namespace) -> int:
     from ..singularity import singularity
 
-    robot = robot_arg(args)
-    q = joint_arg(robot, args.q, args.deg)
+    robot, q = robot_at_q(args)
     idx = _rows(args.rows)
     link, point, where = link_point(args)
     rep = singularity(robot, q, rows=list(idx), link=link, point=point)
     # explain() holds the reports of J_v and J_w of a full twist Jacobian: printed once
-    lines = [_header(robot, q, args.deg), f"J of {where}:", rep.explain()]
+    lines = [at_q(robot, q, args.deg), f"J of {where}:", rep.explain()]
     data = {"robot": robot.name, "q": joint_out(robot, q, args.deg), **_report_dict(rep)}
     if rep.linear is not None and rep.angular is not None:
         data["linear"] = _report_dict(rep.linear)
@@ -270,13 +244,12 @@ def _shape(m: int, n: int) -> str:
 
 def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     """``armkit demo``: notes §1 on the toured robot, its singularities, and IK."""
-    import time
 
     from ..ik import ik
     from ..kinematics import fk, jacobian
     from ..singularity import singularity
     from ..velocity import joint_velocity, solve_velocity
-    from ._common import heading
+    from ._common import heading, timed
 
     heading(say, "Velocity kinematics: solving xdot = J qdot (notes §1)")
     J = jacobian(robot, q)
@@ -311,10 +284,7 @@ def demo_section(robot: Any, q: np.ndarray, say: Any) -> None:
     heading(say, "Inverse kinematics: damped Newton steps on the pose error")
     Q = robot.random_q(1000, seed=3)
     T = fk(robot, Q)
-    ik(robot, T[:2])  # compile or load the kernel before timing
-    t0 = time.perf_counter()
-    res = ik(robot, T)
-    dt = time.perf_counter() - t0
+    res, dt = timed(ik, robot, T)
     say(
         f"1,000 random reachable targets: {np.mean(res.success):.1%} solved, max error "
         f"{np.max(res.error[res.success]):.1e}, median {np.median(res.iterations):.0f} "
