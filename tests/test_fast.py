@@ -29,6 +29,9 @@ INPUTS = {  # the inputs of each single-call entry
     "coriolis_matrix": (Q, QD),
     "inverse_dynamics": (Q, QD, X),
     "forward_dynamics": (Q, QD, X),
+    "inverse_dynamics_derivatives": (Q, QD, X),
+    "forward_dynamics_derivatives": (Q, QD, X),
+    "jacobian_derivative": (Q, QD),
     "gravity_torques": (Q,),
     "joint_torques": (Q, F),
     "kinetic_energy": (Q, QD),
@@ -39,7 +42,10 @@ INPUTS = {  # the inputs of each single-call entry
 def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
     rows = [x[None] for x in inputs]
-    return getattr(armkit, name)(ROBOT, *rows)[0]
+    result = getattr(armkit, name)(ROBOT, *rows)
+    if isinstance(result, tuple):  # the derivatives: the fast path gives them stacked
+        return np.stack([r[0] for r in result])
+    return result[0]
 
 
 def test_the_c_extension_is_built_and_every_entry_has_inputs():

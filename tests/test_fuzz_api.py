@@ -407,6 +407,16 @@ def _scan_truth(label: str, a: dict[str, Any], scan: Any) -> None:
     assert isinstance(str(scan), str) and len(repr(scan)) < 300
 
 
+def _matrices_truth(count: int, label: str, a: dict[str, Any], result: Any) -> None:
+    """The derivatives of the dynamics: ``count`` matrices ``(..., n, n)`` of one shape."""
+    n = a["robot"].n
+    if not isinstance(result, tuple) or len(result) != count:
+        raise Bad(f"{label}: expected {count} matrices, got {type(result).__name__}")
+    for m in result:
+        if m.shape[-2:] != (n, n) or m.shape != result[0].shape:
+            raise Bad(f"{label}: a derivative of shape {m.shape}")
+
+
 def joint(shape: tuple[int, ...]) -> Callable[[Ctx, tuple[int, ...]], tuple[int, ...]]:
     """The result's shape: the batch shape, then ``shape`` (``-1`` standing for n, ``-2`` for
     n + 1)."""
@@ -458,6 +468,17 @@ SPECS: dict[str, Spec] = {
                             shape=joint((-1,)), batched=("q",)),
     "joint_torques": Spec(armkit.joint_torques, args=(R, Q, "F"), kwargs=(*LP, "applied"),
                           shape=joint((-1,)), batched=("q", "F")),
+    "inverse_dynamics_derivatives": Spec(
+        armkit.inverse_dynamics_derivatives, args=(R, Q, "qd", "qdd"), kwargs=DYN[:-1],
+        batched=("q", "qd", "qdd", "wrench"), truth=lambda *a: _matrices_truth(2, *a)),
+    "forward_dynamics_derivatives": Spec(
+        armkit.forward_dynamics_derivatives, robot="stanford", args=(R, Q, "qd", "tau"),
+        kwargs=DYN[:-1], batched=("q", "qd", "tau", "wrench"),
+        truth=lambda *a: _matrices_truth(3, *a)),
+    "jacobian_derivative": Spec(armkit.jacobian_derivative, robot="panda-urdf", args=(R, Q, "qd"),
+                                kwargs=(*LP, "frame"), shape=joint((6, -1)), batched=("q", "qd")),
+    "bias_acceleration": Spec(armkit.bias_acceleration, args=(R, Q, "qd"), kwargs=(*LP, "frame"),
+                              shape=joint((6,)), batched=("q", "qd")),
     "payload_torques": Spec(armkit.payload_torques, args=(R, Q, "mass"), kwargs=LP,
                             shape=joint((-1,)), batched=("q",)),
     "payload_capacity": Spec(armkit.payload_capacity, robot="ur5", args=(R, Q),
@@ -992,6 +1013,9 @@ JOINT_FUNCTIONS = [
     "mass_matrix",
     "inverse_dynamics",
     "forward_dynamics",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+    "jacobian_derivative",
     "gravity_torques",
     "coriolis_matrix",
     "kinetic_energy",
@@ -1068,6 +1092,10 @@ ARRAY_ARGS = {
     "coriolis_matrix": ("q", "qd"),
     "inverse_dynamics": ("q", "qd", "qdd"),
     "forward_dynamics": ("q", "qd", "tau"),
+    "inverse_dynamics_derivatives": ("q", "qd", "qdd"),
+    "forward_dynamics_derivatives": ("q", "qd", "tau"),
+    "jacobian_derivative": ("q", "qd"),
+    "bias_acceleration": ("q", "qd"),
     "joint_torques": ("q", "F"),
     "wrench_from_torques": ("q", "tau"),
 }

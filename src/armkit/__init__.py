@@ -30,6 +30,12 @@ from __future__ import annotations
 
 from . import robots
 from ._batch import settings as batch_settings
+from .derivatives import (
+    bias_acceleration,
+    forward_dynamics_derivatives,
+    inverse_dynamics_derivatives,
+    jacobian_derivative,
+)
 from .dynamics import (
     Payload,
     christoffel,
@@ -158,6 +164,7 @@ __all__ = [
     "WrenchSolution",
     "analytic_jacobian",
     "batch_settings",
+    "bias_acceleration",
     "christoffel",
     "condition_number",
     "coriolis_matrix",
@@ -169,11 +176,14 @@ __all__ = [
     "force_capacity",
     "force_ellipsoid",
     "forward_dynamics",
+    "forward_dynamics_derivatives",
     "gravity_torques",
     "ik",
     "inverse_dynamics",
+    "inverse_dynamics_derivatives",
     "is_singular",
     "jacobian",
+    "jacobian_derivative",
     "jacobian_numeric",
     "jacobian_of",
     "joint_limit_gradient",

@@ -482,3 +482,8 @@ def _singular(robot: Robot, model: Array, Q: Array, b: int, bshape: tuple) -> No
         f"forward_dynamics: the mass matrix D(q) of robot {brief(robot.name, 40)} is not "
         f"positive definite{where} (q = {q}): {why}, so qdd is not determined"
     )
+
+
+# The derivatives of the dynamics (armkit.derivatives) take the same options and inputs,
+# checked the same way, and report a singular D the same way.
+model_for_call, joint_inputs, singular_error = _model, _joint_inputs, _singular

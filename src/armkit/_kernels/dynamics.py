@@ -173,13 +173,30 @@ def link_wrenches(model, QD, QDD, b, S, M, wrenches):
     ``F_i = M_i A_i + V_i x* (M_i V_i)``, into ``wrenches[i]`` (n, 6); S and M as
     ``chain_at_point`` makes them."""
     qd, qdd = row(QD, b), row(QDD, b)
-    V = ZERO6
-    A = six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))
+    V, A = ZERO6, base_acceleration(model)
     for i in range(S.shape[0]):
-        S_i, M_i = vec6(S, i), inertia_row(M, i)
-        V = axpy6(QD[qd, i], S_i, V)
-        A = axpy6(QDD[qdd, i], S_i, axpy6(QD[qd, i], motion_cross(V, S_i), A))
-        put(wrenches, i, 0, add6(inertia_times(M_i, A), force_cross(V, inertia_times(M_i, V))))
+        V, A = outward_step(V, A, vec6(S, i), QD[qd, i], QDD[qdd, i])
+        put(wrenches, i, 0, link_wrench(inertia_row(M, i), V, A))
+
+
+@jit(inline="always")
+def base_acceleration(model):
+    """``A_0 = [-g; 0]``: gravity as an upward acceleration of the base."""
+    return six(scale(-1.0, vec3(model, 0, GRAVITY)), (0.0, 0.0, 0.0))
+
+
+@jit(inline="always")
+def outward_step(V, A, S_i, qd_i, qdd_i):
+    """``(V_i, A_i)`` from the previous link's ``(V, A)``: ``V_i = V + S_i qd_i``, ``A_i = A
+    + S_i qdd_i + (V_i x S_i) qd_i``."""
+    V = axpy6(qd_i, S_i, V)
+    return V, axpy6(qdd_i, S_i, axpy6(qd_i, motion_cross(V, S_i), A))
+
+
+@jit(inline="always")
+def link_wrench(M_i, V, A):
+    """``F_i = M_i A_i + V_i x* (M_i V_i)``: the wrench link i needs to move as it does."""
+    return add6(inertia_times(M_i, A), force_cross(V, inertia_times(M_i, V)))
 
 
 @jit(inline="always")

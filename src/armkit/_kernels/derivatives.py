@@ -1,0 +1,336 @@
+"""Compiled derivatives of the dynamics and of the Jacobian: ``dtau/dq``, ``dtau/dqd`` (the
+derivatives of Newton-Euler), ``dqdd/dq``, ``dqdd/dqd``, ``dqdd/dtau`` (of forward dynamics)
+and ``dJ/dt``, for a batch of configurations.
+
+They differentiate the steps of armkit._kernels.dynamics, with the same spatial vectors
+about the same point P (the origin of frame {n}, world axes). Those coordinates are fixed
+for the instant, and in fixed coordinates a change of ``q_k`` moves everything beyond joint
+k by the twist ``S_k``: a twist X fixed there changes by ``S_k x X`` and an inertia by
+``S_k x* M - M S_k x``. Forward mode along ``q_k`` through the outward pass gives, for
+every link l >= k (nothing before joint k changes),
+
+    dV_l = S_k x V_l + a,          a = V_{k-1} x S_k
+    dA_l = S_k x A_l + b_l,        b_l = A_{k-1} x S_k + (V_l - V_{k-1}) x (S_k x V_{k-1})
+    dF_l = S_k x* F_l + M_l b_l + a x* (M_l V_l) + V_l x* (M_l a)
+
+(``S_k x* F_l`` is the wrench carried along; the rest is what the joint's motion changes in
+the link's own motion). With ``R_i = sum_{l >= i} (M_l b_l + a x* h_l + V_l x* (M_l a))``
+and the end-effector wrench's own change, the inward pass ``tau_i = S_i^T (F_i + ... + F_n
++ F_ee)`` gives
+
+    dtau_i/dq_k = S_i^T R_i                  (i >= k: ``dS_i = S_k x S_i`` cancels ``S_k x*``)
+    dtau_i/dq_k = S_i^T (R_k + S_k x* Fc_k)  (i < k: ``Fc_k`` the wrench joint k carries)
+
+and along ``qd_k``: ``dV_l = S_k``, ``dA_l = S_k x V_l - 2 S_k x V_{k-1}``, ``dF_l = M_l dA_l
++ S_k x* (M_l V_l) + V_l x* (M_l S_k)``, ``dtau_i/dqd_k = S_i^T sum_{l >= max(i, k)} dF_l``,
+plus the viscous friction on the diagonal. O(n^2) per configuration, as the algorithm of
+Carpentier and Mansard (RSS 2018), in the same spatial algebra as the rest.
+
+The end-effector wrench ``F = [f; n]`` is fixed in the world (about the moving
+end-effector point): its moment about P changes by ``v_k(p_ee) x f``. Coulomb friction
+``coulomb sign(qd)`` has derivative zero (away from ``qd = 0``, where it has none; armkit
+takes zero there too).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._boundary import BAD_SHAPE, EE, END_EFFECTOR, SINGULAR_ROW, WORLD
+from .._packed import VISCOUS
+from .chain import (
+    dynamic_joints,
+    is_prismatic,
+    joint_axes,
+    joints,
+    row,
+    rows_fit,
+    target_frame,
+    tool,
+)
+from .chain import frame as frame_of
+from .compile import jit
+from .dynamics import (
+    ZERO6,
+    base_acceleration,
+    chain_at_point,
+    composite_inertia,
+    joint_loads,
+    link_wrench,
+    outward_step,
+    scratch,
+)
+from .entry import N, entry, packed, rows
+from .lanes import empty_for, zeros_for
+from .linalg import cholesky, cholesky_solve
+from .spatial import (
+    add,
+    add6,
+    angular,
+    axpy6,
+    compose,
+    cross,
+    dot6,
+    force_cross,
+    inertia_row,
+    inertia_times,
+    joint_twist,
+    linear,
+    motion_cross,
+    origin,
+    put,
+    rotate_back,
+    six,
+    sub,
+    vec3,
+    vec6,
+)
+
+# the columns of a link's row of the scratch W: its wrench, twist, acceleration, momentum
+_F, _V, _A, _H = 0, 6, 12, 18
+
+
+# ---------------------------------------------------------------- the passes, kept per link
+@jit(inline="always")
+def link_motions(model, QD, QDD, b, S, M, W):
+    """The outward pass of Newton-Euler (``outward_step``, ``link_wrench``) at row b of QD,
+    QDD, keeping what the derivatives need: row i of W (n, 24) holds link i's wrench ``F_i``,
+    twist ``V_i``, acceleration ``A_i`` and momentum ``h_i = M_i V_i``."""
+    qd, qdd = row(QD, b), row(QDD, b)
+    V, A = ZERO6, base_acceleration(model)
+    for i in range(S.shape[0]):
+        M_i = inertia_row(M, i)
+        V, A = outward_step(V, A, vec6(S, i), QD[qd, i], QDD[qdd, i])
+        put(W, i, _F, link_wrench(M_i, V, A))
+        put(W, i, _V, V)
+        put(W, i, _A, A)
+        put(W, i, _H, inertia_times(M_i, V))
+
+
+@jit(inline="always")
+def wrench_at_point(F, r):
+    """The end-effector wrench ``F = [f; n]`` about P, ``r = p_ee - P``: ``[f; n + r x f]``."""
+    return six(linear(F), add(angular(F), cross(r, linear(F))))
+
+
+@jit
+def torque_derivatives(model, S, M, W, Fc, r, dq, dqd):
+    """``dq = dtau/dq`` and ``dqd = dtau/dqd`` (n, n), from the walk's
+    S and M about P, ``link_motions``' W, the end-effector wrench ``Fc`` about P and ``r =
+    p_ee - P`` (see the module docstring; entry ``[i, k]`` is ``dtau_i / dq_k``)."""
+    n = S.shape[0]
+    f = linear(Fc)
+    for k in range(n):
+        S_k = vec6(S, k)
+        if k == 0:
+            V_prev, A_prev = ZERO6, base_acceleration(model)
+        else:
+            V_prev, A_prev = vec6(W, k - 1, _V), vec6(W, k - 1, _A)
+        u = motion_cross(S_k, V_prev)  # S_k x V_{k-1}
+        a = axpy6(-1.0, u, ZERO6)  # V_{k-1} x S_k: the change of every V_l, l >= k
+        b_base = motion_cross(A_prev, S_k)  # A_{k-1} x S_k
+        v_ee = add(linear(S_k), cross(angular(S_k), r))  # the end effector's velocity
+        # R: the end-effector wrench's change (fixed in the world) less its carried part
+        R = axpy6(-1.0, force_cross(S_k, Fc), six((0.0, 0.0, 0.0), cross(v_ee, f)))
+        Rd = ZERO6
+        Fc_k = Fc  # the wrench joint k carries: Fc + F_k + ... + F_n
+        for l in range(n - 1, k - 1, -1):
+            M_l, V_l, h_l = inertia_row(M, l), vec6(W, l, _V), vec6(W, l, _H)
+            Fc_k = add6(Fc_k, vec6(W, l, _F))
+            b_l = add6(b_base, motion_cross(axpy6(-1.0, V_prev, V_l), u))
+            dF = add6(inertia_times(M_l, b_l), force_cross(a, h_l))
+            R = add6(R, add6(dF, force_cross(V_l, inertia_times(M_l, a))))
+            dA = axpy6(-2.0, u, motion_cross(S_k, V_l))
+            dFd = add6(inertia_times(M_l, dA), force_cross(S_k, h_l))
+            Rd = add6(Rd, add6(dFd, force_cross(V_l, inertia_times(M_l, S_k))))
+            S_l = vec6(S, l)
+            dq[l, k] = dot6(S_l, R)
+            dqd[l, k] = dot6(S_l, Rd)
+        before = add6(R, force_cross(S_k, Fc_k))
+        for i in range(k):
+            S_i = vec6(S, i)
+            dq[i, k] = dot6(S_i, before)
+            dqd[i, k] = dot6(S_i, Rd)
+        dqd[k, k] += model[1 + k, VISCOUS]
+
+
+@jit(inline="always")
+def ee_offset(model, T_n, P):
+    """``p_ee - P``: the end-effector point from the walk's point P (frame {n}'s origin)."""
+    return sub(origin(compose(T_n, tool(model))), P)
+
+
+@jit(inline="always")
+def derivative_shapes(model, Q, QD, X, F, out, k):
+    """``(n, N)`` when Q (N, n), QD and X (N or 1 rows of n), F (N or 1, 6) and ``out``
+    (N, k, n, n) fit the robot; n is -1 otherwise."""
+    n = dynamic_joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not (rows_fit(QD, N, n) and rows_fit(X, N, n)):
+        return -1, N
+    if not rows_fit(F, N, 6) or out.shape[0] != N or out.shape[1] != k:
+        return -1, N
+    if out.shape[2] != n or out.shape[3] != n:
+        return -1, N
+    return n, N
+
+
+# ------------------------------------------------------------ inverse dynamics derivatives
+@jit(nogil=True)
+def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
+    """``out[b, 0] = dtau/dq``, ``out[b, 1] = dtau/dqd`` (N, 2, n, n) for rows of Q, QD, QDD
+    (N, n; QD, QDD may have one row for all) and end-effector wrenches F (N or 1, 6)."""
+    n, N = derivative_shapes(model, Q, QD, QDD, F, out, 2)
+    if n < 0:
+        return BAD_SHAPE
+    S, M, frames = scratch(Q, n)
+    W = empty_for(Q, (n, 24))
+    for b in range(N):
+        T_n, P = chain_at_point(model, Q, b, S, M, frames)
+        link_motions(model, QD, QDD, b, S, M, W)
+        r = ee_offset(model, T_n, P)
+        Fc = wrench_at_point(vec6(F, row(F, b)), r)
+        torque_derivatives(model, S, M, W, Fc, r, out[b, 0], out[b, 1])
+    return 0
+
+
+# ------------------------------------------------------------ forward dynamics derivatives
+@jit(nogil=True)
+def forward_dynamics_derivatives(model, Q, QD, TAU, F, out, qdd):
+    """``out[b] = (dqdd/dq, dqdd/dqd, D^-1)`` (N, 3, n, n) and ``qdd[b]`` (N, n) at
+    ``qdd = FD(q, qd, tau)`` for rows of Q, QD, TAU and wrenches F: one walk, D by composite
+    inertias and its Cholesky factor, the bias by the outward and inward passes with ``qdd =
+    0``, the outward pass again with qdd, then ``dqdd/dx = -D^-1 dtau/dx`` column by column.
+    Returns 0, or ``SINGULAR_ROW + b`` for the first row b whose D is not positive definite
+    (its rows left as they were)."""
+    n, N = derivative_shapes(model, Q, QD, TAU, F, out, 3)
+    if n < 0 or qdd.shape[0] != N or qdd.shape[1] != n:
+        return BAD_SHAPE
+    S, M, frames = scratch(Q, n)
+    W = empty_for(Q, (n, 24))
+    mats = empty_for(Q, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    D, L = mats[0], mats[1, 0]
+    vecs = zeros_for(Q, (3, 1, n))  # qdd = 0, the bias, a column
+    zero, bias, col = vecs[0], vecs[1], vecs[2, 0]
+    first = np.int64(0)
+    status = 0
+    for b in range(N):
+        T_n, P = chain_at_point(model, Q, b, S, M, frames)
+        composite_inertia(model, S, M, D, first)
+        if not cholesky(D[0], n, L):
+            if status == 0:
+                status = SINGULAR_ROW + b
+            continue
+        r = ee_offset(model, T_n, P)
+        Fc = wrench_at_point(vec6(F, row(F, b)), r)
+        link_motions(model, QD, zero, b, S, M, W)
+        joint_loads(model, QD, zero, b, S, W, Fc, bias, first)  # C qd + g + friction + J^T F
+        t = row(TAU, b)
+        for i in range(n):
+            col[i] = TAU[t, i] - bias[0, i]
+        cholesky_solve(L, n, col, qdd[b])
+        link_motions(model, QD, qdd, b, S, M, W)
+        dx = out[b]
+        torque_derivatives(model, S, M, W, Fc, r, dx[0], dx[1])
+        for m in range(2):  # dqdd/dx = -D^-1 dtau/dx
+            for j in range(n):
+                for i in range(n):
+                    col[i] = -dx[m, i, j]
+                cholesky_solve(L, n, col, col)
+                for i in range(n):
+                    dx[m, i, j] = col[i]
+        for j in range(n):  # D^-1, column by column
+            for i in range(n):
+                col[i] = 0.0
+            col[j] = 1.0
+            cholesky_solve(L, n, col, col)
+            for i in range(n):
+                dx[2, i, j] = col[i]
+    return status
+
+
+# ------------------------------------------------------------------------------ dJ/dt
+@jit(nogil=True)
+def jacobian_derivative(model, Q, QD, k, X, axes, out):
+    """``out[b] = dJ/dt`` (N, 6, n) of the geometric Jacobian of ``p = T_world_k @ X`` (as
+    ``chain.jacobian`` takes k, X and axes) at rows of Q (N, n) moving at QD (N or 1 rows).
+
+    About p (world axes) column i of J is joint i's twist ``S_i``. In coordinates fixed at
+    this instant it changes as ``V_{i-1} x S_i`` (``V_{i-1}`` the twist of the link that
+    carries joint i); the point p itself moves at ``pdot``, which turns the moment arm of
+    every column: ``dJ_i/dt = V_{i-1} x S_i + [omega_i x pdot; 0]``. In a moving frame R
+    (``axes`` LOCAL or EE) ``d(R^T J)/dt = R^T (dJ/dt - omega_R x J)``, blockwise."""
+    n = joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n) or out.shape[0] != N:
+        return BAD_SHAPE
+    if out.shape[1] != 6 or out.shape[2] != n:
+        return BAD_SHAPE
+    k, X_k, fits = target_frame(model, n, k, X)
+    if not fits:
+        return BAD_SHAPE
+    S = np.empty((n, 6))  # row i: joint i's axis and origin, then its twist about p
+    for b in range(N):
+        r = row(QD, b)
+        T_n = joint_axes(model, Q, b, n, S)  # row i: z_prev, o_prev
+        T_p = compose(T_n if k == n else frame_of(model, Q, b, k), X_k)  # the point's frame
+        p = origin(T_p)
+        w_ee, V_p = (0.0, 0.0, 0.0), ZERO6  # the end effector's spin, p's link's twist
+        for i in range(n):
+            S_i = joint_twist(vec3(S, i, 0), vec3(S, i, 3), p, is_prismatic(model, i))
+            put(S, i, 0, S_i)
+            w_ee = add(w_ee, angular(axpy6(QD[r, i], S_i, ZERO6)))
+            if i < k:
+                V_p = axpy6(QD[r, i], S_i, V_p)
+        p_dot = linear(V_p)
+        if axes == EE:
+            T_R, w_R = compose(T_n, tool(model)), w_ee
+        else:
+            T_R, w_R = T_p, angular(V_p)
+        V = ZERO6
+        for i in range(n):
+            dJ, J_i = ZERO6, ZERO6
+            if i < k:
+                J_i = vec6(S, i)
+                dJ = add6(motion_cross(V, J_i), six(cross(angular(J_i), p_dot), (0.0, 0.0, 0.0)))
+                V = axpy6(QD[r, i], J_i, V)
+            v, w = linear(dJ), angular(dJ)
+            if axes != WORLD:
+                v = rotate_back(T_R, sub(v, cross(w_R, linear(J_i))))
+                w = rotate_back(T_R, sub(w, cross(w_R, angular(J_i))))
+            out[b, 0, i], out[b, 1, i], out[b, 2, i] = v[0], v[1], v[2]
+            out[b, 3, i], out[b, 4, i], out[b, 5, i] = w[0], w[1], w[2]
+    return 0
+
+
+# ------------------------------------------------------------- one configuration, from C
+@entry("inverse_dynamics_derivatives", inputs=(N, N, N), out=(2, N, N))
+def one_inverse_dynamics_derivatives(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    n = mr - 1
+    Q, QD, QDD = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    ok = n >= 1 and oc == 2 * n * n
+    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 2, max(n, 0), max(n, 0)))
+    F = np.zeros((1, 6))
+    return inverse_dynamics_derivatives(packed(m, mr, mc), Q, QD, QDD, F, out)
+
+
+@entry("forward_dynamics_derivatives", inputs=(N, N, N), out=(3, N, N))
+def one_forward_dynamics_derivatives(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    n = mr - 1
+    Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    ok = n >= 1 and oc == 3 * n * n
+    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 3, max(n, 0), max(n, 0)))
+    F = np.zeros((1, 6))
+    qdd = np.empty((1, max(n, 0)))
+    return forward_dynamics_derivatives(packed(m, mr, mc), Q, QD, TAU, F, out, qdd)
+
+
+@entry("jacobian_derivative", inputs=(N, N), out=(6, N))
+def one_jacobian_derivative(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    model = packed(m, mr, mc)
+    n = joints(model)
+    ok = n >= 1 and oc == 6 * n
+    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 6, max(n, 0)))
+    Q = rows(a, ar, ac)  # (also passed as the point, which END_EFFECTOR does not read)
+    QD, k, axes = rows(b, br, bc), np.int64(END_EFFECTOR), np.int64(WORLD)
+    return jacobian_derivative(model, Q, QD, k, Q, axes, out)
