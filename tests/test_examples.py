@@ -95,6 +95,18 @@ EXPECTED = {
         "c_121 = -l1*lc2*m2*sin(q2)",
         "with those values, D is planar-2r's numeric D(q)",
     ],
+    "s5_lqr_balance.py": [
+        "(upright): an equilibrium: True",
+        "upright is unstable; controllable: True",
+        "every closed-loop pole has a negative real part",
+        "it falls",
+        "LQR returns the arm to within 1 mm of upright",
+    ],
+    "s5_track_circle.py": [
+        "the hand on a circle of radius 0.1 m",
+        "it dies away, and the hand stays on the circle",
+        "wrote ",
+    ],
     "s4_statics.py": [
         "sliding the force along its line of action changes no torque",
         "'way two': -F applied to the robot needs the same tau: True",

@@ -32,6 +32,7 @@ INPUTS = {  # the inputs of each single-call entry
     "inverse_dynamics_derivatives": (Q, QD, X),
     "forward_dynamics_derivatives": (Q, QD, X),
     "jacobian_derivative": (Q, QD),
+    "linear_model": (Q, QD),
     "gravity_torques": (Q,),
     "joint_torques": (Q, F),
     "kinetic_energy": (Q, QD),
@@ -41,6 +42,9 @@ INPUTS = {  # the inputs of each single-call entry
 
 def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
+    if name == "linear_model":  # linearize's general path (lists: not the fast path's)
+        lm = armkit.linearize(ROBOT, *(list(x) for x in inputs))
+        return np.concatenate([lm.A, lm.B], axis=1).reshape(2, N, 3, N)
     rows = [x[None] for x in inputs]
     result = getattr(armkit, name)(ROBOT, *rows)
     if isinstance(result, tuple):  # the derivatives: the fast path gives them stacked

@@ -10,6 +10,7 @@ armkit does not know fails ``test_every_public_name_is_fuzzed`` until it is adde
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import math
 import re
@@ -407,6 +408,25 @@ def _scan_truth(label: str, a: dict[str, Any], scan: Any) -> None:
     assert isinstance(str(scan), str) and len(repr(scan)) < 300
 
 
+@functools.cache
+def _upright() -> Any:
+    """The linear model of the planar elbow arm upright (gravity -y)."""
+    return armkit.linearize(armkit.load("planar-2r"), np.array([np.pi / 2, 0.0]))
+
+
+def _still(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A path that stays at the identity pose."""
+    return np.eye(4), np.zeros(6), np.zeros(6)
+
+
+def _linear_truth(label: str, a: dict[str, Any], lm: Any) -> None:
+    n = a["robot"].n
+    if lm.A.shape != (2 * n, 2 * n) or lm.B.shape != (2 * n, n):
+        raise Bad(f"{label}: A {lm.A.shape}, B {lm.B.shape}")
+    check_finite(label, lm.eigenvalues.real)
+    assert isinstance(lm.is_equilibrium, bool) and isinstance(repr(lm), str)
+
+
 def _matrices_truth(count: int, label: str, a: dict[str, Any], result: Any) -> None:
     """The derivatives of the dynamics: ``count`` matrices ``(..., n, n)`` of one shape."""
     n = a["robot"].n
@@ -479,6 +499,22 @@ SPECS: dict[str, Spec] = {
                                 kwargs=(*LP, "frame"), shape=joint((6, -1)), batched=("q", "qd")),
     "bias_acceleration": Spec(armkit.bias_acceleration, args=(R, Q, "qd"), kwargs=(*LP, "frame"),
                               shape=joint((6,)), batched=("q", "qd")),
+    "linearize": Spec(armkit.linearize, robot="planar-2r", args=(R, "q0"),
+                      kwargs=("qd0", "tau0", "friction", "armature"),
+                      kinds={"qd0": "q", "tau0": "q"}, truth=_linear_truth),
+    "LinearModel.lqr": Spec(lambda Q, R: _upright().lqr(Q, R), robot="planar-2r", args=("Q", "R"),
+                            valid={"Q": np.eye(4), "R": np.eye(2)}),
+    "LQR": Spec(lambda model, Q, R, tau_max: armkit.LQR(model, Q, R, tau_max=tau_max),
+                robot="planar-2r", args=("model", "Q", "R", "tau_max"),
+                valid={"model": lambda c: _upright(), "Q": np.eye(4), "R": np.eye(2),
+                       "tau_max": None}),
+    "ResolvedAcceleration": Spec(
+        lambda robot, path, kp, kd, rows, kn, damping: armkit.ResolvedAcceleration(
+            robot, path, kp, kd, rows=rows, kn=kn, damping=damping),
+        robot="planar-3r", args=(R, "path_of_t", "kp", "kd", "rows", "kn", "damping"),
+        kinds={"path_of_t": "junk", "kp": "number", "kd": "number", "kn": "number"},
+        valid={"path_of_t": lambda c: _still, "kp": 100.0,
+               "kd": 20.0, "rows": None, "kn": 1.0, "damping": 1e-6}),
     "payload_torques": Spec(armkit.payload_torques, args=(R, Q, "mass"), kwargs=LP,
                             shape=joint((-1,)), batched=("q",)),
     "payload_capacity": Spec(armkit.payload_capacity, robot="ur5", args=(R, Q),
@@ -831,6 +867,7 @@ NOT_CALLED = {
     "PD": "a controller: its gains are checked by tests/test_simulate_api.py",
     "PDGravity": "a controller: its gains are checked by tests/test_simulate_api.py",
     "ComputedTorque": "a controller: its gains are checked by tests/test_simulate_api.py",
+    "LinearModel": "a result type of armkit.linearize (its lqr: the Spec 'LinearModel.lqr')",
     "plot.ArmScene": "a result type of plot.scene",
     "plot.ArmkitFigure": "a matplotlib Figure subclass",
     "plot.Plane": "a result type of plot.plane_of",

@@ -81,6 +81,7 @@ COMMANDS = [
     "ik",
     "statics",
     "dynamics",
+    "linearize",
     "convert",
     "draw",
     "robots",
@@ -168,6 +169,7 @@ GOOD = {
         "--no-friction": None,
         "--json": None,
     },
+    "linearize": {"--qd": "Q", "--tau": "Q", "--no-friction": None, "--json": None},
     "draw": {
         "--ellipsoid": "velocity",
         "--jacobian": None,
@@ -192,7 +194,8 @@ def command_lines(draw: st.DrawFn) -> list[str]:
         argv.append(
             draw(st.sampled_from(["out.yaml", "out.urdf", "out.txt", "", "missing/x.yaml"]))
         )
-    if cmd in ("fk", "jacobian", "velocity", "singular", "statics", "dynamics", "draw"):
+    if cmd in ("fk", "jacobian", "velocity", "singular", "statics", "dynamics", "linearize",
+               "draw"):  # fmt: skip
         value = draw(st.sampled_from(VALUES))
         q = q_for(robot, value) if draw(st.booleans()) else value
         if draw(st.booleans()):

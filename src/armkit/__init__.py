@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from . import robots
 from ._batch import settings as batch_settings
+from .controllers import LQR, ResolvedAcceleration
 from .derivatives import (
     bias_acceleration,
     forward_dynamics_derivatives,
@@ -69,6 +70,7 @@ from .kinematics import (
     jacobian_numeric,
     jacobian_of,
 )
+from .linear import LinearModel, linearize
 from .model import Link, Robot
 from .motion import Motion, resolved_rate
 from .simulate import (
@@ -132,6 +134,7 @@ def __getattr__(name: str) -> object:
 
 
 __all__ = [
+    "LQR",
     "PD",
     "ArmkitError",
     "Capacity",
@@ -142,6 +145,7 @@ __all__ = [
     "ForceEllipsoid",
     "IKResult",
     "InputError",
+    "LinearModel",
     "Link",
     "ModelError",
     "ModelWarning",
@@ -150,6 +154,7 @@ __all__ = [
     "PathScan",
     "Payload",
     "PhysicallyImplausibleWarning",
+    "ResolvedAcceleration",
     "Robot",
     "RobotNotFoundError",
     "SimulationWarning",
@@ -192,6 +197,7 @@ __all__ = [
     "kinetic_energy",
     "lagrangian",
     "left_pinv",
+    "linearize",
     "load",
     "loads",
     "loads_urdf",

@@ -97,6 +97,17 @@ def _dynamics(*calls: str) -> Callable[[], None]:
 _energy_and_mass = _dynamics("kinetic_energy", "potential_energy", "mass_matrix")
 _coriolis = _dynamics("coriolis_matrix", "christoffel")
 _newton_euler = _dynamics("inverse_dynamics", "forward_dynamics")
+_batched_derivatives = _dynamics("inverse_dynamics_derivatives", "forward_dynamics_derivatives",
+                                 "jacobian_derivative")  # fmt: skip
+
+
+def _derivatives() -> None:
+    """The derivatives of the dynamics and dJ/dt (one and batches), and a linear model."""
+    import armkit
+
+    _batched_derivatives()
+    r = _robot()
+    armkit.linearize(r, list(r.random_q(seed=0)))  # (a list: its general path)
 
 
 def _simulate_fixed() -> None:
@@ -131,7 +142,7 @@ def _single_calls() -> None:
 # built on (the block kernels in lanes), rather than compiling the same kernels at the same
 # time in two processes.
 LANES: tuple[tuple[str, ...], ...] = (
-    ("newton_euler", "simulate (rk4)"),
+    ("newton_euler", "simulate (rk4)", "derivatives"),
     (
         "energy_and_mass",
         "kinematics",
@@ -153,6 +164,7 @@ TASKS: dict[str, Callable[[], None]] = {
     "ik": _ik,
     "velocity": _velocity,
     "coriolis": _coriolis,
+    "derivatives": _derivatives,
     "single calls": _single_calls,
 }
 

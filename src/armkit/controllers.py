@@ -17,9 +17,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import check_robot, joint_array
 from ._simlayout import TorqueLaw
+from .errors import InputError, brief
 from .model import Robot
 
-__all__ = ["PD", "ComputedTorque", "Controller", "PDGravity"]
+__all__ = ["LQR", "PD", "ComputedTorque", "Controller", "PDGravity", "ResolvedAcceleration"]
 
 Array = NDArray[np.float64]
 
@@ -94,3 +95,143 @@ class ComputedTorque(Controller):
 
     kind = TorqueLaw.COMPUTED_TORQUE
     law = "D(q)(qdd_d + Kd ed + Kp e) + C qd + g + tau_f"
+
+
+# ------------------------------------------------- controllers designed on the derivatives
+class LQR:
+    """The linear-quadratic regulator of a linear model (:func:`armkit.linearize`):
+    ``tau = tau0 - K (x - x0)``, ``x = [q; qd]``, with ``K = model.lqr(Q, R)``, the gain
+    that minimises ``integral dx^T Q dx + du^T R du`` for the linear arm.
+
+    Args:
+        model: the :class:`armkit.LinearModel` it is designed on (``x0``, ``tau0``, A, B).
+        Q: ``(2n, 2n)`` (or its diagonal): the weight of the state's error.
+        R: ``(n, n)`` (or its diagonal): the weight of the torque.
+        tau_max: saturate each torque at ``+-tau_max`` (a number or ``(n,)``), or None.
+
+    It is a Python torque ``tau(t, q, qd)`` for :func:`armkit.simulate` (called at every
+    stage): the compiled laws take one gain per joint, an LQR gain couples every joint to
+    every state. ``K``, ``closed_loop_eigenvalues`` (of ``A - B K``) say what it does to the
+    linear arm.
+    """
+
+    def __init__(self, model: Any, Q: ArrayLike, R: ArrayLike, *, tau_max: Any = None) -> None:
+        from .linear import LinearModel
+
+        if not isinstance(model, LinearModel):
+            raise InputError(f"LQR needs an armkit.LinearModel (armkit.linearize); got "
+                             f"{brief(model)}")  # fmt: skip
+        self.model = model
+        self.K = model.lqr(Q, R)
+        n = model.n
+        self._x0, self._tau0 = model.x0, model.tau0.copy()
+        self._limit = None if tau_max is None else _limits(tau_max, n)
+
+    @property
+    def closed_loop_eigenvalues(self) -> NDArray[np.complex128]:
+        """The eigenvalues of ``A - B K``: every real part negative for a gain that
+        stabilises the linear arm."""
+        return self.model.closed_loop_eigenvalues(self.K)
+
+    def __call__(self, t: float, q: Array, qd: Array) -> Array:
+        dx = np.concatenate([q, qd]) - self._x0
+        tau = self._tau0 - self.K @ dx
+        return tau if self._limit is None else np.clip(tau, -self._limit, self._limit)
+
+    def __str__(self) -> str:
+        return "LQR: tau = tau0 - K (x - x0)"
+
+
+class ResolvedAcceleration:
+    """Resolved-acceleration control of the end effector's pose (operational-space
+    tracking with the model's inverse dynamics):
+
+        a = xdd_d + Kd (xd_d - J qd) + Kp e,    e = [p_d - p; log(R_d R^T)]
+        qdd = J^+ (a - dJ/dt qd) - kn (I - J^+ J) qd
+        tau = D qdd + C qd + g + tau_f     (inverse dynamics on ``robot``)
+
+    so that with a perfect model the pose error obeys ``e'' + Kd e' + Kp e = 0``.
+
+    Args:
+        robot: the model the controller believes in.
+        path: ``path(t) -> (T_d, xd_d, xdd_d)``: the end-effector pose ``(4, 4)``, its twist
+            ``[v; omega]`` and its rate ``(6,)`` each, world axes.
+        kp, kd: gains (1/s^2, 1/s), a number or one per task row ``(6,)``.
+        rows: the task rows tracked (``"position"`` for the position alone; default all six).
+        kn: damping of the null-space motion (a redundant arm, or a task of fewer rows).
+        damping: of the pseudo-inverse ``J^T (J J^T + damping^2 I)^-1`` near singularities.
+
+    A Python torque ``tau(t, q, qd)`` for :func:`armkit.simulate` (it calls
+    :func:`armkit.jacobian`, :func:`armkit.bias_acceleration` and
+    :func:`armkit.inverse_dynamics` at every stage); :meth:`error` is the pose error.
+    """
+
+    def __init__(self, robot: Robot, path: Any, kp: Any = 100.0, kd: Any = 20.0, *,
+                 rows: Any = None, kn: float = 1.0,
+                 damping: float = 1e-6) -> None:  # fmt: skip
+        from ._inputs import number, task_rows
+
+        check_robot(robot)
+        if not callable(path):
+            raise InputError(f"ResolvedAcceleration: path must be a callable path(t) -> "
+                             f"(T_d, xd_d, xdd_d); got {brief(path)}")  # fmt: skip
+        self.robot, self.path = robot, path
+        self.rows = list(task_rows(rows))
+        m = len(self.rows)
+        self.kp = _gains(kp, m, "kp")
+        self.kd = _gains(kd, m, "kd")
+        self.kn = number(kn, "kn", minimum=0.0)
+        self.damping = number(damping, "damping", minimum=0.0)
+
+    def _desired(self, t: float) -> tuple[Array, Array, Array]:
+        out = self.path(t)
+        if not (isinstance(out, tuple) and len(out) == 3):
+            raise InputError("ResolvedAcceleration: path(t) must return (T_d, xd_d, xdd_d)")
+        T_d = np.asarray(out[0], dtype=float)
+        xd, xdd = (np.asarray(x, dtype=float) for x in out[1:])
+        if T_d.shape != (4, 4) or xd.shape != (6,) or xdd.shape != (6,):
+            raise InputError(f"ResolvedAcceleration: path(t) must return shapes (4, 4), (6,), "
+                             f"(6,); got {T_d.shape}, {xd.shape}, {xdd.shape}")  # fmt: skip
+        return T_d, xd, xdd
+
+    def error(self, t: float, q: ArrayLike) -> Array:
+        """The pose error ``e = [p_d - p; log(R_d R^T)]`` ``(6,)`` at time t."""
+        from .ik import pose_error
+        from .kinematics import fk
+
+        return pose_error(self._desired(t)[0], fk(self.robot, np.asarray(q, dtype=float)))
+
+    def __call__(self, t: float, q: Array, qd: Array) -> Array:
+        from .derivatives import bias_acceleration
+        from .dynamics import inverse_dynamics
+        from .ik import pose_error
+        from .kinematics import fk, jacobian
+
+        r = self.rows
+        T_d, xd_d, xdd_d = self._desired(t)
+        J = jacobian(self.robot, q)[r]
+        e = pose_error(T_d, fk(self.robot, q))[r]
+        a = xdd_d[r] + self.kd * (xd_d[r] - J @ qd) + self.kp * e
+        a = a - bias_acceleration(self.robot, q, qd)[r]
+        JJt = J @ J.T + self.damping**2 * np.eye(len(r))
+        J_pinv = J.T @ np.linalg.solve(JJt, np.eye(len(r)))
+        qdd = J_pinv @ a - self.kn * (qd - J_pinv @ (J @ qd))
+        return inverse_dynamics(self.robot, q, qd, qdd)
+
+    def __str__(self) -> str:
+        return "ResolvedAcceleration: tau = ID(q, qd, J^+ (xdd_d + Kd ed + Kp e - dJ/dt qd))"
+
+
+def _gains(x: Any, m: int, name: str) -> Array:
+    from .simulation.sources import per_joint
+
+    return per_joint(x, m, f"ResolvedAcceleration {name}")
+
+
+def _limits(x: Any, n: int) -> Array:
+    from .simulation.sources import per_joint
+
+    arr = per_joint(x, n, "LQR tau_max")
+    if (arr <= 0).any():
+        raise InputError(f"tau_max must be > 0; got {arr.tolist()}")
+    return arr

@@ -143,9 +143,9 @@ def forward_dynamics_derivatives(
         gravity_note(robot, f"the gravity term of {what}")
     (Q, QD, TAU), bshape, Fw = joint_inputs(robot, wrench, applied, q=q, qd=qd, tau=tau)
     n, N = robot.n, Q.shape[0]
-    out, qdd = np.empty((N, 3, n, n)), np.empty((N, n))
+    out = np.empty((N, 3, n, n))
     status, row = call(what, kernels().derivatives.forward_dynamics_derivatives, N, model, Q, QD,
-                       TAU, Fw, out, qdd, results=2, names=("q", "qd", "tau", "wrench"),
+                       TAU, Fw, out, names=("q", "qd", "tau", "wrench"),
                        batch=bshape)  # fmt: skip
     if status:
         singular_error(robot, model, Q, row + status - 1, bshape)

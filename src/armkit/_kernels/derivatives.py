@@ -34,6 +34,8 @@ takes zero there too).
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from .._boundary import BAD_SHAPE, EE, END_EFFECTOR, SINGULAR_ROW, WORLD
@@ -195,57 +197,123 @@ def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
 
 
 # ------------------------------------------------------------ forward dynamics derivatives
-@jit(nogil=True)
-def forward_dynamics_derivatives(model, Q, QD, TAU, F, out, qdd):
-    """``out[b] = (dqdd/dq, dqdd/dqd, D^-1)`` (N, 3, n, n) and ``qdd[b]`` (N, n) at
-    ``qdd = FD(q, qd, tau)`` for rows of Q, QD, TAU and wrenches F: one walk, D by composite
-    inertias and its Cholesky factor, the bias by the outward and inward passes with ``qdd =
-    0``, the outward pass again with qdd, then ``dqdd/dx = -D^-1 dtau/dx`` column by column.
-    Returns 0, or ``SINGULAR_ROW + b`` for the first row b whose D is not positive definite
-    (its rows left as they were)."""
-    n, N = derivative_shapes(model, Q, QD, TAU, F, out, 3)
-    if n < 0 or qdd.shape[0] != N or qdd.shape[1] != n:
-        return BAD_SHAPE
-    S, M, frames = scratch(Q, n)
-    W = empty_for(Q, (n, 24))
-    mats = empty_for(Q, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
-    D, L = mats[0], mats[1, 0]
-    vecs = zeros_for(Q, (3, 1, n))  # qdd = 0, the bias, a column
-    zero, bias, col = vecs[0], vecs[1], vecs[2, 0]
+class ForwardWork(NamedTuple):
+    """Scratch of ``forward_derivatives_row``: the walk's S, M, frames; the passes' W; D (a
+    batch of one) and its Cholesky factor L; rows of zeros, the bias and qdd; a column; the
+    torque derivatives (2, n, n)."""
+
+    S: Any
+    M: Any
+    frames: Any
+    W: Any
+    D: Any
+    L: Any
+    zero: Any
+    bias: Any
+    qdd: Any
+    col: Any
+    dtau: Any
+
+
+@jit(inline="always")
+def forward_work(X, n):
+    S, M, frames = scratch(X, n)
+    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    vecs = zeros_for(X, (4, 1, n))  # qdd = 0, the bias, qdd, a column
+    return ForwardWork(S, M, frames, empty_for(X, (n, 24)), mats[0], mats[1, 0], vecs[0],
+                       vecs[1], vecs[2], vecs[3, 0], empty_for(X, (2, n, n)))  # fmt: skip
+
+
+@jit
+def forward_derivatives_row(model, Q, QD, TAU, F, b, hold, dx, w):
+    """``dx = (dqdd/dq, dqdd/dqd, D^-1)`` (3, n, n) at row b, at ``qdd = FD(q, qd, tau)``:
+    one walk, D by composite inertias and its Cholesky factor, the bias by the outward and
+    inward passes with ``qdd = 0`` (``w.bias``), qdd from it (``w.qdd``), the outward pass
+    again with qdd, then ``D^-1`` column by column and ``dqdd/dx = -D^-1 dtau/dx``. With
+    ``hold`` tau is the torque that holds the state (the bias: TAU is not read) and qdd is
+    0. Returns False (dx as it was) when D is not positive definite."""
+    n = w.S.shape[0]
     first = np.int64(0)
+    T_n, P = chain_at_point(model, Q, b, w.S, w.M, w.frames)
+    composite_inertia(model, w.S, w.M, w.D, first)
+    if not cholesky(w.D[0], n, w.L):
+        return False
+    r = ee_offset(model, T_n, P)
+    Fc = wrench_at_point(vec6(F, row(F, b)), r)
+    link_motions(model, QD, w.zero, b, w.S, w.M, w.W)
+    if not hold:
+        joint_loads(model, QD, w.zero, b, w.S, w.W, Fc, w.bias, first)  # C qd + g + ... + J^T F
+        t = row(TAU, b)
+        for i in range(n):
+            w.col[i] = TAU[t, i] - w.bias[0, i]
+        cholesky_solve(w.L, n, w.col, w.qdd[0])
+        link_motions(model, QD, w.qdd, b, w.S, w.M, w.W)
+    torque_derivatives(model, w.S, w.M, w.W, Fc, r, w.dtau[0], w.dtau[1])
+    Dinv = dx[2]
+    for j in range(n):  # D^-1, column by column
+        for i in range(n):
+            w.col[i] = 0.0
+        w.col[j] = 1.0
+        cholesky_solve(w.L, n, w.col, w.col)
+        for i in range(n):
+            Dinv[i, j] = w.col[i]
+    for m in range(2):  # dqdd/dx = -D^-1 dtau/dx
+        for i in range(n):
+            for j in range(n):
+                s = 0.0
+                for k in range(n):
+                    s -= Dinv[i, k] * w.dtau[m, k, j]
+                dx[m, i, j] = s
+    return True
+
+
+@jit(nogil=True)
+def forward_dynamics_derivatives(model, Q, QD, TAU, F, out):
+    """``out[b] = (dqdd/dq, dqdd/dqd, D^-1)`` (N, 3, n, n) at ``qdd = FD(q, qd, tau)`` for
+    rows of Q, QD, TAU (QD, TAU may have one row for all) and wrenches F
+    (``forward_derivatives_row``). Returns 0, or ``SINGULAR_ROW + b`` for the first row b
+    whose D is not positive definite (its rows left as they were)."""
+    n, N = derivative_shapes(model, Q, QD, TAU, F, out, 3)
+    if n < 0:
+        return BAD_SHAPE
+    w = forward_work(Q, n)
     status = 0
     for b in range(N):
-        T_n, P = chain_at_point(model, Q, b, S, M, frames)
-        composite_inertia(model, S, M, D, first)
-        if not cholesky(D[0], n, L):
+        if not forward_derivatives_row(model, Q, QD, TAU, F, b, False, out[b], w):
+            if status == 0:
+                status = SINGULAR_ROW + b
+    return status
+
+
+@jit(nogil=True)
+def linear_model(model, Q, QD, F, out):
+    """``out[b] = [A | B]`` (N, 2n, 3n) of the linear model about the state ``(q, qd)``
+    held by its own torque (``qdd = 0``): ``A = [[0, I], [dqdd/dq, dqdd/dqd]]``, ``B = [[0],
+    [D^-1]]``. Returns 0, or ``SINGULAR_ROW + b`` as ``forward_dynamics_derivatives``."""
+    n = dynamic_joints(model)
+    N = Q.shape[0]
+    if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n) or not rows_fit(F, N, 6):
+        return BAD_SHAPE
+    if out.shape[0] != N or out.shape[1] != 2 * n or out.shape[2] != 3 * n:
+        return BAD_SHAPE
+    w = forward_work(Q, n)
+    dx = empty_for(Q, (3, n, n))
+    status = 0
+    for b in range(N):
+        if not forward_derivatives_row(model, Q, QD, QD, F, b, True, dx, w):
             if status == 0:
                 status = SINGULAR_ROW + b
             continue
-        r = ee_offset(model, T_n, P)
-        Fc = wrench_at_point(vec6(F, row(F, b)), r)
-        link_motions(model, QD, zero, b, S, M, W)
-        joint_loads(model, QD, zero, b, S, W, Fc, bias, first)  # C qd + g + friction + J^T F
-        t = row(TAU, b)
+        R = out[b]
+        for i in range(2 * n):
+            for j in range(3 * n):
+                R[i, j] = 0.0
         for i in range(n):
-            col[i] = TAU[t, i] - bias[0, i]
-        cholesky_solve(L, n, col, qdd[b])
-        link_motions(model, QD, qdd, b, S, M, W)
-        dx = out[b]
-        torque_derivatives(model, S, M, W, Fc, r, dx[0], dx[1])
-        for m in range(2):  # dqdd/dx = -D^-1 dtau/dx
+            R[i, n + i] = 1.0
             for j in range(n):
-                for i in range(n):
-                    col[i] = -dx[m, i, j]
-                cholesky_solve(L, n, col, col)
-                for i in range(n):
-                    dx[m, i, j] = col[i]
-        for j in range(n):  # D^-1, column by column
-            for i in range(n):
-                col[i] = 0.0
-            col[j] = 1.0
-            cholesky_solve(L, n, col, col)
-            for i in range(n):
-                dx[2, i, j] = col[i]
+                R[n + i, j] = dx[0, i, j]
+                R[n + i, n + j] = dx[1, i, j]
+                R[n + i, 2 * n + j] = dx[2, i, j]
     return status
 
 
@@ -321,8 +389,16 @@ def one_forward_dynamics_derivatives(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc,
     ok = n >= 1 and oc == 3 * n * n
     out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 3, max(n, 0), max(n, 0)))
     F = np.zeros((1, 6))
-    qdd = np.empty((1, max(n, 0)))
-    return forward_dynamics_derivatives(packed(m, mr, mc), Q, QD, TAU, F, out, qdd)
+    return forward_dynamics_derivatives(packed(m, mr, mc), Q, QD, TAU, F, out)
+
+
+@entry("linear_model", inputs=(N, N), out=(2, N, 3, N))
+def one_linear_model(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    n = mr - 1
+    ok = n >= 1 and oc == 6 * n * n
+    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 2 * max(n, 0), 3 * max(n, 0)))
+    F = np.zeros((1, 6))
+    return linear_model(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), F, out)
 
 
 @entry("jacobian_derivative", inputs=(N, N), out=(6, N))

@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "demo", "warm",
     "view",
     "sample",
+    "linearize",
 )  # fmt: skip
 #: Exit statuses (see the module docstring).
 OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130

@@ -63,6 +63,7 @@ from .kinematics import (
     jacobian_of,
     where_zero,
 )
+from .linearize import linearize
 from .model import (
     JointSymbols,
     SymbolicLink,
@@ -106,6 +107,7 @@ __all__ = [
     "lagrangian",
     "lambdify",
     "latex",
+    "linearize",
     "mass_matrix",
     "operation_count",
     "parameter_values",
