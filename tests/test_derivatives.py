@@ -241,7 +241,7 @@ FUNCTIONS = {
 
 
 @pytest.mark.parametrize("name", sorted(FUNCTIONS))
-@pytest.mark.parametrize("shape", [(), (1,), (5,), (3, 1, 2)])
+@pytest.mark.parametrize("shape", [(), (1,), (5,), (3, 1, 2), (3, 7)])  # 21: in lanes
 def test_a_batch_equals_a_loop_of_single_calls(name, shape):
     robot = armkit.load("panda")
     count = int(np.prod(shape))
@@ -303,3 +303,5 @@ def test_a_singular_mass_matrix_is_reported():
         armkit.forward_dynamics_derivatives(robot, [0.1, 0.2], [0, 0], [0, 0])
     with pytest.raises(SingularityError, match=r"at configuration \(0,\)"):
         armkit.forward_dynamics_derivatives(robot, [[0.1, 0.2]] * 2, [0, 0], [0, 0])
+    with pytest.raises(SingularityError, match=r"at configuration \(0,\)"):  # a block in lanes
+        armkit.forward_dynamics_derivatives(robot, [[0.1, 0.2]] * 11, [0, 0], [0, 0])

@@ -49,6 +49,14 @@ _FORWARD = fast["forward_dynamics_derivatives"]
 _JDOT = fast["jacobian_derivative"]
 
 
+def _kernel(name: str, N: int) -> Any:
+    """The kernel ``name`` for a batch of N states: its ``_blocks`` form (``lanes.LANES``
+    states at a time in vector registers, the same bits, 2-5x faster on one thread) once N
+    fills a block."""
+    k = kernels()
+    return getattr(k.derivatives, name + "_blocks" if N >= k.lanes.LANES else name)
+
+
 def inverse_dynamics_derivatives(
     robot: Robot,
     q: ArrayLike,
@@ -95,8 +103,8 @@ def inverse_dynamics_derivatives(
     (Q, QD, QDD), bshape, Fw = joint_inputs(robot, wrench, applied, q=q, qd=qd, qdd=qdd)
     n = robot.n
     out = np.empty((Q.shape[0], 2, n, n))
-    call(what, kernels().derivatives.inverse_dynamics_derivatives, Q.shape[0], model, Q, QD, QDD,
-         Fw, out, names=("q", "qd", "qdd", "wrench"), batch=bshape)  # fmt: skip
+    call(what, _kernel(what, Q.shape[0]), Q.shape[0], model, Q, QD, QDD, Fw, out,
+         names=("q", "qd", "qdd", "wrench"), batch=bshape)  # fmt: skip
     out = out.reshape(*bshape, 2, n, n)
     return out[..., 0, :, :], out[..., 1, :, :]
 
@@ -144,9 +152,8 @@ def forward_dynamics_derivatives(
     (Q, QD, TAU), bshape, Fw = joint_inputs(robot, wrench, applied, q=q, qd=qd, tau=tau)
     n, N = robot.n, Q.shape[0]
     out = np.empty((N, 3, n, n))
-    status, row = call(what, kernels().derivatives.forward_dynamics_derivatives, N, model, Q, QD,
-                       TAU, Fw, out, names=("q", "qd", "tau", "wrench"),
-                       batch=bshape)  # fmt: skip
+    status, row = call(what, _kernel(what, N), N, model, Q, QD, TAU, Fw, out,
+                       names=("q", "qd", "tau", "wrench"), batch=bshape)  # fmt: skip
     if status:
         singular_error(robot, model, Q, row + status - 1, bshape)
     out = out.reshape(*bshape, 3, n, n)

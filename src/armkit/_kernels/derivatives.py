@@ -55,15 +55,18 @@ from .compile import jit
 from .dynamics import (
     ZERO6,
     base_acceleration,
+    block,
     chain_at_point,
     composite_inertia,
     joint_loads,
     link_wrench,
     outward_step,
+    rows_from,
     scratch,
+    scratch_apart,
 )
 from .entry import N, entry, packed, rows
-from .lanes import empty_for, zeros_for
+from .lanes import LANES, empty_for, gather, lane_array, scatter_matrices, zeros_for
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
     add,
@@ -369,6 +372,81 @@ def jacobian_derivative(model, Q, QD, k, X, axes, out):
             out[b, 0, i], out[b, 1, i], out[b, 2, i] = v[0], v[1], v[2]
             out[b, 3, i], out[b, 4, i], out[b, 5, i] = w[0], w[1], w[2]
     return 0
+
+
+# ------------------------------------------------- batches: LANES configurations at a time
+@jit(nogil=True)
+def inverse_dynamics_derivatives_blocks(model, Q, QD, QDD, F, out):
+    """``inverse_dynamics_derivatives`` for a batch, ``LANES`` configurations at a time in
+    vector registers (armkit._kernels.lanes: the same steps, a lane the bits of its
+    configuration); the rows after the last full block go to the one-at-a-time kernel."""
+    n, N = derivative_shapes(model, Q, QD, QDD, F, out, 2)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    S, M, frames = scratch_apart(q_lanes, n)
+    W = empty_for(q_lanes, (n, 24))
+    rows = np.empty((2, 1, n, LANES))  # qd and qdd of a block, and its wrenches f
+    qd, qdd, f = rows[0], rows[1], np.empty((1, 6, LANES))
+    qd_l, qdd_l, f_l = lane_array(qd), lane_array(qdd), lane_array(f)
+    D = np.empty((1, 2, n, n, LANES))
+    D_l = lane_array(D)
+    flat, D_flat = out.reshape((N, 2 * n, n)), D.reshape((1, 2 * n, n, LANES))
+    first = np.int64(0)
+    full = N - N % LANES
+    for b in range(0, full, LANES):
+        gather(Q, b, q)
+        gather(QD, b, qd)
+        gather(QDD, b, qdd)
+        gather(F, b, f)
+        T_n, P = chain_at_point(model, q_lanes, first, S, M, frames)
+        link_motions(model, qd_l, qdd_l, first, S, M, W)
+        r = ee_offset(model, T_n, P)
+        Fc = wrench_at_point(vec6(f_l, 0), r)
+        torque_derivatives(model, S, M, W, Fc, r, D_l[0, 0], D_l[0, 1])
+        scatter_matrices(D_flat, b, flat)
+    return inverse_dynamics_derivatives(
+        model, Q[full:], rows_from(QD, full), rows_from(QDD, full), rows_from(F, full), out[full:]
+    )
+
+
+@jit(nogil=True)
+def forward_dynamics_derivatives_blocks(model, Q, QD, TAU, F, out):
+    """``forward_dynamics_derivatives`` for a batch, as
+    ``inverse_dynamics_derivatives_blocks``; a block in which some D is not positive
+    definite, and the rows after the last block, go to the one-at-a-time kernel (which says
+    which row)."""
+    n, N = derivative_shapes(model, Q, QD, TAU, F, out, 3)
+    if n < 0:
+        return BAD_SHAPE
+    q, q_lanes = block(n)
+    w = forward_work(q_lanes, n)
+    rows = np.empty((2, 1, n, LANES))  # qd and tau of a block, and its wrenches f
+    qd, tau, f = rows[0], rows[1], np.empty((1, 6, LANES))
+    qd_l, tau_l, f_l = lane_array(qd), lane_array(tau), lane_array(f)
+    D = np.empty((1, 3, n, n, LANES))
+    D_l = lane_array(D)
+    flat, D_flat = out.reshape((N, 3 * n, n)), D.reshape((1, 3 * n, n, LANES))
+    first = np.int64(0)
+    full = N - N % LANES
+    status = 0
+    for b in range(0, N, LANES):
+        if b < full:
+            gather(Q, b, q)
+            gather(QD, b, qd)
+            gather(TAU, b, tau)
+            gather(F, b, f)
+            if forward_derivatives_row(model, q_lanes, qd_l, tau_l, f_l, first, False, D_l[0], w):
+                scatter_matrices(D_flat, b, flat)
+                continue
+        hi = min(b + LANES, N)
+        one = forward_dynamics_derivatives(
+            model, Q[b:hi], rows_from(QD, b)[: hi - b], rows_from(TAU, b)[: hi - b],
+            rows_from(F, b)[: hi - b], out[b:hi],
+        )  # fmt: skip
+        if one > 0 and status == 0:  # 1 + the row in the block
+            status = b + one
+    return status
 
 
 # ------------------------------------------------------------- one configuration, from C
