@@ -44,7 +44,9 @@ def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
     if name == "linear_model":  # linearize's general path (lists: not the fast path's)
         lm = armkit.linearize(ROBOT, *(list(x) for x in inputs))
-        return np.concatenate([lm.A, lm.B], axis=1).reshape(2, N, 3, N)
+        below = np.zeros((2, 3 * N))
+        below[0, :N] = lm.tau0
+        return np.concatenate([np.hstack([lm.A, lm.B]), below]).reshape(2, N + 1, 3, N)
     rows = [x[None] for x in inputs]
     result = getattr(armkit, name)(ROBOT, *rows)
     if isinstance(result, tuple):  # the derivatives: the fast path gives them stacked

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._dispatch import call, fast, kernels
 from ._inputs import as_float_array, check_robot, flag, joint_array
 from .derivatives import forward_dynamics_derivatives
-from .dynamics import forward_dynamics, inverse_dynamics, model_for_call, singular_error
+from .dynamics import forward_dynamics, model_for_call, singular_error
 from .errors import InputError, brief
 from .model import Robot
 
@@ -32,7 +32,7 @@ __all__ = ["LinearModel", "linearize"]
 
 Array = NDArray[np.float64]
 
-_INVERSE, _LINEAR = fast["inverse_dynamics"], fast["linear_model"]
+_LINEAR = fast["linear_model"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,10 +190,9 @@ def _weights(W: Any, size: int, name: str, *, definite: bool) -> Array:
 
 
 def _split(R: Array) -> tuple[Array, Array]:
-    """``(A, B)`` from ``[A | B]`` ``(2n, 3n)``, or from the fast path's ``(2, n, 3, n)``."""
-    n = R.shape[-1] if R.ndim == 4 else R.shape[0] // 2
-    R = R.reshape(2 * n, 3 * n)
-    return R[:, : 2 * n], R[:, 2 * n :]
+    """``(A, B)`` from ``[A | B]`` ``(2n, 3n)`` (or more rows below it)."""
+    n = R.shape[1] // 3
+    return R[: 2 * n, : 2 * n], R[: 2 * n, 2 * n :]
 
 
 def _assemble(dq: Array, dqd: Array, Dinv: Array) -> tuple[Array, Array]:
@@ -238,12 +237,12 @@ def linearize(
             zero = np.zeros(q0.shape[0])
             qd = zero if qd0 is None else qd0
             R = _LINEAR(robot.packed, q0, qd)
-            if R is not None:
-                tau = _INVERSE(robot.packed, q0, qd, zero)
-                if tau is not None:
-                    A, B = _split(R)
-                    q = q0.copy()
-                    return LinearModel(A, B, q, zero if qd0 is None else qd.copy(), tau, robot)
+            if R is not None:  # (2, n + 1, 3, n): [A | B], then tau0 (linear_model)
+                n = q0.shape[0]
+                R = R.reshape(2 * n + 2, 3 * n)
+                tau = R[2 * n, :n]
+                A, B = R[: 2 * n, : 2 * n], R[: 2 * n, 2 * n :]
+                return LinearModel(A, B, q0.copy(), zero if qd0 is None else qd.copy(), tau, robot)
     check_robot(robot)
     friction = flag(friction, "linearize: friction")
     armature = flag(armature, "linearize: armature")
@@ -255,16 +254,15 @@ def linearize(
         dq, dqd, Dinv = forward_dynamics_derivatives(robot, q, qd, tau, **opts)
         A, B = _assemble(dq, dqd, Dinv)
         return LinearModel(A, B, q, qd, tau, robot, friction, armature)
-    tau = inverse_dynamics(robot, q, qd, np.zeros(robot.n), **opts)
     model = model_for_call(robot, "linearize", None, friction, armature)
     n = robot.n
-    R = np.empty((1, 2 * n, 3 * n))
+    R = np.empty((1, 2 * n + 2, 3 * n))
     status, _ = call("linear_model", kernels().derivatives.linear_model, 1, model, q[None],
                      qd[None], np.zeros((1, 6)), R, names=("q0", "qd0"))  # fmt: skip
     if status:
         singular_error(robot, model, q[None], 0, ())
     A, B = _split(R[0])
-    return LinearModel(A, B, q, qd, tau, robot, friction, armature)
+    return LinearModel(A, B, q, qd, R[0, 2 * n, :n], robot, friction, armature)
 
 
 def _one(robot: Robot, x: Any, name: str) -> tuple[Array, tuple[int, ...]]:

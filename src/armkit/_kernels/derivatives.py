@@ -65,7 +65,7 @@ from .dynamics import (
     scratch,
     scratch_apart,
 )
-from .entry import N, entry, packed, rows
+from .entry import N1, N, entry, packed, rows
 from .lanes import LANES, empty_for, gather, lane_array, scatter_matrices, zeros_for
 from .linalg import cholesky, cholesky_solve
 from .spatial import (
@@ -233,8 +233,8 @@ def forward_derivatives_row(model, Q, QD, TAU, F, b, hold, dx, w):
     one walk, D by composite inertias and its Cholesky factor, the bias by the outward and
     inward passes with ``qdd = 0`` (``w.bias``), qdd from it (``w.qdd``), the outward pass
     again with qdd, then ``D^-1`` column by column and ``dqdd/dx = -D^-1 dtau/dx``. With
-    ``hold`` tau is the torque that holds the state (the bias: TAU is not read) and qdd is
-    0. Returns False (dx as it was) when D is not positive definite."""
+    ``hold`` tau is the torque that holds the state (the bias, left in ``w.bias``: TAU is
+    not read) and qdd is 0. Returns False (dx as it was) when D is not positive definite."""
     n = w.S.shape[0]
     first = np.int64(0)
     T_n, P = chain_at_point(model, Q, b, w.S, w.M, w.frames)
@@ -244,8 +244,8 @@ def forward_derivatives_row(model, Q, QD, TAU, F, b, hold, dx, w):
     r = ee_offset(model, T_n, P)
     Fc = wrench_at_point(vec6(F, row(F, b)), r)
     link_motions(model, QD, w.zero, b, w.S, w.M, w.W)
+    joint_loads(model, QD, w.zero, b, w.S, w.W, Fc, w.bias, first)  # C qd + g + ... + J^T F
     if not hold:
-        joint_loads(model, QD, w.zero, b, w.S, w.W, Fc, w.bias, first)  # C qd + g + ... + J^T F
         t = row(TAU, b)
         for i in range(n):
             w.col[i] = TAU[t, i] - w.bias[0, i]
@@ -290,14 +290,16 @@ def forward_dynamics_derivatives(model, Q, QD, TAU, F, out):
 
 @jit(nogil=True)
 def linear_model(model, Q, QD, F, out):
-    """``out[b] = [A | B]`` (N, 2n, 3n) of the linear model about the state ``(q, qd)``
-    held by its own torque (``qdd = 0``): ``A = [[0, I], [dqdd/dq, dqdd/dqd]]``, ``B = [[0],
-    [D^-1]]``. Returns 0, or ``SINGULAR_ROW + b`` as ``forward_dynamics_derivatives``."""
+    """``out[b]`` (N, 2n + 2, 3n) the linear model about the state ``(q, qd)`` held by its
+    own torque (``qdd = 0``): rows ``0 .. 2n - 1`` are ``[A | B]``, ``A = [[0, I], [dqdd/dq,
+    dqdd/dqd]]``, ``B = [[0], [D^-1]]``; row 2n starts with that torque ``tau0`` (the rest,
+    and row 2n + 1, zeros). Returns 0, or ``SINGULAR_ROW + b`` as
+    ``forward_dynamics_derivatives``."""
     n = dynamic_joints(model)
     N = Q.shape[0]
     if n < 0 or Q.shape[1] != n or not rows_fit(QD, N, n) or not rows_fit(F, N, 6):
         return BAD_SHAPE
-    if out.shape[0] != N or out.shape[1] != 2 * n or out.shape[2] != 3 * n:
+    if out.shape[0] != N or out.shape[1] != 2 * n + 2 or out.shape[2] != 3 * n:
         return BAD_SHAPE
     w = forward_work(Q, n)
     dx = empty_for(Q, (3, n, n))
@@ -308,7 +310,7 @@ def linear_model(model, Q, QD, F, out):
                 status = SINGULAR_ROW + b
             continue
         R = out[b]
-        for i in range(2 * n):
+        for i in range(2 * n + 2):
             for j in range(3 * n):
                 R[i, j] = 0.0
         for i in range(n):
@@ -317,6 +319,7 @@ def linear_model(model, Q, QD, F, out):
                 R[n + i, j] = dx[0, i, j]
                 R[n + i, n + j] = dx[1, i, j]
                 R[n + i, 2 * n + j] = dx[2, i, j]
+            R[2 * n, i] = w.bias[0, i]
     return status
 
 
@@ -470,11 +473,12 @@ def one_forward_dynamics_derivatives(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc,
     return forward_dynamics_derivatives(packed(m, mr, mc), Q, QD, TAU, F, out)
 
 
-@entry("linear_model", inputs=(N, N), out=(2, N, 3, N))
+@entry("linear_model", inputs=(N, N), out=(2, N1, 3, N))
 def one_linear_model(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
     n = mr - 1
-    ok = n >= 1 and oc == 6 * n * n
-    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 2 * max(n, 0), 3 * max(n, 0)))
+    ok = n >= 1 and oc == 6 * n * (n + 1)
+    k = max(n, 0)
+    out = rows(o, orr if ok else 0, oc).reshape((orr if ok else 0, 2 * k + 2, 3 * k))
     F = np.zeros((1, 6))
     return linear_model(packed(m, mr, mc), rows(a, ar, ac), rows(b, br, bc), F, out)
 
