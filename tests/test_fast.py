@@ -29,6 +29,10 @@ INPUTS = {  # the inputs of each single-call entry
     "coriolis_matrix": (Q, QD),
     "inverse_dynamics": (Q, QD, X),
     "forward_dynamics": (Q, QD, X),
+    "inverse_dynamics_derivatives": (Q, QD, X),
+    "forward_dynamics_derivatives": (Q, QD, X),
+    "jacobian_derivative": (Q, QD),
+    "linear_model": (Q, QD),
     "gravity_torques": (Q,),
     "joint_torques": (Q, F),
     "kinetic_energy": (Q, QD),
@@ -42,11 +46,19 @@ INPUTS = {  # the inputs of each single-call entry
 
 def batch_of_one(name, inputs):
     """The same quantity through the batch path (a batch of one configuration)."""
+    if name == "linear_model":  # linearize's general path (lists: not the fast path's)
+        lm = armkit.linearize(ROBOT, *(list(x) for x in inputs))
+        below = np.zeros((2, 3 * N))
+        below[0, :N] = lm.tau0
+        return np.concatenate([np.hstack([lm.A, lm.B]), below]).reshape(2, N + 1, 3, N)
     rows = [x[None] for x in inputs]
     if name.startswith("regressor"):  # the entries of one function, its columns (n, n, p / n)
         options = {"friction": "friction" in name, "armature": "armature" in name}
         return armkit.regressor(ROBOT, *rows, **options)[0].reshape(ROBOT.n, ROBOT.n, -1)
-    return getattr(armkit, name)(ROBOT, *rows)[0]
+    result = getattr(armkit, name)(ROBOT, *rows)
+    if isinstance(result, tuple):  # the derivatives: the fast path gives them stacked
+        return np.stack([r[0] for r in result])
+    return result[0]
 
 
 def test_the_c_extension_is_built_and_every_entry_has_inputs():

@@ -30,6 +30,13 @@ from __future__ import annotations
 
 from . import robots
 from ._batch import settings as batch_settings
+from .controllers import LQR, ResolvedAcceleration
+from .derivatives import (
+    bias_acceleration,
+    forward_dynamics_derivatives,
+    inverse_dynamics_derivatives,
+    jacobian_derivative,
+)
 from .dynamics import (
     Payload,
     christoffel,
@@ -74,6 +81,7 @@ from .kinematics import (
     jacobian_numeric,
     jacobian_of,
 )
+from .linear import LinearModel, linearize
 from .model import Link, Robot
 from .motion import Motion, resolved_rate
 from .simulate import (
@@ -137,6 +145,7 @@ def __getattr__(name: str) -> object:
 
 
 __all__ = [
+    "LQR",
     "PD",
     "ArmkitError",
     "BaseParameters",
@@ -150,6 +159,7 @@ __all__ = [
     "IKResult",
     "Identification",
     "InputError",
+    "LinearModel",
     "Link",
     "ModelError",
     "ModelWarning",
@@ -159,6 +169,7 @@ __all__ = [
     "PathScan",
     "Payload",
     "PhysicallyImplausibleWarning",
+    "ResolvedAcceleration",
     "Robot",
     "RobotNotFoundError",
     "SimulationWarning",
@@ -174,6 +185,7 @@ __all__ = [
     "analytic_jacobian",
     "base_parameters",
     "batch_settings",
+    "bias_acceleration",
     "christoffel",
     "condition_number",
     "coriolis_matrix",
@@ -186,13 +198,16 @@ __all__ = [
     "force_capacity",
     "force_ellipsoid",
     "forward_dynamics",
+    "forward_dynamics_derivatives",
     "gravity_torques",
     "identify",
     "ik",
     "inertial_parameters",
     "inverse_dynamics",
+    "inverse_dynamics_derivatives",
     "is_singular",
     "jacobian",
+    "jacobian_derivative",
     "jacobian_numeric",
     "jacobian_of",
     "joint_limit_gradient",
@@ -201,6 +216,7 @@ __all__ = [
     "kinetic_energy",
     "lagrangian",
     "left_pinv",
+    "linearize",
     "load",
     "loads",
     "loads_urdf",

@@ -9,7 +9,7 @@ joint i's viscous and Coulomb friction and its armature.
 
 The walk is Newton-Euler's (armkit._kernels.dynamics): ``chain_at_point`` gives every
 joint's twist ``S_j`` about P (the origin of frame {n}, world axes) and every link frame;
-the outward pass (``outward``) gives each link's twist ``V_i`` and acceleration ``A_i``
+the outward pass (``outward_step``) gives each link's twist ``V_i`` and acceleration ``A_i``
 (gravity as the base's upward acceleration). Moved to frame {i} (about its origin, in its
 axes: ``w``, ``alpha`` and the classical acceleration ``a`` of the origin), the wrench link
 i needs is linear in ``pi_i``:
@@ -31,7 +31,7 @@ from numba import carray
 from .._boundary import BAD_SHAPE, RG_ARMATURE, RG_FRICTION, RG_INERTIAL
 from .chain import joints, row, rows_fit
 from .compile import jit
-from .dynamics import base_acceleration, chain_at_point, outward, scratch
+from .dynamics import base_acceleration, chain_at_point, outward_step, scratch
 from .entry import N, entry, packed, rows
 from .lanes import sign
 from .spatial import (
@@ -127,7 +127,7 @@ def regressor_row(model, Q, QD, QDD, b, Y, S, M, frames):
     qd, qdd = row(QD, b), row(QDD, b)
     V, A = ZERO6, base_acceleration(model)
     for i in range(n):
-        V, A = outward(V, A, vec6(S, i), QD[qd, i], QDD[qdd, i])
+        V, A = outward_step(V, A, vec6(S, i), QD[qd, i], QDD[qdd, i])
         T = transform(frames, i, 0)
         o, w, alpha, a = link_motion(T, P, V, A)
         for j in range(i + 1):

@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "view",
     "sample",
     "identify",
+    "linearize",
 )  # fmt: skip
 #: Exit statuses (see the module docstring).
 OK, NO, MISTAKE, INTERRUPTED = 0, 1, 2, 130
