@@ -51,7 +51,9 @@ def test_the_readme_opens_with_the_two_commands_and_the_tour():
     for step in ("An arm", "The Jacobian", "A velocity solve", "Statics", "Dynamics",
                  "A simulation", "A picture", "The formulas"):  # fmt: skip
         assert f"**{step[:1]}" in tour or step in tour, step
-    assert len(text.splitlines()) < 320  # a newcomer's page; the rest is in docs/
+    # a newcomer's page; the rest is in docs/ (raised from 320 for the three short
+    # paragraphs past the notes: control, long chains, identification)
+    assert len(text.splitlines()) < 340
 
 
 def test_the_tour_runs_and_its_numbers_are_the_textbooks(tour):

@@ -280,13 +280,13 @@ def joint_torques(
     Returns:
         ``tau``, shape ``(..., n)``.
     """
-    if dask_input(q, F):
-        return over_blocks(joint_torques, locals())
     check_robot(robot)
     if link is None and point is None and applied is False:
-        tau = _JOINT_TORQUES(robot.packed, q, F)
+        tau = _JOINT_TORQUES(robot.packed, q, F)  # one configuration (None for anything else)
         if tau is not None:
             return tau
+    if dask_input(q, F):
+        return over_blocks(joint_torques, locals())
     applied = flag(applied, "applied")
     Q, bshape = joint_array(robot, q)
     Fw, Qb, shape = wrench_vectors(robot, Q, bshape, F, link, point)
@@ -312,14 +312,14 @@ def gravity_torques(robot: Robot, q: ArrayLike) -> Array:
     A link without inertial parameters counts as massless (said once:
     :class:`armkit.ModelWarning`), as the links of a textbook statics problem.
     """
-    if dask_input(q):
-        return over_blocks(gravity_torques, locals())
     check_robot(robot)
     if robot.idle_gravity:
         gravity_note(robot, "gravity_torques")
-    g = _GRAVITY(robot.packed, q)
+    g = _GRAVITY(robot.packed, q)  # one configuration (None for anything else: a dask array)
     if g is not None:
         return g
+    if dask_input(q):
+        return over_blocks(gravity_torques, locals())
     if not robot.has_inertia:
         massless_note(robot, "gravity_torques")
         robot = robot.with_massless_links()
