@@ -16,7 +16,10 @@ Before anything is timed its result is checked against armkit's, to 1e-9, on the
 configurations: the table only compares right answers. Then it prints the table and
 writes ``results/<topic>.json`` for ``cases_<topic>.py``; unless ``--no-startup``, it also
 runs ``startup.py`` (import time, cold and warm first CLI calls), and then ``aba.py`` (long
-chains: forward dynamics and simulation beside ``pin.aba``; ``--only long`` alone).
+chains: forward dynamics and simulation beside ``pin.aba``; ``--only long`` alone),
+``derivatives.py`` (the dynamics' derivatives and ``linearize`` beside Pinocchio's) and
+``regressor.py`` (the regressor beside Pinocchio's, ``identify``); ``--only derivatives``,
+``--only regressor`` each alone.
 """
 
 from __future__ import annotations
@@ -335,6 +338,10 @@ def main(argv: list[str] | None = None) -> int:
         import aba
 
         aba.main(["--quick"] if args.quick else [])
+    for topic in ("derivatives", "regressor"):  # issue 23's and issue 24's rows
+        if args.only is None or topic in args.only:
+            print(f"\n{topic}.py:")
+            importlib.import_module(topic).main(["--quick"] if args.quick else [])
     return 0
 
 

@@ -40,7 +40,7 @@ def best_of(fn: Any, calls: int) -> float:
     return (time.perf_counter() - t0) / calls
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     import pinocchio as pin
 
     from armkit.interop import to_pinocchio
@@ -48,7 +48,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--samples", type=int, default=100_000)
-    args = ap.parse_args()
+    ap.add_argument("--quick", action="store_true", help="one round of 10,000 samples")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.rounds, args.samples = 1, 10_000
 
     robot = armkit.load("puma560")  # friction and armature from its motors
     pm = to_pinocchio(robot)
