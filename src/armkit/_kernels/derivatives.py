@@ -14,17 +14,29 @@ every link l >= k (nothing before joint k changes),
     dF_l = S_k x* F_l + M_l b_l + a x* (M_l V_l) + V_l x* (M_l a)
 
 (``S_k x* F_l`` is the wrench carried along; the rest is what the joint's motion changes in
-the link's own motion). With ``R_i = sum_{l >= i} (M_l b_l + a x* h_l + V_l x* (M_l a))``
-and the end-effector wrench's own change, the inward pass ``tau_i = S_i^T (F_i + ... + F_n
-+ F_ee)`` gives
+the link's own motion). With ``u_k = S_k x V_{k-1}`` (so ``a = -u_k``) and ``c_k = A_{k-1}
+x S_k - V_{k-1} x u_k``, the rest is ``M_l c_k + G_l u_k``, where
 
-    dtau_i/dq_k = S_i^T R_i                  (i >= k: ``dS_i = S_k x S_i`` cancels ``S_k x*``)
-    dtau_i/dq_k = S_i^T (R_k + S_k x* Fc_k)  (i < k: ``Fc_k`` the wrench joint k carries)
+    G_l = M_l (V_l x) - (V_l x*) M_l + (h_l x-bar) = [[0, 2 [f_l]], [0, Y_l + [n_l]]]
 
-and along ``qd_k``: ``dV_l = S_k``, ``dA_l = S_k x V_l - 2 S_k x V_{k-1}``, ``dF_l = M_l dA_l
-+ S_k x* (M_l V_l) + V_l x* (M_l S_k)``, ``dtau_i/dqd_k = S_i^T sum_{l >= max(i, k)} dF_l``,
-plus the viscous friction on the diagonal. O(n^2) per configuration, as the algorithm of
-Carpentier and Mansard (RSS 2018), in the same spatial algebra as the rest.
+(``h_l = M_l V_l = [f_l; n_l]`` the momentum, ``X x-bar`` the matrix with ``u x* X =
+-(X x-bar) u``, ``Y_l`` symmetric: ``motion_term``): it reads only the angular part of
+what it multiplies. The sums over the links beyond joint i are then composites, as the
+composite inertia ``Mc_i = M_i + ... + M_n``: ``Gc_i`` needs only the summed momentum
+``Hc_i`` and the summed ``Y``. With ``E_k`` the end-effector wrench's own change and
+``Fc_k`` the wrench joint k carries, the inward pass ``tau_i = S_i^T (F_i + ... + F_n +
+F_ee)`` gives
+
+    dtau_i/dq_k = p_i . c_k + y_i . u_k + S_i . E_k          (i >= k)
+    dtau_i/dq_k = S_i^T (Mc_k c_k + Gc_k u_k + E_k + S_k x* Fc_k)   (i < k)
+
+with joint i's columns ``p_i = Mc_i S_i`` and ``y_i = Gc_i^T S_i`` (``dS_i = S_k x S_i``
+cancels ``S_k x*`` for i >= k). Along ``qd_k``: ``dV_l = S_k``, ``dA_l = S_k x V_l - 2 u_k``,
+``dF_l = -G_l S_k - 2 M_l u_k``, so ``dtau_i/dqd_k = -y_i . S_k - 2 p_i . u_k`` (i >= k) and
+``S_i^T (-Gc_k S_k - 2 Mc_k u_k)`` (i < k), plus the viscous friction on the diagonal. One
+inward pass over k builds the composites and fills column k: O(n) 6-vector work per joint
+and a few dot products per entry, O(n^2) per configuration as the algorithm of Carpentier
+and Mansard (RSS 2018) it follows, in the same spatial algebra as the rest.
 
 The end-effector wrench ``F = [f; n]`` is fixed in the world (about the moving
 end-effector point): its moment about P changes by ``v_k(p_ee) x f``. Coulomb friction
@@ -71,10 +83,12 @@ from .linalg import cholesky, cholesky_solve
 from .spatial import (
     add,
     add6,
+    add_inertia,
     angular,
     axpy6,
     compose,
     cross,
+    dot,
     dot6,
     force_cross,
     inertia_row,
@@ -85,6 +99,7 @@ from .spatial import (
     origin,
     put,
     rotate_back,
+    scale,
     six,
     sub,
     vec3,
@@ -92,14 +107,16 @@ from .spatial import (
 )
 
 # the columns of a link's row of the scratch W: its wrench, twist, acceleration, momentum
-_F, _V, _A, _H = 0, 6, 12, 18
+# (link_motions), and joint i's columns p_i and y_i (torque_derivatives)
+_F, _V, _A, _H, _P, _Y = 0, 6, 12, 18, 24, 30
+_WIDTH = 33
 
 
 # ---------------------------------------------------------------- the passes, kept per link
 @jit(inline="always")
 def link_motions(model, QD, QDD, b, S, M, W):
     """The outward pass of Newton-Euler (``outward_step``, ``link_wrench``) at row b of QD,
-    QDD, keeping what the derivatives need: row i of W (n, 24) holds link i's wrench ``F_i``,
+    QDD, keeping what the derivatives need: row i of W (n, _WIDTH) holds link i's wrench ``F_i``,
     twist ``V_i``, acceleration ``A_i`` and momentum ``h_i = M_i V_i``."""
     qd, qdd = row(QD, b), row(QDD, b)
     V, A = ZERO6, base_acceleration(model)
@@ -118,40 +135,100 @@ def wrench_at_point(F, r):
     return six(linear(F), add(angular(F), cross(r, linear(F))))
 
 
+@jit(inline="always")
+def motion_term(M, V):
+    """The symmetric 3x3 ``Y`` (``xx, yy, zz, xy, xz, yz``) of a link's
+    ``G = M (V x) - (V x*) M + (h x-bar) = [[0, 2 [f]], [0, Y + [n]]]``, ``h = M V = [f; n]``
+    (module docstring): with ``c`` the first moment and ``I`` the inertia about P,
+    ``Y = v c^T + c v^T - 2 (c . v) 1 + X + X^T``, row i of ``X = I [omega]`` being
+    ``I_i x omega``."""
+    v, w, c = linear(V), angular(V), (M[1], M[2], M[3])
+    x0 = cross((M[4], M[7], M[8]), w)
+    x1 = cross((M[7], M[5], M[9]), w)
+    x2 = cross((M[8], M[9], M[6]), w)
+    cv = dot(c, v)
+    return (
+        2.0 * (v[0] * c[0] - cv + x0[0]),
+        2.0 * (v[1] * c[1] - cv + x1[1]),
+        2.0 * (v[2] * c[2] - cv + x2[2]),
+        v[0] * c[1] + c[0] * v[1] + x0[1] + x1[0],
+        v[0] * c[2] + c[0] * v[2] + x0[2] + x2[0],
+        v[1] * c[2] + c[1] * v[2] + x1[2] + x2[1],
+    )
+
+
+@jit(inline="always")
+def symmetric_times(Y, w):
+    """``Y w`` for a symmetric 3x3 ``Y = (xx, yy, zz, xy, xz, yz)``."""
+    return (
+        Y[0] * w[0] + Y[3] * w[1] + Y[4] * w[2],
+        Y[3] * w[0] + Y[1] * w[1] + Y[5] * w[2],
+        Y[4] * w[0] + Y[5] * w[1] + Y[2] * w[2],
+    )
+
+
+@jit(inline="always")
+def g_times(H, Y, X):
+    """``G X = [2 f x omega_X; Y omega_X + n x omega_X]`` for the composite ``G`` of links
+    i..n: ``H = [f; n]`` their momentum, ``Y`` the sum of their ``motion_term``."""
+    w = angular(X)
+    return six(scale(2.0, cross(linear(H), w)), add(symmetric_times(Y, w), cross(angular(H), w)))
+
+
+@jit(inline="always")
+def g_transpose_times(H, Y, S):
+    """The angular part of ``G^T S = [0; 2 s x f + Y omega + omega x n]`` (its linear part is
+    zero), ``S = [s; omega]``, G as in ``g_times``."""
+    w = angular(S)
+    return add(
+        scale(2.0, cross(linear(S), linear(H))), add(symmetric_times(Y, w), cross(w, angular(H)))
+    )
+
+
 @jit
 def torque_derivatives(model, S, M, W, Fc, r, dq, dqd):
-    """``dq = dtau/dq`` and ``dqd = dtau/dqd`` (n, n), from the walk's
-    S and M about P, ``link_motions``' W, the end-effector wrench ``Fc`` about P and ``r =
-    p_ee - P`` (see the module docstring; entry ``[i, k]`` is ``dtau_i / dq_k``)."""
+    """``dq = dtau/dq`` and ``dqd = dtau/dqd`` (n, n), from the walk's S and M about P,
+    ``link_motions``' W, the end-effector wrench ``Fc`` about P and ``r = p_ee - P`` (see
+    the module docstring; entry ``[i, k]`` is ``dtau_i / dq_k``).
+
+    One inward pass over k = n .. 1: the composites of links k..n (inertia ``Mc``, momentum
+    ``Hc``, the sum ``Yc`` of their ``motion_term``, the wrench ``Fk`` joint k carries)
+    grow by link k; joint k's columns ``p_k = Mc S_k`` and ``y_k`` (``G^T S_k``) go to W;
+    then column k of both matrices from joint k's own ``u``, ``c``, ``E`` and the columns
+    of the joints i >= k already in W: a few dot products per entry."""
     n = S.shape[0]
     f = linear(Fc)
-    for k in range(n):
+    last = n - 1
+    Mc, Hc = inertia_row(M, last), vec6(W, last, _H)
+    Yc = motion_term(Mc, vec6(W, last, _V))
+    Fk = add6(Fc, vec6(W, last, _F))
+    for k in range(last, -1, -1):
+        if k < last:
+            M_k = inertia_row(M, k)
+            Mc = add_inertia(M_k, Mc)
+            Hc = add6(vec6(W, k, _H), Hc)
+            Yc = add6(motion_term(M_k, vec6(W, k, _V)), Yc)
+            Fk = add6(Fk, vec6(W, k, _F))
         S_k = vec6(S, k)
+        put(W, k, _P, inertia_times(Mc, S_k))
+        put(W, k, _Y, g_transpose_times(Hc, Yc, S_k))
         if k == 0:
             V_prev, A_prev = ZERO6, base_acceleration(model)
         else:
             V_prev, A_prev = vec6(W, k - 1, _V), vec6(W, k - 1, _A)
         u = motion_cross(S_k, V_prev)  # S_k x V_{k-1}
-        a = axpy6(-1.0, u, ZERO6)  # V_{k-1} x S_k: the change of every V_l, l >= k
-        b_base = motion_cross(A_prev, S_k)  # A_{k-1} x S_k
+        c = axpy6(-1.0, motion_cross(V_prev, u), motion_cross(A_prev, S_k))
         v_ee = add(linear(S_k), cross(angular(S_k), r))  # the end effector's velocity
-        # R: the end-effector wrench's change (fixed in the world) less its carried part
-        R = axpy6(-1.0, force_cross(S_k, Fc), six((0.0, 0.0, 0.0), cross(v_ee, f)))
-        Rd = ZERO6
-        Fc_k = Fc  # the wrench joint k carries: Fc + F_k + ... + F_n
-        for l in range(n - 1, k - 1, -1):
-            M_l, V_l, h_l = inertia_row(M, l), vec6(W, l, _V), vec6(W, l, _H)
-            Fc_k = add6(Fc_k, vec6(W, l, _F))
-            b_l = add6(b_base, motion_cross(axpy6(-1.0, V_prev, V_l), u))
-            dF = add6(inertia_times(M_l, b_l), force_cross(a, h_l))
-            R = add6(R, add6(dF, force_cross(V_l, inertia_times(M_l, a))))
-            dA = axpy6(-2.0, u, motion_cross(S_k, V_l))
-            dFd = add6(inertia_times(M_l, dA), force_cross(S_k, h_l))
-            Rd = add6(Rd, add6(dFd, force_cross(V_l, inertia_times(M_l, S_k))))
-            S_l = vec6(S, l)
-            dq[l, k] = dot6(S_l, R)
-            dqd[l, k] = dot6(S_l, Rd)
-        before = add6(R, force_cross(S_k, Fc_k))
+        # E: the end-effector wrench's change (fixed in the world) less its carried part
+        E = axpy6(-1.0, force_cross(S_k, Fc), six((0.0, 0.0, 0.0), cross(v_ee, f)))
+        u_w, s_w = angular(u), angular(S_k)
+        for i in range(k, n):
+            S_i, p_i, y_i = vec6(S, i), vec6(W, i, _P), vec3(W, i, _Y)
+            dq[i, k] = dot6(p_i, c) + dot(y_i, u_w) + dot6(S_i, E)
+            dqd[i, k] = -(dot(y_i, s_w) + 2.0 * dot6(p_i, u))
+        R = add6(add6(inertia_times(Mc, c), g_times(Hc, Yc, u)), E)  # links k..n, along q_k
+        before = add6(R, force_cross(S_k, Fk))
+        Rd = axpy6(-2.0, inertia_times(Mc, u), axpy6(-1.0, g_times(Hc, Yc, S_k), ZERO6))
         for i in range(k):
             S_i = vec6(S, i)
             dq[i, k] = dot6(S_i, before)
@@ -189,7 +266,7 @@ def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
     if n < 0:
         return BAD_SHAPE
     S, M, frames = scratch(Q, n)
-    W = empty_for(Q, (n, 24))
+    W = empty_for(Q, (n, _WIDTH))
     for b in range(N):
         T_n, P = chain_at_point(model, Q, b, S, M, frames)
         link_motions(model, QD, QDD, b, S, M, W)
@@ -223,7 +300,7 @@ def forward_work(X, n):
     S, M, frames = scratch(X, n)
     mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
     vecs = zeros_for(X, (4, 1, n))  # qdd = 0, the bias, qdd, a column
-    return ForwardWork(S, M, frames, empty_for(X, (n, 24)), mats[0], mats[1, 0], vecs[0],
+    return ForwardWork(S, M, frames, empty_for(X, (n, _WIDTH)), mats[0], mats[1, 0], vecs[0],
                        vecs[1], vecs[2], vecs[3, 0], empty_for(X, (2, n, n)))  # fmt: skip
 
 
@@ -388,7 +465,7 @@ def inverse_dynamics_derivatives_blocks(model, Q, QD, QDD, F, out):
         return BAD_SHAPE
     q, q_lanes = block(n)
     S, M, frames = scratch_apart(q_lanes, n)
-    W = empty_for(q_lanes, (n, 24))
+    W = empty_for(q_lanes, (n, _WIDTH))
     rows = np.empty((2, 1, n, LANES))  # qd and qdd of a block, and its wrenches f
     qd, qdd, f = rows[0], rows[1], np.empty((1, 6, LANES))
     qd_l, qdd_l, f_l = lane_array(qd), lane_array(qdd), lane_array(f)
