@@ -305,3 +305,47 @@ def test_a_singular_mass_matrix_is_reported():
         armkit.forward_dynamics_derivatives(robot, [[0.1, 0.2]] * 2, [0, 0], [0, 0])
     with pytest.raises(SingularityError, match=r"at configuration \(0,\)"):  # a block in lanes
         armkit.forward_dynamics_derivatives(robot, [[0.1, 0.2]] * 11, [0, 0], [0, 0])
+
+
+# ----------------------------------------------------------------- the kernels' steps
+@pytest.mark.parametrize("k", [1, 2, 6, 7])
+def test_the_inverse_from_the_cholesky_factor(k):
+    """``cholesky_inverse`` (forward dynamics' ``D^-1``) is the inverse, exactly symmetric,
+    also of an ill-conditioned matrix (to its condition number)."""
+    from armkit._kernels.linalg import cholesky, cholesky_inverse
+
+    rng = np.random.default_rng(k)
+    for spread in (1.0, 1e6):
+        U, _ = np.linalg.qr(rng.normal(size=(k, k)))
+        A = (U * np.geomspace(1.0, spread, k)) @ U.T
+        A = (A + A.T) / 2
+        L, Li, X = np.zeros((k, k)), np.zeros((k, k)), np.zeros((k, k))
+        assert cholesky(A, k, L)
+        cholesky_inverse(L, k, Li, X)
+        np.testing.assert_array_equal(X, X.T)
+        assert_rel(X, np.linalg.inv(A), 1e-14 * spread)
+
+
+def test_joint_accelerations_added_to_the_outward_pass():
+    """``add_joint_accelerations`` turns ``link_motions`` at ``qdd = 0`` into it at qdd."""
+    from numba import njit
+
+    from armkit._kernels import derivatives as kd
+    from armkit._kernels.dynamics import chain_at_point, scratch
+
+    @njit
+    def both(model, q, qd, qdd):
+        n, first = q.shape[1], np.int64(0)
+        S, M, frames = scratch(q, n)
+        chain_at_point(model, q, first, S, M, frames)
+        W, W0 = np.empty((n, kd._WIDTH)), np.empty((n, kd._WIDTH))
+        kd.link_motions(model, qd, qdd, first, S, M, W)
+        kd.link_motions(model, qd, np.zeros_like(qdd), first, S, M, W0)
+        kd.add_joint_accelerations(qdd, S, M, W0)
+        return W[:, : kd._P], W0[:, : kd._P]
+
+    robot = armkit.load("panda")
+    Q, QD, QDD = states(robot, 3, 4)
+    for b in range(3):
+        W, W0 = both(robot.packed, Q[b : b + 1], QD[b : b + 1], QDD[b : b + 1])
+        assert_rel(W0, W, 1e-13)

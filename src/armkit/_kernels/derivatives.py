@@ -79,7 +79,7 @@ from .dynamics import (
 )
 from .entry import N1, N, entry, packed, rows
 from .lanes import LANES, empty_for, gather, lane_array, scatter_matrices, zeros_for
-from .linalg import cholesky, cholesky_solve
+from .linalg import cholesky, cholesky_inverse, cholesky_solve
 from .spatial import (
     add,
     add6,
@@ -127,6 +127,18 @@ def link_motions(model, QD, QDD, b, S, M, W):
         put(W, i, _V, V)
         put(W, i, _A, A)
         put(W, i, _H, inertia_times(M_i, V))
+
+
+@jit(inline="always")
+def add_joint_accelerations(qdd, S, M, W):
+    """``link_motions``' W at ``qdd = 0`` made W at the joint accelerations ``qdd[0]``: the
+    outward pass is linear in qdd, so link i's acceleration gains ``dA_i = S_0 qdd_0 + ... +
+    S_i qdd_i`` and its wrench ``M_i dA_i`` (twists and momenta stay)."""
+    dA = ZERO6
+    for i in range(S.shape[0]):
+        dA = axpy6(qdd[0, i], vec6(S, i), dA)
+        put(W, i, _A, add6(vec6(W, i, _A), dA))
+        put(W, i, _F, add6(vec6(W, i, _F), inertia_times(inertia_row(M, i), dA)))
 
 
 @jit(inline="always")
@@ -279,8 +291,8 @@ def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
 # ------------------------------------------------------------ forward dynamics derivatives
 class ForwardWork(NamedTuple):
     """Scratch of ``forward_derivatives_row``: the walk's S, M, frames; the passes' W; D (a
-    batch of one) and its Cholesky factor L; rows of zeros, the bias and qdd; a column; the
-    torque derivatives (2, n, n)."""
+    batch of one), its Cholesky factor L and ``L^-1``; rows of zeros, the bias and qdd; a
+    column; the torque derivatives (2, n, n)."""
 
     S: Any
     M: Any
@@ -288,6 +300,7 @@ class ForwardWork(NamedTuple):
     W: Any
     D: Any
     L: Any
+    Li: Any
     zero: Any
     bias: Any
     qdd: Any
@@ -298,18 +311,19 @@ class ForwardWork(NamedTuple):
 @jit(inline="always")
 def forward_work(X, n):
     S, M, frames = scratch(X, n)
-    mats = empty_for(X, (2, 1, n, n))  # D (a batch of one) and its Cholesky factor
+    mats = empty_for(X, (3, 1, n, n))  # D (a batch of one), its Cholesky factor, L^-1
     vecs = zeros_for(X, (4, 1, n))  # qdd = 0, the bias, qdd, a column
-    return ForwardWork(S, M, frames, empty_for(X, (n, _WIDTH)), mats[0], mats[1, 0], vecs[0],
-                       vecs[1], vecs[2], vecs[3, 0], empty_for(X, (2, n, n)))  # fmt: skip
+    return ForwardWork(S, M, frames, empty_for(X, (n, _WIDTH)), mats[0], mats[1, 0], mats[2, 0],
+                       vecs[0], vecs[1], vecs[2], vecs[3, 0], empty_for(X, (2, n, n)))  # fmt: skip
 
 
 @jit
 def forward_derivatives_row(model, Q, QD, TAU, F, b, hold, dx, w):
     """``dx = (dqdd/dq, dqdd/dqd, D^-1)`` (3, n, n) at row b, at ``qdd = FD(q, qd, tau)``:
     one walk, D by composite inertias and its Cholesky factor, the bias by the outward and
-    inward passes with ``qdd = 0`` (``w.bias``), qdd from it (``w.qdd``), the outward pass
-    again with qdd, then ``D^-1`` column by column and ``dqdd/dx = -D^-1 dtau/dx``. With
+    inward passes with ``qdd = 0`` (``w.bias``), qdd from it (``w.qdd``) and the outward
+    pass's accelerations with it (``add_joint_accelerations``), then ``D^-1`` from the factor
+    (``cholesky_inverse``) and ``dqdd/dx = -D^-1 dtau/dx``. With
     ``hold`` tau is the torque that holds the state (the bias, left in ``w.bias``: TAU is
     not read) and qdd is 0. Returns False (dx as it was) when D is not positive definite."""
     n = w.S.shape[0]
@@ -327,16 +341,10 @@ def forward_derivatives_row(model, Q, QD, TAU, F, b, hold, dx, w):
         for i in range(n):
             w.col[i] = TAU[t, i] - w.bias[0, i]
         cholesky_solve(w.L, n, w.col, w.qdd[0])
-        link_motions(model, QD, w.qdd, b, w.S, w.M, w.W)
+        add_joint_accelerations(w.qdd, w.S, w.M, w.W)
     torque_derivatives(model, w.S, w.M, w.W, Fc, r, w.dtau[0], w.dtau[1])
     Dinv = dx[2]
-    for j in range(n):  # D^-1, column by column
-        for i in range(n):
-            w.col[i] = 0.0
-        w.col[j] = 1.0
-        cholesky_solve(w.L, n, w.col, w.col)
-        for i in range(n):
-            Dinv[i, j] = w.col[i]
+    cholesky_inverse(w.L, n, w.Li, Dinv)
     for m in range(2):  # dqdd/dx = -D^-1 dtau/dx
         for i in range(n):
             for j in range(n):

@@ -54,6 +54,28 @@ def cholesky_solve(L, k, b, x):
 
 
 @jit
+def cholesky_inverse(L, k, Li, X):
+    """``X[:k, :k] = (L L^T)^-1`` from the Cholesky factor L: ``Li = L^-1`` (lower triangle;
+    column by column, from the diagonal down, multiplying by ``1 / L_ii``), then ``X = Li^T
+    Li``, both triangles. About a third of the work of k solves by ``cholesky_solve``."""
+    for j in range(k):
+        Li[j, j] = 1.0 / L[j, j]
+    for j in range(k):
+        for i in range(j + 1, k):
+            s = L[i, j] * Li[j, j]
+            for p in range(j + 1, i):
+                s += L[i, p] * Li[p, j]
+            Li[i, j] = -s * Li[i, i]
+    for i in range(k):
+        for j in range(i, k):
+            s = Li[j, i] * Li[j, j]
+            for p in range(j + 1, k):
+                s += Li[p, i] * Li[p, j]
+            X[i, j] = s
+            X[j, i] = s
+
+
+@jit
 def svd(A):
     """The thin SVD ``A = U diag(s) V^T`` of a small matrix ``A (m, n)``: ``(U (m, k), s (k,),
     Vt (k, n))`` with ``k = min(m, n)`` and s descending, by one-sided Jacobi rotations
