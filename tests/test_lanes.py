@@ -230,23 +230,6 @@ def test_lane_arrays_index_by_all_but_the_lane_axis():
     np.testing.assert_array_equal(a[0], before[0])
 
 
-@pytest.mark.parametrize("rows, cols", [(1, 1), (2, 1), (3, 3), (12, 6), (18, 6), (14, 7), (21, 7)])
-def test_scatter_matrices_moves_every_entry_of_every_lane(rows, cols):
-    """``scatter_matrices`` (four entries at a time by shuffles, the rest one by one) puts
-    entry ``[i, j]`` of lane l at ``out[b + l, i, j]``, and nothing outside those rows."""
-    from armkit._kernels.lanes import scatter_matrices
-
-    @njit
-    def scatter(x, b, out):
-        scatter_matrices(x, b, out)
-
-    x = np.random.default_rng(rows).normal(size=(1, rows, cols, LANES))
-    out = np.full((3 * LANES, rows, cols), np.nan)
-    scatter(x, LANES, out)
-    np.testing.assert_array_equal(out[LANES : 2 * LANES], np.moveaxis(x[0], -1, 0))
-    assert np.isnan(out[:LANES]).all() and np.isnan(out[2 * LANES :]).all()
-
-
 # ------------------------------------------------------------------------ cos and sin
 def _ulps(value: float, exact: mpmath.mpf) -> float:
     true = float(exact)

@@ -486,57 +486,10 @@ def scatter_rows(x, b, out):
             out[b + lane, i] = x[0, i, lane]
 
 
-def _picks(indices):
-    """A shuffle's mask: the entries ``indices`` of its two vectors, end to end."""
-    indices = list(indices)
-    return ir.Constant(ir.VectorType(ir.IntType(32), len(indices)), indices)
-
-
-@intrinsic
-def _transpose4(typingctx, x, e, out, o, stride):
-    """``out.flat[o + l * stride + j] = x.flat[(e + j) * LANES + l]`` for ``j < 4`` and every
-    lane l (both arrays C-contiguous, the places in them the caller's to check): four
-    entries of a block's matrices, lane by lane, turned into four entries of each
-    configuration's row by shuffles in registers."""
-    if not all(isinstance(a, types.Array) and a.layout == "C" for a in (x, out)):
-        return None
-    quad = ir.VectorType(ir.DoubleType(), 4)
-
-    def codegen(context, builder, sig, args):
-        xp = context.make_array(sig.args[0])(context, builder, args[0]).data
-        op = context.make_array(sig.args[2])(context, builder, args[2]).data
-        e_, o_, stride_ = (
-            context.cast(builder, args[k], sig.args[k], types.intp) for k in (1, 3, 4)
-        )
-        intp = context.get_value_type(types.intp)
-        rows = []
-        for j in range(4):
-            at = builder.mul(builder.add(e_, ir.Constant(intp, j)), ir.Constant(intp, LANES))
-            rows.append(
-                builder.load(builder.bitcast(builder.gep(xp, [at]), _VEC.as_pointer()), align=8)
-            )
-        halves = [
-            builder.shuffle_vector(rows[k], rows[k + 1], _picks(range(2 * LANES))) for k in (0, 2)
-        ]
-        every = builder.shuffle_vector(halves[0], halves[1], _picks(range(4 * LANES)))  # 4 rows
-        for lane in range(LANES):
-            value = builder.shuffle_vector(every, every, _picks(lane + LANES * j for j in range(4)))
-            at = builder.add(o_, builder.mul(ir.Constant(intp, lane), stride_))
-            builder.store(value, builder.bitcast(builder.gep(op, [at]), quad.as_pointer()), align=8)
-        return context.get_dummy_value()
-
-    return signature(types.none, x, e, out, o, stride), codegen
-
-
 @jit(inline="always")
 def scatter_matrices(x, b, out):
-    """``out[b + l, i, j] = x[0, i, j, l]`` (x and out C-contiguous, rows b .. b + LANES - 1
-    in out): four entries at a time by ``_transpose4``, the last few one by one."""
-    per = out.shape[1] * out.shape[2]
-    quads = per - per % 4
-    for e in range(0, quads, 4):
-        _transpose4(x, e, out, b * per + e, per)
-    for e in range(quads, per):
-        i, j = e // out.shape[2], e % out.shape[2]
-        for lane in range(LANES):
-            out[b + lane, i, j] = x[0, i, j, lane]
+    """``out[b + l, i, j] = x[0, i, j, l]``."""
+    for lane in range(LANES):
+        for i in range(out.shape[1]):
+            for j in range(out.shape[2]):
+                out[b + lane, i, j] = x[0, i, j, lane]
