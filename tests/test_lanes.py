@@ -13,7 +13,7 @@ import operator
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from numba import njit
 
@@ -238,11 +238,26 @@ def _ulps(value: float, exact: mpmath.mpf) -> float:
 
 @settings(max_examples=300)
 @given(x=st.floats(-TRIG_LIMIT, TRIG_LIMIT, allow_nan=False))
+@example(x=4508.0602186864235)  # sin was 2 ulps off here while the reduction had no tail
 def test_cos_sin_is_within_an_ulp(x):
     c, s = _cos_sin(x)
     with mpmath.workprec(160):
         assert _ulps(c, mpmath.cos(mpmath.mpf(x))) <= 1.0
         assert _ulps(s, mpmath.sin(mpmath.mpf(x))) <= 1.0
+
+
+def test_cos_sin_is_within_an_ulp_beside_every_multiple_of_half_pi():
+    """Where the reduction cancels most: the doubles nearest k pi/2 for every k below the
+    limit, and their neighbours."""
+    worst = 0.0
+    with mpmath.workprec(160):
+        for k in range(1, int(TRIG_LIMIT / (math.pi / 2)) + 1):
+            x = float(mpmath.mpf(k) * mpmath.pi / 2)
+            for z in (x, math.nextafter(x, 0.0), -math.nextafter(x, math.inf)):
+                c, s = _cos_sin(z)
+                exact = mpmath.mpf(z)
+                worst = max(worst, _ulps(c, mpmath.cos(exact)), _ulps(s, mpmath.sin(exact)))
+    assert worst <= 1.0
 
 
 def test_cos_sin_at_the_quadrants_and_beyond_the_limit():
