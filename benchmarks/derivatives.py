@@ -88,7 +88,7 @@ def one_robot(name: str, batch: int, repeats: int, target: float) -> list[tuple]
         rows.append((what, name, "one call", t_ours.median, t_theirs.median))
         big = Job(ours, (robot, *X3), items=batch)
         looped = Job(loop, (theirs, X3), items=batch)
-        b_ours, b_theirs = interleaved([big, looped], max(3, repeats // 3))
+        b_ours, b_theirs = interleaved([big, looped], repeats)
         rows.append((what, name, f"batch {batch:,}", b_ours.median, b_theirs.median))
     q = Q[0]
     number, _ = calibrate(armkit.linearize, (robot, q), target)
