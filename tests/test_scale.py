@@ -273,6 +273,7 @@ def test_the_sample_command_refuses_mistakes_in_one_line(tmp_path):
         (["--count", "1e4", "--what", "position,speed"], "no quantity 'speed'"),
         (["--count", "1e4", "--chunk", "x"], "--chunk must be a number"),
         (["--count", "1e20"], "count must be between 1 and"),
+        (["--count", "1e9", "--chunk", "100"], "make 10,000,000 chunks"),  # (was 23 GB)
         (["--count", "10", "--workers", "2", "--scheduler", "tcp://h:1"], "--workers sizes"),
     ]:
         assert_user_error(run("sample", "panda", "--out", out, *args, check=False), fragment)

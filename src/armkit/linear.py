@@ -240,9 +240,9 @@ def linearize(
             if R is not None:  # (2, n + 1, 3, n): [A | B], then tau0 (linear_model)
                 n = q0.shape[0]
                 R = R.reshape(2 * n + 2, 3 * n)
-                tau = R[2 * n, :n]
-                A, B = R[: 2 * n, : 2 * n], R[: 2 * n, 2 * n :]
-                return LinearModel(A, B, q0.copy(), zero if qd0 is None else qd.copy(), tau, robot)
+                A, B = _split(R)
+                return LinearModel(A, B, q0.copy(), zero if qd0 is None else qd.copy(),
+                                   R[2 * n, :n], robot)  # fmt: skip
     check_robot(robot)
     friction = flag(friction, "linearize: friction")
     armature = flag(armature, "linearize: armature")

@@ -270,6 +270,17 @@ def derivative_shapes(model, Q, QD, X, F, out, k):
 
 
 # ------------------------------------------------------------ inverse dynamics derivatives
+@jit(inline="always")
+def inverse_derivatives_row(model, Q, QD, QDD, F, b, S, M, frames, W, dq, dqd):
+    """``dq = dtau/dq``, ``dqd = dtau/dqd`` (n, n) at row b: the walk, the outward pass
+    (``link_motions``), the wrench F at the point, and ``torque_derivatives``."""
+    T_n, P = chain_at_point(model, Q, b, S, M, frames)
+    link_motions(model, QD, QDD, b, S, M, W)
+    r = ee_offset(model, T_n, P)
+    Fc = wrench_at_point(vec6(F, row(F, b)), r)
+    torque_derivatives(model, S, M, W, Fc, r, dq, dqd)
+
+
 @jit(nogil=True)
 def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
     """``out[b, 0] = dtau/dq``, ``out[b, 1] = dtau/dqd`` (N, 2, n, n) for rows of Q, QD, QDD
@@ -280,11 +291,7 @@ def inverse_dynamics_derivatives(model, Q, QD, QDD, F, out):
     S, M, frames = scratch(Q, n)
     W = empty_for(Q, (n, _WIDTH))
     for b in range(N):
-        T_n, P = chain_at_point(model, Q, b, S, M, frames)
-        link_motions(model, QD, QDD, b, S, M, W)
-        r = ee_offset(model, T_n, P)
-        Fc = wrench_at_point(vec6(F, row(F, b)), r)
-        torque_derivatives(model, S, M, W, Fc, r, out[b, 0], out[b, 1])
+        inverse_derivatives_row(model, Q, QD, QDD, F, b, S, M, frames, W, out[b, 0], out[b, 1])
     return 0
 
 
@@ -487,11 +494,8 @@ def inverse_dynamics_derivatives_blocks(model, Q, QD, QDD, F, out):
         gather(QD, b, qd)
         gather(QDD, b, qdd)
         gather(F, b, f)
-        T_n, P = chain_at_point(model, q_lanes, first, S, M, frames)
-        link_motions(model, qd_l, qdd_l, first, S, M, W)
-        r = ee_offset(model, T_n, P)
-        Fc = wrench_at_point(vec6(f_l, 0), r)
-        torque_derivatives(model, S, M, W, Fc, r, D_l[0, 0], D_l[0, 1])
+        inverse_derivatives_row(model, q_lanes, qd_l, qdd_l, f_l, first, S, M, frames, W,
+                                D_l[0, 0], D_l[0, 1])  # fmt: skip
         scatter_matrices(D_flat, b, flat)
     return inverse_dynamics_derivatives(
         model, Q[full:], rows_from(QD, full), rows_from(QDD, full), rows_from(F, full), out[full:]

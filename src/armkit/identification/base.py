@@ -36,13 +36,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._inputs import as_float_array, check_robot, flag
+from .._inputs import as_float_array, check_robot, flag, integer
 from ..errors import InputError, brief
 from ..model import Robot
 from .parameters import Parameters, parameter_names
 from .regressor import regressor
 
-__all__ = ["BaseParameters", "base_parameters", "one_blas_thread", "random_states", "whole"]
+__all__ = ["BaseParameters", "base_parameters", "one_blas_thread", "random_states"]
 
 Array = NDArray[np.float64]
 TOLERANCE = 1e-9  # the rank tolerance, relative to the largest |R_kk| of the scaled columns
@@ -141,16 +141,6 @@ def one_blas_thread() -> Iterator[None]:
         yield
 
 
-def whole(x: object, name: str, minimum: int, maximum: int | None = None) -> int:
-    """An integer (not a boolean) within ``[minimum, maximum]``, or an InputError naming
-    ``name``."""
-    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)) or x < minimum:
-        raise InputError(f"{name} must be a whole number >= {minimum}; got {brief(x)}")
-    if maximum is not None and x > maximum:
-        raise InputError(f"{name} must be a whole number <= {maximum}; got {brief(x)}")
-    return int(x)
-
-
 def random_states(robot: Robot, samples: int, seed: int) -> tuple[Array, Array, Array]:
     """``(q, qd, qdd)``, each ``(samples, n)``: q uniform within the joint limits (within
     ``+-pi``, or ``+-1`` m for a prismatic joint without), qd and qdd standard normal."""
@@ -172,8 +162,8 @@ def base_parameters(
     found from the regressor over ``samples`` random states drawn with ``seed``."""
     check_robot(robot)
     friction, armature = flag(friction, "friction"), flag(armature, "armature")
-    samples = whole(samples, "samples", minimum=1, maximum=100_000)
-    q, qd, qdd = random_states(robot, samples, whole(seed, "seed", minimum=0))
+    samples = integer(samples, "samples", minimum=1, maximum=100_000)
+    q, qd, qdd = random_states(robot, samples, integer(seed, "seed", minimum=0))
     W = regressor(robot, q, qd, qdd, friction=friction, armature=armature)
     names = parameter_names(robot.n, friction, armature)
     with one_blas_thread():

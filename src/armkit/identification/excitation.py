@@ -22,10 +22,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._inputs import as_float_array, check_robot, flag, number
+from .._inputs import as_float_array, check_robot, flag, integer, number
 from ..errors import InputError, brief
 from ..model import Robot
-from .base import BaseParameters, base_parameters, one_blas_thread, whole
+from .base import BaseParameters, base_parameters, one_blas_thread
 from .regressor import regressor
 
 __all__ = ["Excitation", "excitation_trajectory"]
@@ -147,12 +147,12 @@ def _design(robot: Robot, duration: Any, harmonics: Any, samples: Any, margin: A
 
     check_robot(robot)
     T = number(duration, "duration", minimum=0.01, maximum=1e6)  # s
-    H = whole(harmonics, "harmonics", minimum=2, maximum=50)
-    k = whole(samples, "samples", minimum=2, maximum=10_000)
+    H = integer(harmonics, "harmonics", minimum=2, maximum=50)
+    k = integer(samples, "samples", minimum=2, maximum=10_000)
     margin = number(margin, "margin", minimum=0.0, below=0.5)
     friction, armature = flag(friction, "friction"), flag(armature, "armature")
-    starts = whole(starts, "starts", minimum=1, maximum=1000)
-    iterations = whole(iterations, "iterations", minimum=0, maximum=10_000)
+    starts = integer(starts, "starts", minimum=1, maximum=1000)
+    iterations = integer(iterations, "iterations", minimum=0, maximum=10_000)
     base = base_parameters(robot, friction=friction, armature=armature)
     n, w = robot.n, 2 * np.pi / T
     lo, hi, speed, torque = limits(robot, margin)
@@ -180,7 +180,7 @@ def _design(robot: Robot, duration: Any, harmonics: Any, samples: Any, margin: A
             parts.append(torque - np.abs(tau))
         return np.concatenate([p.ravel() for p in parts])
 
-    rng = np.random.default_rng(whole(seed, "seed", minimum=0))
+    rng = np.random.default_rng(integer(seed, "seed", minimum=0))
     best, best_cond = None, np.inf
     for _ in range(starts):
         x = feasible(rng.normal(size=2 * n * (H - 1)), slack)

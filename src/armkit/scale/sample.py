@@ -51,6 +51,9 @@ QUANTITIES = {
 FORMAT = "armkit-sample-1"
 #: The most configurations one sample holds.
 MAX_COUNT = 10**13
+#: At most this many chunks: each has its own done mark (a Zarr chunk, so that workers
+#: mark theirs apart), and opening a store reads every mark (10^5: about 20 s, 0.3 GB).
+MAX_CHUNKS = 10**5
 
 
 @dataclass(frozen=True)
@@ -208,6 +211,13 @@ def prepare(
     check_robot(robot)
     count = _whole(count, "count", 1, MAX_COUNT)
     chunk = min(_whole(chunk, "chunk", 1, 2**31 // max(robot.n, 3)), count)
+    if -(-count // chunk) > MAX_CHUNKS:
+        raise InputError(
+            f"chunk: {count:,} configurations in chunks of {chunk:,} make "
+            f"{-(-count // chunk):,} chunks; armkit keeps a done mark per chunk and reads them "
+            f"all to resume, so at most {MAX_CHUNKS:,}: give a chunk of at least "
+            f"{-(-count // MAX_CHUNKS):,}"
+        )
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed must be a whole number >= 0; got {brief(seed)}")
     names = check_what(what)
