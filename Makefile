@@ -21,10 +21,11 @@ install = { ($(PIP) 'uv>=0.4,<1' >/dev/null 2>&1 \
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 
-# After an install, armkit warm compiles every kernel on every core (numba caches them).
+# After an install, armkit warm compiles the kernels on every core (numba caches them): for
+# make demo those the tour runs (the rest compile at their first use), for make test all.
 $(RUNTIME): $(BUILD) | $(PY)
 	$(call install,-e .)
-	$(VENV)/bin/armkit warm
+	$(VENV)/bin/armkit warm --tour
 	@touch $(RUNTIME)
 
 $(DEV): $(BUILD) | $(PY)

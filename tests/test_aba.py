@@ -176,10 +176,12 @@ def test_a_singular_mass_matrix_is_refused_as_by_the_composite_path():
         armkit.forward_dynamics(robot, Q, QD, TAU)
 
 
-def test_held_joints_as_the_mass_matrix_over_the_free_ones():
-    """The integrators' held-joint dynamics (``integrate.held_dynamics``) on a long chain:
-    ``D_ff qdd_f = (tau - h)_f``, ``qdd = 0`` on the held joints, and ``lam = D qdd + h -
-    tau`` there, the torques their stops supply."""
+@pytest.mark.parametrize("articulated", [True, None])
+def test_held_joints_as_the_mass_matrix_over_the_free_ones(articulated):
+    """The integrators' held-joint dynamics (``integrate.held_dynamics``) on a long chain,
+    by the articulated bodies (the plant's ``articulated`` True) and by the composite
+    inertias (None): ``D_ff qdd_f = (tau - h)_f``, ``qdd = 0`` on the held joints, and
+    ``lam = D qdd + h - tau`` there, the torques their stops supply."""
     n = LONG.n
     rng = np.random.default_rng(6)
     q, qd, tau = LONG.random_q(seed=6), rng.normal(size=n), rng.normal(size=n)
@@ -188,7 +190,8 @@ def test_held_joints_as_the_mass_matrix_over_the_free_ones():
     qd[lock != 0] = 0.0
     qdd, lam = np.full((1, n), np.nan), np.full(n, np.nan)
     ok = kernels().integrate.held_dynamics(LONG.packed, q[None], qd[None], tau[None],
-                                           NO_WRENCH.copy(), lock, qdd, lam)  # fmt: skip
+                                           NO_WRENCH.copy(), lock, qdd, lam,
+                                           articulated)  # fmt: skip
     assert ok
     D = armkit.mass_matrix(LONG, q)
     h = armkit.inverse_dynamics(LONG, q, qd, np.zeros(n))
@@ -245,3 +248,15 @@ def test_a_100_joint_chain_simulates_as_a_loop_of_forward_dynamics():
     E0 = armkit.kinetic_energy(robot, q0, qd0) + armkit.potential_energy(robot, q0)
     assert tr.energy[0] == pytest.approx(E0, rel=1e-12, abs=1e-12)
     assert tr.energy_balance.ok
+
+
+def test_only_a_long_chains_runs_carry_the_articulated_path():
+    """The integrators take the articulated bodies by the plant's type: ``articulated`` is
+    True from ``ARTICULATED_FROM`` joints on and None below, so an arm's runs are compiled
+    without that path (and a chain's with it: the 100-joint run above equals the API)."""
+    from armkit.simulation.sources import System
+
+    first = kernels().aba.ARTICULATED_FROM
+    for n, want in ((6, None), (first - 1, None), (first, True), (100, True)):
+        with System(rough_chain(3, n), None) as system:
+            assert system.plant.articulated is want, n

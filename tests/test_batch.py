@@ -162,6 +162,26 @@ def test_warm_lanes_hold_every_task_once_and_report_each():
     assert seconds > 0
 
 
+def test_warm_tour_runs_only_the_tours_tasks_and_names_a_wrong_one(capsys):
+    """``armkit warm --tour`` (make demo's) runs the tasks of ``TOUR`` only, each once and in
+    a lane; a task that does not exist is named with the list of those that do."""
+    from armkit import _warm
+    from armkit.cli import main
+
+    assert set(_warm.TOUR) < set(_warm.TASKS)
+    assert "derivatives" not in _warm.TOUR and "simulate (long chain)" not in _warm.TOUR
+    lines: list[str] = []
+    _warm.warm(jobs=1, say=lines.append, tasks=("velocity", "statics"))
+    assert [line.split()[0] for line in lines] == ["statics", "velocity"]  # TASKS' order
+    with pytest.raises(ValueError, match=r"no task 'nope'.*'velocity'"):
+        _warm.warm(jobs=1, tasks=("nope",))
+    assert main(["warm", "--tour", "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert f"the tour's kernels of {len(_warm.TOUR)} groups" in out
+    reported = [ln.split("  ")[1].strip() for ln in out.splitlines() if ln.startswith("  ")]
+    assert sorted(reported) == sorted(_warm.TOUR)
+
+
 def test_a_long_first_compile_is_said_and_timed(monkeypatch, capsys):
     """A first call that takes longer than ANNOUNCE_AFTER says it is compiling, then how
     long it has taken every TICK, then that it is ready; a second call of the same says

@@ -92,6 +92,9 @@ class Plant(NamedTuple):
     friction: np.ndarray  # (2, n): viscous and Coulomb coefficients
     speed: float  # the Coulomb term is coulomb tanh(qd / speed) (0: the bare sign)
     rubbing: bool  # some friction coefficient is not zero
+    # True for a chain long enough for the articulated-body algorithm (aba.chosen), else None:
+    # a type, so that the runs of an arm are compiled without that path (half the compile)
+    articulated: bool | None
 
 
 class Source(NamedTuple):

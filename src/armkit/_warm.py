@@ -120,9 +120,8 @@ def _simulate_fixed() -> None:
             armkit.simulate(r, x, duration=0.002, method=method, dt=1e-3, progress=False)
 
 
-def _long_chains() -> None:
-    """Forward dynamics of a chain long enough for the articulated-body algorithm
-    (``armkit._kernels.aba``): one configuration, a batch one at a time, one in lanes."""
+def _chain() -> Any:
+    """A chain of ``aba.ARTICULATED_FROM`` joints (the shortest that takes that path)."""
     import armkit
 
     from ._dispatch import kernels
@@ -130,7 +129,16 @@ def _long_chains() -> None:
     n = kernels().aba.ARTICULATED_FROM
     link = dict(joint="revolute", a=0.1, alpha=0.5, d=0.0, theta=0.0, mass=1.0,
                 com=[0.05, 0.0, 0.0], inertia=np.eye(3) * 1e-2)  # fmt: skip
-    r = armkit.Robot.from_dh([link] * n, convention="standard", name="chain")
+    return armkit.Robot.from_dh([link] * n, convention="standard", name="chain")
+
+
+def _long_chains() -> None:
+    """Forward dynamics of a chain long enough for the articulated-body algorithm
+    (``armkit._kernels.aba``): one configuration, a batch one at a time, one in lanes."""
+    import armkit
+
+    r = _chain()
+    n = r.n
     for Q in (r.random_q(seed=0), r.random_q(2, seed=1), r.random_q(8, seed=2)):
         armkit.forward_dynamics(r, Q, np.ones(n), np.ones(n))
 
@@ -151,13 +159,22 @@ def _single_calls() -> None:
         kernels().entry.compiled(name)
 
 
+def _simulate_long_chain() -> None:
+    """A run of a chain long enough for the articulated-body algorithm: the integrators
+    compiled with that path (an arm's runs are compiled without it)."""
+    import armkit
+
+    r = _chain()
+    armkit.simulate(r, r.random_q(seed=0), duration=0.002, method="rk4", dt=1e-3, progress=False)
+
+
 # The tasks, in two lanes of about equal length (a cold compile on the development machine,
-# one process per lane: 39 s and 38 s). A lane runs in one process, so a task reuses what
-# the tasks before it compiled: the simulations come after the batched dynamics they are
-# built on (the block kernels in lanes), rather than compiling the same kernels at the same
-# time in two processes.
+# one process per lane: 131 s and 126 s, 2026-12-22). A lane runs in one process, so a task
+# reuses what the tasks before it compiled: the simulations come after the batched dynamics
+# they are built on (the block kernels in lanes), rather than compiling the same kernels at
+# the same time in two processes.
 LANES: tuple[tuple[str, ...], ...] = (
-    ("newton_euler", "simulate (rk4)", "long chains", "derivatives"),
+    ("newton_euler", "simulate (rk4)", "derivatives", "single calls"),
     (
         "energy_and_mass",
         "kinematics",
@@ -166,15 +183,21 @@ LANES: tuple[tuple[str, ...], ...] = (
         "coriolis",
         "velocity",
         "simulate (RK45)",
-        "single calls",
+        "long chains",
+        "simulate (long chain)",
     ),
 )
+#: What ``armkit demo`` runs (``armkit warm --tour``, which make demo runs): the rest
+#: compiles at its first use, or with ``armkit warm``.
+TOUR = ("newton_euler", "simulate (rk4)", "energy_and_mass", "kinematics", "statics", "ik",
+        "coriolis", "velocity", "simulate (RK45)")  # fmt: skip
 TASKS: dict[str, Callable[[], None]] = {
     "energy_and_mass": _energy_and_mass,
     "newton_euler": _newton_euler,
     "simulate (rk4)": _simulate_fixed,
     "simulate (RK45)": _simulate_adaptive,
     "long chains": _long_chains,
+    "simulate (long chain)": _simulate_long_chain,
     "kinematics": _kinematics,
     "statics": _statics,
     "ik": _ik,
@@ -204,18 +227,29 @@ def _run(names: tuple[str, ...]) -> None:
                 _progress.put((name, time.perf_counter() - t))
 
 
-def warm(jobs: int | None = None, say: Callable[[str], None] | None = None) -> float:
-    """Compile (or load) every kernel, the lanes in up to ``jobs`` processes at once
-    (default: the CPUs this process may use). Returns the wall time in seconds; ``say``
-    gets a line per task as it finishes."""
+def warm(
+    jobs: int | None = None,
+    say: Callable[[str], None] | None = None,
+    tasks: tuple[str, ...] | None = None,
+) -> float:
+    """Compile (or load) every kernel, or the kernels of ``tasks`` (names in ``TASKS``; the
+    tour's: ``TOUR``), the lanes in up to ``jobs`` processes at once (default: the CPUs this
+    process may use). Returns the wall time in seconds; ``say`` gets a line per task as it
+    finishes."""
     from ._batch import threads
 
     global _progress
+    wanted = tuple(TASKS) if tasks is None else tasks
+    unknown = [t for t in wanted if t not in TASKS]
+    if unknown:
+        raise ValueError(f"armkit warm: no task {unknown[0]!r}; the tasks are {list(TASKS)}")
     jobs = jobs or threads()
     t0 = time.perf_counter()
     ctx = get_context("spawn")
     queue = ctx.Queue()
-    lanes = LANES if jobs > 1 else (tuple(TASKS),)
+    lanes = tuple(kept for lane in LANES if (kept := tuple(t for t in lane if t in wanted)))
+    if jobs <= 1:
+        lanes = (tuple(t for t in TASKS if t in wanted),)
     if jobs <= 1:
         _progress = queue
         try:
@@ -229,7 +263,7 @@ def warm(jobs: int | None = None, say: Callable[[str], None] | None = None) -> f
         max_workers=min(jobs, len(lanes)), mp_context=ctx, initializer=_worker, initargs=(queue,)
     ) as pool:
         futures = [pool.submit(_run, lane) for lane in lanes]
-        for _ in TASKS:
+        for _ in wanted:
             while True:
                 failed = [f for f in futures if f.done() and f.exception() is not None]
                 if failed:

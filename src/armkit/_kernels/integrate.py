@@ -288,33 +288,53 @@ def work_arrays(X, n):
     return Work(rates, stages, Start(zeros_for(X, (n,)), zeros_for(X, (1,)), zeros_for(X, (1,))))
 
 
-@jit(inline="always")
-def accelerations(model, Q, QD, NET, F, QDD, fd):
+def accelerations(model, Q, QD, NET, F, QDD, fd, articulated):
     """``QDD[0] = D^-1 (net - h)``: the one seam through which the integrators reach forward
-    dynamics, by the path ``armkit.forward_dynamics`` takes for this many joints (the
-    articulated-body algorithm for a long chain, ``aba.articulated_row``, O(n); else
-    ``dynamics.forward_row``, which also judges a pivot the former doubts). Returns
-    ``(solved, P)``: False when D is not positive definite; P the point the walk's twists and
-    inertias are about (``keep_start`` takes the energies from them)."""
-    first, n = np.int64(0), Q.shape[1]
-    if aba.chosen(n):
-        sure, P = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, fd.S, fd.M,
-                                      fd.frames, aba.scratch_for(Q, n), None, None)  # fmt: skip
-        if sure:
-            return True, P
-    return dynamics.forward_row(model, Q, QD, NET, F, first, QDD, fd.S, fd.M, fd.frames,
+    dynamics, by the path ``armkit.forward_dynamics`` takes for this many joints: with
+    ``articulated`` (the plant's: True for a long chain) the articulated-body algorithm,
+    ``aba.articulated_row``, O(n); else, and for a pivot the former doubts,
+    ``dynamics.forward_row``. ``articulated`` None compiles only the latter: the path is
+    chosen by its type, so that an arm's runs do not compile the articulated bodies (the
+    integrators' compile 84 -> 62 s). Returns ``(solved, P)``: False when D is not positive
+    definite; P the point the walk's twists and inertias are about (``keep_start`` takes the
+    energies from them)."""
+
+
+@jit(inline="always")
+def composite_accelerations(model, Q, QD, NET, F, QDD, fd):
+    """:func:`accelerations` by ``dynamics.forward_row`` (D, its Cholesky factor)."""
+    return dynamics.forward_row(model, Q, QD, NET, F, np.int64(0), QDD, fd.S, fd.M, fd.frames,
                                 fd.D, fd.L, fd.zero, fd.bias, fd.rhs)  # fmt: skip
 
 
+@overload(accelerations, inline="always")
+def _accelerations(model, Q, QD, NET, F, QDD, fd, articulated):
+    def composite(model, Q, QD, NET, F, QDD, fd, articulated):
+        return composite_accelerations(model, Q, QD, NET, F, QDD, fd)
+
+    if isinstance(articulated, types.NoneType):
+        return composite
+
+    def impl(model, Q, QD, NET, F, QDD, fd, articulated):
+        first, ab = np.int64(0), aba.scratch_for(Q, Q.shape[1])
+        sure, P = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, fd.S, fd.M,
+                                      fd.frames, ab, None, None)  # fmt: skip
+        if sure:
+            return True, P
+        return composite_accelerations(model, Q, QD, NET, F, QDD, fd)
+
+    return impl
+
+
 @jit
-def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
+def held_dynamics(model, Q, QD, NET, F, lock, QDD, lam, articulated):
     """qdd with the joints ``lock != 0`` held (``qdd = 0`` there): ``D_ff qdd_f = (tau -
     h)_f`` over the free joints, and ``lam = D qdd + h - tau`` on the held ones, the torque
     their stops supply (for a long chain, the articulated-body algorithm with those joints
-    held, ``aba.articulated_row``, when its pivots are clear). Returns False when ``D_ff`` is
-    not positive definite."""
+    held, ``aba.articulated_row``, when its pivots are clear; ``articulated`` as
+    :func:`accelerations`). Returns False when ``D_ff`` is not positive definite."""
     n = Q.shape[1]
-    if aba.chosen(n):
+    if articulated is not None:  # (a type: None compiles no articulated bodies)
         S, M, frames = dynamics.scratch(Q, n)
         first = np.int64(0)
         sure, _ = aba.articulated_row(model, Q, QD, NET, F, first, QDD, first, S, M, frames,
@@ -407,10 +427,10 @@ def rates(plant, src, t, y, lock, dy, work):
         power += QD[0, j] * TAU[0, j]
         loss += QD[0, j] * tau_f
     if lock is not None:  # (not compiled for runs in lanes)
-        if held and not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam):
+        if held and not held_dynamics(model, Q, QD, NET, F, lock, QDD, lam, plant.articulated):
             return Status.SINGULAR
     if not held:
-        solved, P = accelerations(model, Q, QD, NET, F, QDD, fd)
+        solved, P = accelerations(model, Q, QD, NET, F, QDD, fd, plant.articulated)
         if not solved:
             return Status.SINGULAR
         at[0], at[1], at[2] = P
@@ -424,18 +444,32 @@ def rates(plant, src, t, y, lock, dy, work):
 
 # ----------------------------------------------------------------------------- one step
 @jit(inline="always")
-def keep_start(model, rw, start):
+def keep_start(plant, rw, start):
     """What a step's first stage leaves for the sample at its start: the stage's torque and,
-    from its walk, K and P (``dynamics.walk_energies``; meaningless when a joint is held:
-    the walk did not run, and the sample does not take them then)."""
+    from its walk, K and P (:func:`start_energies`; meaningless when a joint is held: the
+    walk did not run, and the sample does not take them then)."""
     QD, TAU, at, fd = rw.QD, rw.TAU, rw.at, rw.fd
     for j in range(QD.shape[1]):
         start.tau[j] = TAU[0, j]
-    P = (at[0], at[1], at[2])
-    if aba.chosen(QD.shape[1]):  # (the walk made no D: K from the links' twists)
-        start.K[0], start.P[0] = aba.walk_energies(model, QD, np.int64(0), fd.S, fd.M, P)
-    else:
-        start.K[0], start.P[0] = dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, P)
+    start.K[0], start.P[0] = start_energies(plant.model, QD, fd, at, plant.articulated)
+
+
+def start_energies(model, QD, fd, at, articulated):
+    """``(K, P)`` from the walk of a step's first stage about the point ``at``:
+    ``dynamics.walk_energies`` from its D, or for a long chain (``articulated``, as in
+    :func:`accelerations`), whose walk made no D, ``aba.walk_energies`` from the joint
+    twists."""
+
+
+@overload(start_energies)
+def _start_energies(model, QD, fd, at, articulated):
+    def from_d(model, QD, fd, at, articulated):
+        return dynamics.walk_energies(model, QD, np.int64(0), fd.D, fd.M, (at[0], at[1], at[2]))
+
+    def from_twists(model, QD, fd, at, articulated):
+        return aba.walk_energies(model, QD, np.int64(0), fd.S, fd.M, (at[0], at[1], at[2]))
+
+    return from_d if isinstance(articulated, types.NoneType) else from_twists
 
 
 @jit
@@ -478,7 +512,7 @@ def step(plant, src, integrator, t, h, y, lock, out, k, rw, start):
         status = rates(plant, src, t, y, lock, k[0], rw)
         if status != Status.OK:
             return status
-        keep_start(plant.model, rw, start)
+        keep_start(plant, rw, start)
         if method == Method.DORMAND_PRINCE:
             return dormand_prince(plant, src, integrator, t, h, y, out, lock, k, rw)
         for i in range(m):
@@ -498,7 +532,7 @@ def step(plant, src, integrator, t, h, y, lock, out, k, rw, start):
         if status != Status.OK:
             return status
         if s == 0:
-            keep_start(plant.model, rw, start)
+            keep_start(plant, rw, start)
     for i in range(m):
         out[i] = y[i] + h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
     return Status.OK

@@ -65,8 +65,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
         folder = pictures_folder(args.pictures)
     print(
         f"armkit tour of {robot.name}: the notes, section by section. (Kernels not yet "
-        "compiled are compiled on first use and cached; `armkit warm` compiles them all "
-        "at once, about 30 s on two cores, and make demo runs it first.)"
+        "compiled are compiled on first use and cached; `armkit warm --tour` compiles the "
+        "tour's at once, about 80 s on two cores, and make demo runs it first; `armkit warm` "
+        "compiles them all, about 135 s.)"
     )
     t0 = time.perf_counter()
     for spec in SECTIONS:

@@ -40,7 +40,9 @@ class System:
         self.cols = columns(self.n)
         self.model = with_changes(robot.packed, friction=False, armature=armature)
         rows = friction_rows(robot, friction)
-        self.plant = Plant(self.model, rows, float(coulomb_speed), bool(rows.any()))
+        self.ig = integrate_kernels()
+        articulated = True if self.n >= self.ig.aba.ARTICULATED_FROM else None
+        self.plant = Plant(self.model, rows, float(coulomb_speed), bool(rows.any()), articulated)
         self.integrator = Integrator(int(Method.of(method)), *tableau(method == "RK45"))
         self.passive = tau is None
         self.python: PythonSource | None = None
@@ -53,7 +55,6 @@ class System:
         self.source = Source(int(kind), *table, *target, *controller, token)
         # what every integrator kernel takes first, as plain tuples (_simlayout.plain)
         self.kernel_args = plain(self.plant, self.source, self.integrator)
-        self.ig = integrate_kernels()
         self._lam = np.empty(self.n)
 
     def __enter__(self) -> System:
