@@ -260,3 +260,23 @@ def test_only_a_long_chains_runs_carry_the_articulated_path():
     for n, want in ((6, None), (first - 1, None), (first, True), (100, True)):
         with System(rough_chain(3, n), None) as system:
             assert system.plant.articulated is want, n
+
+
+def test_a_batch_of_long_chain_runs_in_lanes_equals_its_runs_one_at_a_time():
+    """Eight runs of a chain of ``ARTICULATED_FROM`` joints step together in lanes, with the
+    articulated bodies in lanes (the plant's type chooses them for the block too): each run
+    gets the bits it gets alone."""
+    robot = rough_chain(5, kernels().aba.ARTICULATED_FROM)
+    robot = robot.replace(links=tuple(lk.replace(coulomb=0.0) for lk in robot.links))
+    Q0 = robot.random_q(8, seed=5)
+    options = dict(duration=0.01, method="rk4", dt=1e-3, joint_limits="ignore", progress=False)
+    batch = armkit.simulate(robot, Q0, **options)
+    for b in (0, 3, 7):
+        alone = armkit.simulate(robot, Q0[b], **options)
+        np.testing.assert_array_equal(batch.q[b], alone.q)
+        np.testing.assert_array_equal(batch.qd[b], alone.qd)
+    assert np.isfinite(batch.q).all() and np.abs(batch.q[:, -1] - Q0).max() > 0
+    from numba import types
+
+    blocks = kernels().integrate.run_blocks.signatures  # (the plant's type first)
+    assert any(sig[0].types[-1] == types.boolean for sig in blocks)  # lanes, long-chain path
