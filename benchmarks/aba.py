@@ -37,6 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 import armkit
+from armkit._boundary import ARTICULATED_FROM
 from armkit._dispatch import call, dynamics_kernel, kernels
 from armkit.interop import to_pinocchio
 
@@ -292,11 +293,11 @@ def main(argv: list[str] | None = None) -> None:
     MIN_ROUND[0] = args.round
     if args.quick:
         args.joints, args.batch_joints, args.rounds = [6, 100], [100], 3
-    print(f"ARTICULATED_FROM = {kernels().aba.ARTICULATED_FROM}; {os.cpu_count()} CPUs; "
+    print(f"ARTICULATED_FROM = {ARTICULATED_FROM}; {os.cpu_count()} CPUs; "
           f"load {load():.2f}", flush=True)  # fmt: skip
     out: dict[str, Any] = {
         "machine": f"{platform.machine()}, {os.cpu_count()} CPUs",
-        "articulated_from": kernels().aba.ARTICULATED_FROM,
+        "articulated_from": ARTICULATED_FROM,
         "rounds": args.rounds,
     }
     if "rows" in args.only:

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import armkit
-from armkit._boundary import BAD_SHAPE
+from armkit._boundary import ARTICULATED_FROM, BAD_SHAPE
 from armkit._dispatch import kernels
 from conftest import random_chain
 from pin_dh import build
@@ -69,7 +69,7 @@ def test_equal_to_the_composite_path_and_to_pinocchio(convention, n):
         assert relative(a[b], qdd_pin) < RTOL
         assert relative(a[b], c[b]) < RTOL
     # the public function takes the path its length chooses, to the bit
-    chosen = a if n >= kernels().aba.ARTICULATED_FROM else c
+    chosen = a if n >= ARTICULATED_FROM else c
     np.testing.assert_array_equal(armkit.forward_dynamics(robot, Q, QD, TAU), chosen)
     np.testing.assert_array_equal(armkit.forward_dynamics(robot, Q[1], QD[1], TAU[1]), chosen[1])
 
@@ -77,7 +77,7 @@ def test_equal_to_the_composite_path_and_to_pinocchio(convention, n):
 def test_the_crossover_is_past_an_arm():
     """Six- and seven-joint arms keep the mass matrix and Cholesky path (as fast or faster
     there: benchmarks/aba.py); the long chains of this file take the articulated bodies."""
-    assert 7 < kernels().aba.ARTICULATED_FROM <= 30
+    assert 7 < ARTICULATED_FROM <= 30
 
 
 LONG = rough_chain(7, 30, "modified")
@@ -256,7 +256,7 @@ def test_only_a_long_chains_runs_carry_the_articulated_path():
     without that path (and a chain's with it: the 100-joint run above equals the API)."""
     from armkit.simulation.sources import System
 
-    first = kernels().aba.ARTICULATED_FROM
+    first = ARTICULATED_FROM
     for n, want in ((6, None), (first - 1, None), (first, True), (100, True)):
         with System(rough_chain(3, n), None) as system:
             assert system.plant.articulated is want, n
@@ -266,7 +266,7 @@ def test_a_batch_of_long_chain_runs_in_lanes_equals_its_runs_one_at_a_time():
     """Eight runs of a chain of ``ARTICULATED_FROM`` joints step together in lanes, with the
     articulated bodies in lanes (the plant's type chooses them for the block too): each run
     gets the bits it gets alone."""
-    robot = rough_chain(5, kernels().aba.ARTICULATED_FROM)
+    robot = rough_chain(5, ARTICULATED_FROM)
     robot = robot.replace(links=tuple(lk.replace(coulomb=0.0) for lk in robot.links))
     Q0 = robot.random_q(8, seed=5)
     options = dict(duration=0.01, method="rk4", dt=1e-3, joint_limits="ignore", progress=False)

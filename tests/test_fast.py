@@ -29,6 +29,7 @@ INPUTS = {  # the inputs of each single-call entry
     "coriolis_matrix": (Q, QD),
     "inverse_dynamics": (Q, QD, X),
     "forward_dynamics": (Q, QD, X),
+    "articulated_forward_dynamics": (Q, QD, X),  # (a long chain's; here on the Panda)
     "inverse_dynamics_derivatives": (Q, QD, X),
     "forward_dynamics_derivatives": (Q, QD, X),
     "jacobian_derivative": (Q, QD),
@@ -52,6 +53,12 @@ def batch_of_one(name, inputs):
         below[0, :N] = lm.tau0
         return np.concatenate([np.hstack([lm.A, lm.B]), below]).reshape(2, N + 1, 3, N)
     rows = [x[None] for x in inputs]
+    if name == "articulated_forward_dynamics":  # the articulated bodies' batch kernel
+        from armkit._dispatch import kernels
+
+        out = np.empty((1, ROBOT.n))
+        assert kernels().aba.forward_dynamics(ROBOT.packed, *rows, np.zeros((1, 6)), out) == 0
+        return out[0]
     if name.startswith("regressor"):  # the entries of one function, its columns (n, n, p / n)
         options = {"friction": "friction" in name, "armature": "armature" in name}
         return armkit.regressor(ROBOT, *rows, **options)[0].reshape(ROBOT.n, ROBOT.n, -1)

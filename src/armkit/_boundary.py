@@ -26,6 +26,19 @@ VELOCITY_ROW = 5
 IK_BAD_START, IK_BAD_TARGET, IK_STOPPED = 1, 2, 3
 IK_ROW = 10
 
+# --------------------------------------------------------------- forward dynamics' path
+#: Forward dynamics takes the articulated-body algorithm (armkit._kernels.aba) from this many
+#: joints on, and the mass matrix and its Cholesky factor below. Measured by
+#: benchmarks/aba.py (random revolute chains, 2026-12-22, 2 shared cores, load 2.7-7.7; each
+#: kernel on one thread, one configuration after another as a simulation runs it, and in
+#: lanes as a batch does): from 6 to 15 joints the two are within this machine's noise of
+#: each other (the articulated bodies 0.6-1.3x the other's time one at a time, 0.75-1.2x in
+#: lanes, one run and the next); from 20 joints on they were faster in every run (0.6-0.9x
+#: one at a time, 0.7-0.85x in lanes), at 30 0.55-0.6x and 0.4-0.65x, at 100 0.1x and 0.14x.
+#: So 20, and an arm's six or seven joints keep the path and the bits they had
+#: (docs/long_chains.md). The API, the single-call entries and the integrators choose by it.
+ARTICULATED_FROM = 20
+
 # ------------------------------------------------------------------------ Jacobians
 #: The axes a Jacobian is expressed in (``jacobian(frame=...)``), by name.
 AXES = {"world": 0, "local": 1, "ee": 2}

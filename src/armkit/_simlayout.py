@@ -92,8 +92,8 @@ class Plant(NamedTuple):
     friction: np.ndarray  # (2, n): viscous and Coulomb coefficients
     speed: float  # the Coulomb term is coulomb tanh(qd / speed) (0: the bare sign)
     rubbing: bool  # some friction coefficient is not zero
-    # True for a chain long enough for the articulated-body algorithm (aba.chosen), else None:
-    # a type, so that the runs of an arm are compiled without that path (half the compile)
+    # True for a chain of _boundary.ARTICULATED_FROM joints or more (the articulated bodies),
+    # else None: a type, so that the runs of an arm compile without that path (a third less)
     articulated: bool | None
 
 

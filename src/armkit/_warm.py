@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from ._boundary import ARTICULATED_FROM
+
 
 def _robot() -> Any:
     from .files import load
@@ -121,12 +123,10 @@ def _simulate_fixed() -> None:
 
 
 def _chain() -> Any:
-    """A chain of ``aba.ARTICULATED_FROM`` joints (the shortest that takes that path)."""
+    """A chain of ``ARTICULATED_FROM`` joints (the shortest that takes that path)."""
     import armkit
 
-    from ._dispatch import kernels
-
-    n = kernels().aba.ARTICULATED_FROM
+    n = ARTICULATED_FROM
     link = dict(joint="revolute", a=0.1, alpha=0.5, d=0.0, theta=0.0, mass=1.0,
                 com=[0.05, 0.0, 0.0], inertia=np.eye(3) * 1e-2)  # fmt: skip
     return armkit.Robot.from_dh([link] * n, convention="standard", name="chain")

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._boundary import SINGULAR_ROW
+from ._boundary import ARTICULATED_FROM, SINGULAR_ROW
 from ._dispatch import call, dynamics_kernel, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
@@ -242,15 +242,17 @@ _MASS_MATRIX, _CHRISTOFFEL, _CORIOLIS = (
     fast["mass_matrix"], fast["christoffel"], fast["coriolis_matrix"]
 )  # fmt: skip
 _INVERSE, _FORWARD = fast["inverse_dynamics"], fast["forward_dynamics"]
+# a long chain's single call: its own entry, so that an arm's does not compile that path
+_ARTICULATED = fast["articulated_forward_dynamics"]
 
 
 def _forward_kernel(n: int, N: int) -> Any:
     """The forward-dynamics kernel for N rows of n joints: the articulated-body algorithm,
-    O(n), from ``armkit._kernels.aba.ARTICULATED_FROM`` joints on (the crossover measured
-    by benchmarks/aba.py; the single-call entry makes the same choice), else the mass
+    O(n), from ``armkit._boundary.ARTICULATED_FROM`` joints on (the crossover measured
+    by benchmarks/aba.py; a single call chooses its entry the same way), else the mass
     matrix and its Cholesky factor, O(n^3)."""
     k = kernels()
-    if n >= k.aba.ARTICULATED_FROM:  # in lanes (``_blocks``) once N fills a block
+    if n >= ARTICULATED_FROM:  # in lanes (``_blocks``) once N fills a block
         return k.aba.forward_dynamics_blocks if N >= k.lanes.LANES else k.aba.forward_dynamics
     return dynamics_kernel("forward_dynamics", N)
 
@@ -408,7 +410,7 @@ def forward_dynamics(
     """The joint accelerations under given torques:
     ``qdd = D(q)^-1 (tau - C qd - g - tau_f - J^T F)``.
 
-    For an arm (fewer joints than ``armkit._kernels.aba.ARTICULATED_FROM``), one pass
+    For an arm (fewer joints than ``armkit._boundary.ARTICULATED_FROM``), one pass
     computes the bias ``C qd + g + tau_f + J^T F`` (Newton-Euler with ``qdd = 0``) and ``D``
     (composite rigid bodies); ``D = L L^T`` (Cholesky) then gives ``qdd`` by two triangular
     solves: O(n^3), and the fastest for a few joints. A longer chain takes Featherstone's
@@ -428,7 +430,8 @@ def forward_dynamics(
         if isinstance(robot, Robot):
             if robot.idle_gravity:
                 gravity_note(robot, "the gravity term of forward_dynamics")
-            qdd = _FORWARD(robot.packed, q, qd, tau)
+            one = _ARTICULATED if robot.n >= ARTICULATED_FROM else _FORWARD
+            qdd = one(robot.packed, q, qd, tau)
             if qdd is not None:
                 return qdd
     if dask_input(q, qd, tau, wrench):

@@ -41,7 +41,7 @@ here 21 numbers in its blocks ``[[IA_vv, IA_vw], [IA_vw^T, IA_ww]]`` (the wrench
 ``[f; n] = [IA_vv v + IA_vw omega; IA_vw^T v + IA_ww omega]`` for a twist ``[v; omega]``),
 ``IA_vv`` and ``IA_ww`` as ``xx, yy, zz, xy, xz, yz`` and ``IA_vw`` row by row.
 
-Which path forward dynamics takes is :data:`ARTICULATED_FROM`: chosen by the number of
+Which path forward dynamics takes is ``armkit._boundary.ARTICULATED_FROM``: chosen by the number of
 joints where this one was measured faster (benchmarks/aba.py).
 """
 
@@ -86,16 +86,7 @@ from .spatial import (
     vec6,
 )
 
-#: Forward dynamics takes the articulated-body algorithm from this many joints on, and the
-#: mass matrix and its Cholesky factor below. Measured by benchmarks/aba.py (random
-#: revolute chains, 2026-12-22, 2 shared cores, load 2.7-7.7; each kernel on one thread,
-#: one configuration after another as a simulation runs it, and in lanes as a batch does):
-#: from 6 to 15 joints the two are within this machine's noise of each other (the
-#: articulated bodies 0.6-1.3x the other's time one at a time, 0.75-1.2x in lanes, one run
-#: and the next); from 20 joints on they were faster in every run (0.6-0.9x one at a time,
-#: 0.7-0.85x in lanes), at 30 0.55-0.6x and 0.4-0.65x, at 100 0.1x and 0.14x. So 20, and an
-#: arm's six or seven joints keep the path and the bits they had (docs/long_chains.md).
-ARTICULATED_FROM = 20
+# (ARTICULATED_FROM, the joints from which forward dynamics takes this path: armkit._boundary)
 
 #: A pivot ``D_i`` below this fraction of the largest is left to the composite-rigid-body
 #: path to judge (``forward_row``): it decides, as it always has, whether D(q) is positive
@@ -376,20 +367,12 @@ def walk_energies(model, QD, b, S, M, P):
     return 0.5 * K, walk_potential(model, M, P)
 
 
-@jit(inline="always")
-def chosen(n):
-    """Forward dynamics of n joints takes the articulated-body algorithm (from
-    ``ARTICULATED_FROM`` joints on)."""
-    return n >= ARTICULATED_FROM
-
-
 # ------------------------------------------------------------- one configuration, from C
-@entry("forward_dynamics", inputs=(N, N, N), out=(N,))
+@entry("articulated_forward_dynamics", inputs=(N, N, N), out=(N,))
 def one_forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
-    """Forward dynamics of one configuration, by the path the number of joints chooses."""
+    """Forward dynamics of one configuration of a long chain (``ARTICULATED_FROM`` joints or
+    more: the API chooses this entry by n, so that an arm's single call does not compile the
+    articulated bodies; ``dynamics.one_forward_dynamics`` is an arm's)."""
     model, out = packed(m, mr, mc), rows(o, orr, oc)
     Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
-    F = np.zeros((1, 6))
-    if chosen(mr - 1):
-        return forward_dynamics(model, Q, QD, TAU, F, out)
-    return composite_forward_dynamics(model, Q, QD, TAU, F, out)
+    return forward_dynamics(model, Q, QD, TAU, np.zeros((1, 6)), out)

@@ -650,7 +650,13 @@ def one_inverse_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc)
     return inverse_dynamics(packed(m, mr, mc), Q, QD, QDD, F, rows(o, orr, oc))
 
 
-# (the single-call entry of forward dynamics is armkit._kernels.aba's: it chooses the path)
+@entry("forward_dynamics", inputs=(N, N, N), out=(N,))
+def one_forward_dynamics(m, mr, mc, a, ar, ac, b, br, bc, c, cr, cc, o, orr, oc):
+    """An arm's forward dynamics, one configuration (a long chain's single call is
+    ``aba.one_forward_dynamics``: the API chooses by n)."""
+    Q, QD, TAU = rows(a, ar, ac), rows(b, br, bc), rows(c, cr, cc)
+    F = np.zeros((1, 6))
+    return forward_dynamics(packed(m, mr, mc), Q, QD, TAU, F, rows(o, orr, oc))
 
 
 @entry("kinetic_energy", inputs=(N, N), out=())

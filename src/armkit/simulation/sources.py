@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _simlayout
+from .._boundary import ARTICULATED_FROM
 from .._dispatch import call, kernels
 from .._inputs import as_float_array, check_robot, require_masses
 from .._packed import with_changes
@@ -41,7 +42,7 @@ class System:
         self.model = with_changes(robot.packed, friction=False, armature=armature)
         rows = friction_rows(robot, friction)
         self.ig = integrate_kernels()
-        articulated = True if self.n >= self.ig.aba.ARTICULATED_FROM else None
+        articulated = True if self.n >= ARTICULATED_FROM else None
         self.plant = Plant(self.model, rows, float(coulomb_speed), bool(rows.any()), articulated)
         self.integrator = Integrator(int(Method.of(method)), *tableau(method == "RK45"))
         self.passive = tau is None
