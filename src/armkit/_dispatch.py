@@ -104,12 +104,13 @@ def kernels() -> Any:
     return _KERNELS
 
 
-def dynamics_kernel(name: str, N: int) -> Any:
-    """The dynamics kernel ``name`` for a batch of N rows: its ``_blocks`` form, which runs
-    ``lanes.LANES`` configurations at a time, once N fills a block (the same bits, 3-4.5x
+def dynamics_kernel(name: str, N: int, module: str = "dynamics") -> Any:
+    """The kernel ``name`` of ``armkit._kernels.<module>`` (the dynamics, the articulated
+    bodies', the derivatives') for a batch of N rows: its ``_blocks`` form, which runs
+    ``lanes.LANES`` configurations at a time, once N fills a block (the same bits, 2-5x
     faster), else the one-configuration-at-a-time kernel."""
     k = kernels()
-    return getattr(k.dynamics, name + "_blocks" if N >= k.lanes.LANES else name)
+    return getattr(getattr(k, module), name + "_blocks" if N >= k.lanes.LANES else name)
 
 
 def run_batch(

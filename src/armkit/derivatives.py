@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._boundary import AXES
-from ._dispatch import call, fast, kernels
+from ._dispatch import call, dynamics_kernel, fast, kernels
 from ._inputs import (
     broadcast_joint_arrays,
     check_robot,
@@ -47,14 +47,6 @@ Array = NDArray[np.float64]
 _INVERSE = fast["inverse_dynamics_derivatives"]
 _FORWARD = fast["forward_dynamics_derivatives"]
 _JDOT = fast["jacobian_derivative"]
-
-
-def _kernel(name: str, N: int) -> Any:
-    """The kernel ``name`` for a batch of N states: its ``_blocks`` form (``lanes.LANES``
-    states at a time in vector registers, the same bits, 2-5x faster on one thread) once N
-    fills a block."""
-    k = kernels()
-    return getattr(k.derivatives, name + "_blocks" if N >= k.lanes.LANES else name)
 
 
 def inverse_dynamics_derivatives(
@@ -101,9 +93,9 @@ def inverse_dynamics_derivatives(
     if robot.idle_gravity:
         gravity_note(robot, f"the gravity term of {what}")
     (Q, QD, QDD), bshape, Fw = joint_inputs(robot, wrench, applied, q=q, qd=qd, qdd=qdd)
-    n = robot.n
-    out = np.empty((Q.shape[0], 2, n, n))
-    call(what, _kernel(what, Q.shape[0]), Q.shape[0], model, Q, QD, QDD, Fw, out,
+    n, N = robot.n, Q.shape[0]
+    out = np.empty((N, 2, n, n))
+    call(what, dynamics_kernel(what, N, "derivatives"), N, model, Q, QD, QDD, Fw, out,
          names=("q", "qd", "qdd", "wrench"), batch=bshape)  # fmt: skip
     out = out.reshape(*bshape, 2, n, n)
     return out[..., 0, :, :], out[..., 1, :, :]
@@ -152,7 +144,7 @@ def forward_dynamics_derivatives(
     (Q, QD, TAU), bshape, Fw = joint_inputs(robot, wrench, applied, q=q, qd=qd, tau=tau)
     n, N = robot.n, Q.shape[0]
     out = np.empty((N, 3, n, n))
-    status, row = call(what, _kernel(what, N), N, model, Q, QD, TAU, Fw, out,
+    status, row = call(what, dynamics_kernel(what, N, "derivatives"), N, model, Q, QD, TAU, Fw, out,
                        names=("q", "qd", "tau", "wrench"), batch=bshape)  # fmt: skip
     if status:
         singular_error(robot, model, Q, row + status - 1, bshape)

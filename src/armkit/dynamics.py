@@ -251,10 +251,7 @@ def _forward_kernel(n: int, N: int) -> Any:
     O(n), from ``armkit._boundary.ARTICULATED_FROM`` joints on (the crossover measured
     by benchmarks/aba.py; a single call chooses its entry the same way), else the mass
     matrix and its Cholesky factor, O(n^3)."""
-    k = kernels()
-    if n >= ARTICULATED_FROM:  # in lanes (``_blocks``) once N fills a block
-        return k.aba.forward_dynamics_blocks if N >= k.lanes.LANES else k.aba.forward_dynamics
-    return dynamics_kernel("forward_dynamics", N)
+    return dynamics_kernel("forward_dynamics", N, "aba" if n >= ARTICULATED_FROM else "dynamics")
 
 
 def mass_matrix(
