@@ -427,7 +427,8 @@ def forward_dynamics(
         if isinstance(robot, Robot):
             if robot.idle_gravity:
                 gravity_note(robot, "the gravity term of forward_dynamics")
-            one = _ARTICULATED if robot.n >= ARTICULATED_FROM else _FORWARD
+            long_chain = len(robot.links) >= ARTICULATED_FROM  # (robot.n: a property, 40 ns more)
+            one = _ARTICULATED if long_chain else _FORWARD
             qdd = one(robot.packed, q, qd, tau)
             if qdd is not None:
                 return qdd
