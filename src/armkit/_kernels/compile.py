@@ -12,8 +12,13 @@ compiles every function on its own, about 0.1 s each, and a kernel's first call 
 all it calls; numba's own inlining (``inline="always"``) saves that for the small leaf
 helpers (vector arithmetic, reading an array), and for the chain step and a link's spatial
 inertia, which every kernel runs per joint, it also saves a call (fk 240 -> 175 ns per
-configuration on the PUMA 560). Inlining more makes the kernels slower to compile, not
-faster to run (docs/dev/performance.md).
+configuration on the PUMA 560). Inlining more small helpers makes the kernels slower to
+compile, not faster to run (docs/dev/performance.md). The one other kind inlined is a thin
+layer with one caller over a large call tree (the integrators' ``members`` and
+``rk45_member``, IK's ``ik_one`` and ``descend``): numba links every function's callees
+into it, then optimises and emits machine code for the whole again, so each such layer
+compiled apart paid its tree's LLVM work once more (the "simulate (rk4)" warm task 58 ->
+49 s).
 
 One rule for calls between kernels: pass an integer as ``np.int64(...)``, never as a literal
 or a module constant (``f(x, 0)``, ``f(x, WORLD)``) or a counter that starts at a literal:

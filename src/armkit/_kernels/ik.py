@@ -143,7 +143,7 @@ def solve_spd(A, b, k, L):
     return True
 
 
-@jit
+@jit(inline="always")
 def lm_step(J, e, sw, rows, m, fm, lam, A, L, y, dq):
     """``dq = J^T (J J^T + lam I)^-1 e`` on the kept rows (scaled by ``sw = sqrt(w)``) and
     the free joints (``fm[c]`` 1.0, else 0.0: that column counts as zero), via the m x m
@@ -186,7 +186,7 @@ def lm_step(J, e, sw, rows, m, fm, lam, A, L, y, dq):
     return solve_spd(A, dq, n, L)
 
 
-@jit
+@jit(inline="always")
 def limited_step(J, e, sw, rows, m, lam, qc, lo, hi, model, fm, e_eff, A, L, y, dq, q_try):
     """One damped step from ``qc`` that respects the joint limits: ``q_try``.
 
@@ -266,7 +266,7 @@ def middle_start(lo, hi, q):
 Work = namedtuple("Work", "J T qc q_try e e_try dq fm e_eff sw rows A L y")
 
 
-@jit
+@jit(inline="always")
 def work_for(w, n):
     """``(work, m)``: the scratch of one target for the row weights ``w`` (6,) and n joints,
     and m, the number of rows kept (``w > 0``)."""
@@ -295,7 +295,7 @@ def error_at(model, Td, Q, w, work, e):
     return weighted_sq(e, w)
 
 
-@jit
+@jit(inline="always")
 def descend(Td, model, w, m, tol2, max_iter, lam0, stop, lo, hi, work):
     """Damped steps from ``work.qc`` (its error in ``work.e``) until ``|e| < tol``,
     ``max_iter`` steps, a stall (``STALL`` steps without the error falling by a third) or
@@ -338,7 +338,7 @@ def descend(Td, model, w, m, tol2, max_iter, lam0, stop, lo, hi, work):
     return E, steps, False
 
 
-@jit
+@jit(inline="always")
 def start_at(attempt, q0, middle, model, seed, lo, hi, qc):
     """The configuration attempt ``attempt`` starts from: q0 (or the middle of the joint
     ranges) first, then random ones within the limits (drawn after ``np.random.seed(seed)``),
@@ -355,7 +355,7 @@ def start_at(attempt, q0, middle, model, seed, lo, hi, qc):
     clip_into(qc, lo, hi)
 
 
-@jit
+@jit(inline="always")
 def ik_one(Td, q0, model, restarts, seed, w, tol, max_iter, lam0, stop, q, info):
     """Solve ``fk(q) = Td`` from ``q0`` (NaN in ``q0[0]``: the middle of the joint ranges),
     then from up to ``restarts`` random configurations within the robot's joint limits

@@ -514,6 +514,8 @@ def step(plant, src, integrator, t, h, y, lock, out, k, rw, start):
             return status
         keep_start(plant, rw, start)
         if method == Method.DORMAND_PRINCE:
+            if lock is None:  # (unreachable) runs in lanes are RK4 or semi-implicit Euler
+                return Status.SINGULAR  # (in_lanes): numba then compiles no DP for lanes
             return dormand_prince(plant, src, integrator, t, h, y, out, lock, k, rw)
         for i in range(m):
             out[i] = y[i] + h * k[0, i]
@@ -637,7 +639,7 @@ def store_rates(OUT, b, r, stages, start_tau, start_K, start_P, held):
         OUT[b + lane, r, c.potential] = np.nan if held else start_P[0, lane]
 
 
-@jit
+@jit(inline="always")
 def check_states(y, lock, guard):
     """``check_state`` of each run's new state (the columns of y): the first not OK."""
     for lane in range(y.shape[1]):
@@ -688,7 +690,7 @@ def advance(plant, src, integrator, guard, grid, y, y_next, lock, k, until, OUT,
     return k, Status.OK, -1
 
 
-@jit
+@jit(inline="always")
 def in_lanes(src, integrator):
     """Runs of this source and method go in lanes: RK4 or semi-implicit Euler, a table or PD
     torque, no Python."""
@@ -697,7 +699,7 @@ def in_lanes(src, integrator):
     return fixed and table_or_pd and src.callback < 0
 
 
-@jit
+@jit(inline="always")
 def advance_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT):
     """``advance`` for blocks of LANES members together in lanes (armkit._kernels.lanes):
     each block whose members are at one step and hold no joint, until a step is not OK in
@@ -729,7 +731,7 @@ def advance_blocks(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT):
             K[b + lane] = k
 
 
-@jit
+@jit(inline="always")
 def fits(Y, LOCK, K, OUT, END):
     """The members' arrays fit one another: B rows each, a state of ``columns(n).state``
     numbers, samples of ``columns(n).width``."""
@@ -740,7 +742,7 @@ def fits(Y, LOCK, K, OUT, END):
     return rows and n >= 1 and m == c.state and LOCK.shape[1] == n and OUT.shape[2] == c.width
 
 
-@jit
+@jit(inline="always")
 def members(plant, src, integrator, guard, grid, Y, LOCK, K, until, OUT, END):
     """``advance`` for each member b (rows of Y, LOCK, K, OUT, END) from step ``K[b]``,
     recording how it stopped in ``END[b]`` (``_simlayout.RUN_END``: status, step, joint)."""
@@ -843,7 +845,7 @@ def rms(x, scale):
     return math.sqrt(acc / x.shape[0])
 
 
-@jit
+@jit(inline="always")
 def initial_step(plant, src, t, y, f, tol, lock, k, rw):
     """scipy's ``select_initial_step`` for an error of order 4 (Hairer, Norsett and Wanner,
     II.4)."""
@@ -912,7 +914,7 @@ def dense_samples(tab, T, t, t_end, y, y_new, k, T_OUT, Y_OUT, b, r, Q):
     return r
 
 
-@jit
+@jit(inline="always")
 def rk45_start(plant, src, tol, t, y, f, lock, k, rw):
     """A run (re)starting at t, as a new solver does: held joints let go where their stops
     would pull, the rate f, scipy's first step. Returns ``(status, joint, h_abs)``."""
@@ -926,7 +928,7 @@ def rk45_start(plant, src, tol, t, y, f, lock, k, rw):
     return Status.OK, -1, initial_step(plant, src, t, y, f, tol, lock, k, rw)
 
 
-@jit
+@jit(inline="always")
 def rk45_member(plant, src, tab, guard, tol, T, y, lock, f, state, budget, T_OUT, Y_OUT, b,
                 NEXT, k, rw, y_new, Q):  # fmt: skip
     """One member of ``adaptive_run``: at most ``budget`` steps of scipy's RK45 from
