@@ -17,10 +17,17 @@ ARMKIT = Path(sys.executable).with_name("armkit")
 DATA = Path(__file__).parent / "data" / "urdf"
 
 
+def at_a_terminal() -> None:
+    """SIGINT as at a terminal: a runner started in the background (`make test &`) passes it
+    on ignored, and the child's Python would then install no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(*args: str) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
-        [str(ARMKIT), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+        [str(ARMKIT), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=at_a_terminal,
+    )  # fmt: skip
     assert proc.stdout is not None
     deadline = time.monotonic() + 120
     lines = []
