@@ -247,18 +247,16 @@ def warm(
     t0 = time.perf_counter()
     ctx = get_context("spawn")
     queue = ctx.Queue()
-    lanes = tuple(kept for lane in LANES if (kept := tuple(t for t in lane if t in wanted)))
-    if jobs <= 1:
-        lanes = (tuple(t for t in TASKS if t in wanted),)
-    if jobs <= 1:
+    if jobs <= 1:  # in this process, in TASKS' order
         _progress = queue
         try:
-            for name in lanes[0]:
+            for name in (t for t in TASKS if t in wanted):
                 _run((name,))
                 _say(say, queue.get())
         finally:
             _progress = None
         return time.perf_counter() - t0
+    lanes = tuple(kept for lane in LANES if (kept := tuple(t for t in lane if t in wanted)))
     with ProcessPoolExecutor(
         max_workers=min(jobs, len(lanes)), mp_context=ctx, initializer=_worker, initargs=(queue,)
     ) as pool:
